@@ -1,7 +1,7 @@
 """The monolithic baseline: a HexapodCpg + LegDynamics scenario as one in-process Python loop.
 
 The same model core as the FMUs (`obbcpg.fast.FastCpg` on the network of
-models/hexapod.toml, `obbcpg.legs.LegModel`), stepped directly with no FMI in between,
+models/hexapod.toml, `obbcpg.core.legs.LegModel`), stepped directly with no FMI in between,
 with the coupling of our Jacobi master with `initial_exchange = false` (what fmpy's SSP
 master does): over the step from t_n the legs hold the CPG's outputs at t_n (their start
 values, 0, for the first step), and the CPG performs the updates k with
@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from obbcpg import network
-from obbcpg.fast import FastCpg
-from obbcpg.fmislave import last_update_within
-from obbcpg.legs import COMMANDS, LEGS, OUTPUTS, UNITS, LegModel, load_leg_params
-from obbcpg.scenario import Scenario
+from obbcpg.core import network
+from obbcpg.core.fast import FastCpg
+from obbcpg.core.timing import last_update_within
+from obbcpg.core.legs import COMMANDS, LEGS, OUTPUTS, UNITS, LegModel, load_leg_params
+from obbcpg.cosim.system import Scenario
 
 REPO = Path(__file__).resolve().parents[1]
 HEXAPOD = REPO / "models" / "hexapod.toml"
@@ -66,7 +66,7 @@ def run(scenario: Scenario, timers: bool = False) -> Monolithic:
                   preset.potentials)
     period = inputs["update_period"]
     leg_values = {v.name: value for v, value in legs_inst.parameters if v.name in UNITS}
-    legs = LegModel(load_leg_params().replace(**leg_values), scenario.start)
+    legs = LegModel(load_leg_params(REPO / "models" / "legs.toml").replace(**leg_values), scenario.start)
     neurons = [net.flexor[leg] for leg in LEGS] + [net.extensor[leg] for leg in LEGS]
 
     names = tuple(f"{cpg_name}.{c}" for c in CPG_COLUMNS) + tuple(f"{legs_name}.{c}" for c in LEG_COLUMNS)

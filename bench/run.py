@@ -39,10 +39,10 @@ sys.path.insert(0, str(BENCH))
 import monolithic  # noqa: E402
 import scaling  # noqa: E402
 import stepprofile  # noqa: E402
-from obbcpg.fast import FastCpg  # noqa: E402
-from obbcpg.master import Master  # noqa: E402
-from obbcpg.scenario import load_scenario  # noqa: E402
-from obbcpg.sspexport import export_ssp, simulate_exported  # noqa: E402
+from obbcpg.core.fast import FastCpg  # noqa: E402
+from obbcpg.cosim.master import Master  # noqa: E402
+from obbcpg.cosim.scenario import load_scenario  # noqa: E402
+from obbcpg.cosim.ssp import export_ssp, simulate_exported  # noqa: E402
 
 SCENARIO = REPO / "scenarios" / "hexapod_transitions.toml"
 GOALS = {"ssp": 5.0, "mono": 1.3, "exponent": 1.1}
@@ -52,14 +52,15 @@ class CheckFailed(Exception):
     """A traces-identical check did not hold."""
 
 
-def scenario_for(stop: float | None, folder: Path):
-    """hexapod_transitions, or the same three gaits compressed to `stop` s (a third each)."""
-    if stop is None:
-        return load_scenario(SCENARIO)
-    text = SCENARIO.read_text().replace("stop = 60.0", f"stop = {stop!r}")
-    text = text.replace("time = 20.0", f"time = {stop / 3!r}").replace("time = 40.0", f"time = {2 * stop / 3!r}")
-    path = folder / "hexapod_transitions_short.toml"
-    path.write_text(text.replace("../build/", f"{REPO}/build/"))
+def scenario_for(stop: float | None, folder: Path, fmus: Path = REPO / "build"):
+    """hexapod_transitions with the FMUs of folder `fmus`, or the same three gaits compressed
+    to `stop` s (a third each)."""
+    text = SCENARIO.read_text()
+    if stop is not None:
+        text = text.replace("stop = 60.0", f"stop = {stop!r}")
+        text = text.replace("time = 20.0", f"time = {stop / 3!r}").replace("time = 40.0", f"time = {2 * stop / 3!r}")
+    path = folder / "hexapod_transitions_bench.toml"
+    path.write_text(text.replace("../build/", f"{fmus}/"))
     return load_scenario(path)
 
 
@@ -256,14 +257,15 @@ def main(argv=None) -> int:
     parser.add_argument("--smoke", action="store_true", help="tiny sizes: checks that everything runs")
     parser.add_argument("--repeats", type=int, help="repeats per benchmark (default 5; smoke 2)")
     parser.add_argument("--out", type=Path, help="results file (default bench/results.md; smoke: none)")
-    parser.add_argument("--no-build", action="store_true", help="use the FMUs already in build/")
+    parser.add_argument("--fmus", type=Path, default=REPO / "build", help="folder of the FMUs (default build/)")
+    parser.add_argument("--no-build", action="store_true", help="use the FMUs already in --fmus")
     args = parser.parse_args(argv)
     args.repeats = args.repeats or (2 if args.smoke else 5)
     if args.repeats < 1:
         parser.error(f"--repeats {args.repeats}: must be >= 1")
     out = args.out if args.out or args.smoke else BENCH / "results.md"
     if not args.no_build:
-        done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "--dest", str(REPO / "build")],
+        done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "--dest", str(args.fmus)],
                               capture_output=True, text=True)
         if done.returncode:
             print(done.stderr, file=sys.stderr, end="")
@@ -271,7 +273,7 @@ def main(argv=None) -> int:
     info = machine()
     with tempfile.TemporaryDirectory(prefix="obbcpg-bench-") as folder:
         try:
-            scenario = args.scenario = scenario_for(0.6 if args.smoke else None, Path(folder))
+            scenario = args.scenario = scenario_for(0.6 if args.smoke else None, Path(folder), args.fmus)
             cosim = cosimulation(scenario, args.repeats, Path(folder))
             scale = network_scaling([4, 6, 8] if args.smoke else [6, 60, 600], 20 if args.smoke else 2000,
                                     args.repeats)

@@ -11,8 +11,8 @@ edges reverse, B fires, and so on (a tripod-like period of 2 updates), never a d
 
 from __future__ import annotations
 
-from obbcpg.network import held_to_potentials, toward
-from obbcpg.topology import Topology
+from obbcpg.core.network import held_to_potentials, toward
+from obbcpg.core.topology import Topology
 
 
 def ring_network(legs: int, r_flexor: int = 1, r_extensor: int = 1):

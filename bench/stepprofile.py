@@ -1,6 +1,6 @@
 """Where the time of one co-simulation step goes: manual timers around every FMI call.
 
-Runs a scenario with `obbcpg.master.Master`'s own plan (its value-reference arrays,
+Runs a scenario with `obbcpg.cosim.master.Master`'s own plan (its value-reference arrays,
 buffers and batched calls) in a copy of its Jacobi loop that reads `time.perf_counter`
 around each doStep, get and set. The master's own work is what an untimed run costs
 beyond the FMI calls: (untimed run) - (sum of the timed calls). The model cores' share
@@ -12,8 +12,8 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 
-from obbcpg.master import Master
-from obbcpg.scenario import Scenario
+from obbcpg.cosim.master import Master
+from obbcpg.cosim.system import Scenario
 
 _KIND = {"fmi2GetReal": "getReal", "fmi2GetInteger": "getInteger", "fmi2GetBoolean": "getBoolean",
          "fmi2SetReal": "setReal", "fmi2SetInteger": "setInteger", "fmi2SetBoolean": "setBoolean"}
@@ -90,7 +90,7 @@ def empty_call(scenario: Scenario, instance: str, calls: int) -> float:
     clock = time.perf_counter
     with Master(scenario, "jacobi", False, log=None) as master:
         slave = master.slaves[instance]
-        get = slave.fmu._functions["fmi2GetReal"]
+        get = slave.fmu.getter("Real")
         vr, buffer, component = (ctypes.c_uint * 1)(), (ctypes.c_double * 1)(), slave.component
         batches = []
         for _ in range(5):

@@ -1,15 +1,17 @@
 """obbcpg: the oscillatory-building-block CPG of Yang, Rocha, Lima, Karamanoglu and França.
 
-Model core (no FMI): OBB parameters (`params`), the exact reference arithmetic (`exact`),
-the fast float arithmetic (`fast`), running them (`simulate`), who is coupled to whom
-(`topology`), networks and presets read from models/ (`network`), the SMER graph
-dynamics (`smer`, `smerlink`), gait metrics (`gait`), the leg and body model (`legs`,
-`walking`).
-FMI: the shared pythonfmu wrapper (`fmislave`), building the FMUs (`fmubuild`).
-Co-simulation: scenario files (`scenario`), the fmpy master (`master`), reports and
-pictures (`runreport`), SSP export (`sspexport`), reference traces and conformance checks
-(`crosscheck`, `reference`, `conformance`).
-Commands: `cli` and the `*cmd` modules; `paper` compares the model with the paper.
+Layers, each importing only those listed before it (docs/design.md):
+- `core`: the model maths -- OBB parameters, exact and float arithmetic, networks and
+  presets, SMER dynamics, the leg model, the update-time rule. Standard library and
+  numpy only; this is what an FMU carries.
+- `fmi`: FMU variable declarations, the version-neutral slave, the FMI 2 binding to
+  pythonfmu, the generic network CPG, the FMU builder.
+- `cosim`: scenarios, the co-simulation master, recording, input schedules, SSP export,
+  run reports.
+- `conformance`: Cross-Check files, the independent reference generator, the checker.
+- `analysis`: gait metrics, the SMER link, walking, the comparison with the paper.
+- `plot`: pictures (matplotlib, imported only when a picture is drawn).
+- `cli`: one module per command.
 """
 
 __version__ = "0.1.0"

@@ -1,0 +1,28 @@
+"""ObbCpg.fmu: one oscillatory building block, neurons i and j (variables in fmu.toml)."""
+
+from obbcpg.core import fast, params, topology
+from obbcpg.fmi import pythonfmu2, slave
+
+pythonfmu2.hold_script_globals(globals())
+
+
+class ObbCpg(slave.CpgSlave, pythonfmu2.PythonFmu2Slave):
+    """Two coupled discrete-time neurons i, j; a transition adds dr to r while s is true."""
+
+    def make_cpg(self):
+        return fast.FastCpg(topology.OBB, (self.r_i, self.r_j), [(self.M_i_start, self.M_j_start)])
+
+    def reversibilities_in_force(self, t):
+        r = (self.r_i + self.s_i * self.dr_i, self.r_j + self.s_j * self.dr_j)
+        for name, value in zip(("r_i", "r_j"), r):
+            if value < 1:
+                raise ValueError(f"effective {name} = {value} at t = {t:g} s; a reversibility must be >= 1")
+        return r
+
+    def publish(self):
+        cpg = self.cpg
+        self.v_i, self.v_j = (float(x) for x in cpg.v)
+        self.M_i, self.M_j = (float(x) for x in cpg.M[0])
+        self.r_i_eff, self.r_j_eff = cpg.r
+        p = params.EdgeParams.derive(*cpg.r)
+        self.theta_i, self.theta_j, self.w_ij, self.w_ji = (float(x) for x in (p.theta_a, p.theta_b, p.w_ab, p.w_ba))

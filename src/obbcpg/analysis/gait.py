@@ -1,0 +1,205 @@
+"""Gait metrics from flexor/extensor outputs (docs/network.md, "Insect gaits"; paper Section III.C).
+
+Works on any trace, whoever produced it (the network core, an FMU, a recorded CSV):
+`swing` and `stance` are arrays of shape (updates, legs) holding the flexor and the
+extensor output of each leg, 0/1 (bool or 0.0/1.0). A leg is latched: it is in swing
+from an update where its flexor fires until one where its extensor fires, and in
+stance the other way round; before either has fired it counts as in stance.
+
+All times are in updates; duty factors and phases are exact fractions of the period.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+
+def latch(swing: np.ndarray, stance: np.ndarray) -> np.ndarray:
+    """True where a leg is in swing: its flexor fired more recently than its extensor.
+    An update where both fire counts as swing; before any firing, a leg is in stance."""
+    swing, stance = _as_bool(swing, "swing"), _as_bool(stance, "stance")
+    if swing.shape != stance.shape:
+        raise ValueError(f"swing has shape {swing.shape}, stance {stance.shape}: they must match")
+    out = np.zeros(swing.shape, dtype=bool)
+    state = np.zeros(swing.shape[1], dtype=bool)
+    for k in range(swing.shape[0]):
+        state = np.where(swing[k], True, np.where(stance[k], False, state))
+        out[k] = state
+    return out
+
+
+def _as_bool(values, name: str) -> np.ndarray:
+    array = np.asarray(values)
+    if array.ndim != 2:
+        raise ValueError(f"{name}: expected an array of shape (updates, legs), got shape {array.shape}")
+    if not np.isin(array, (0, 1)).all():
+        bad = array[~np.isin(array, (0, 1))].flat[0].item()
+        raise ValueError(f"{name}: outputs must be 0 or 1, found {bad!r}")
+    return array.astype(bool)
+
+
+def steady_period(rows: np.ndarray) -> tuple[int, int] | None:
+    """(start, period) of the shortest period P such that rows[k] == rows[k + P] for every
+    k >= start and at least two full periods follow `start`; None if there is none."""
+    n = len(rows)
+    flat = rows.reshape(n, -1)
+    for p in range(1, n // 2 + 1):
+        differ = np.flatnonzero((flat[:-p] != flat[p:]).any(axis=1))
+        start = int(differ[-1]) + 1 if len(differ) else 0
+        if n - start >= 2 * p:
+            return start, p
+    return None
+
+
+@dataclass(frozen=True)
+class GaitMetrics:
+    """Gait measures over one stretch of updates [start, stop) of a trace.
+
+    The steady measures (period onwards) come from the periodic part of the stretch and
+    are None when the stretch has not settled into a period repeated at least twice.
+    """
+
+    legs: tuple[str, ...]
+    start: int  #: first update of the stretch
+    stop: int  #: one past its last update
+    convergence: int | None  #: updates from `start` until the outputs repeat with `period`
+    period: int | None  #: updates per gait cycle
+    duty: dict[str, Fraction] | None  #: fraction of the cycle each leg is in (latched) stance
+    onsets: dict[str, tuple[int, ...]] | None  #: swing onsets in the first steady cycle, updates
+    phase: dict[str, Fraction] | None  #: first swing onset relative to the reference leg's, in cycles
+    phase_lag: np.ndarray | None  #: phi[a, b] = ((t_on_b - t_on_a) / T) mod 1, Fractions
+    swing_groups: tuple[tuple[str, ...], ...] | None  #: legs whose swings start together, in onset order
+    swing_counts: tuple[int, ...] | None  #: legs in swing at each update of one cycle
+    min_stance: int | None  #: least number of legs in stance during the steady cycle
+    min_stance_all: int  #: least number of legs in stance over the whole stretch
+    silent: dict[str, int]  #: per leg, updates in the stretch where flexor and extensor are both silent
+    cofiring: dict[str, int]  #: per leg, updates where both fire (should be none)
+
+    @property
+    def settled(self) -> bool:
+        return self.period is not None
+
+
+def gait_metrics(
+    swing: np.ndarray,
+    stance: np.ndarray,
+    legs: Sequence[str] | None = None,
+    start: int = 0,
+    stop: int | None = None,
+    reference: str | None = None,
+) -> GaitMetrics:
+    """Measure the gait in updates [start, stop) of a flexor (`swing`) / extensor (`stance`) trace.
+
+    Latching uses the whole trace up to `stop`, so a stretch that starts mid-swing is read
+    right. `reference` is the leg whose swing onset is phase 0 (default: the first leg).
+    """
+    swing, stance = _as_bool(swing, "swing"), _as_bool(stance, "stance")
+    n_updates, n_legs = swing.shape
+    legs = tuple(legs) if legs is not None else tuple(f"leg{i}" for i in range(n_legs))
+    if len(legs) != n_legs:
+        raise ValueError(f"legs: {len(legs)} names for {n_legs} columns")
+    stop = n_updates if stop is None else stop
+    if not 0 <= start < stop <= n_updates:
+        raise ValueError(f"stretch [{start}, {stop}): must lie within the {n_updates} updates of the trace")
+    reference = legs[0] if reference is None else reference
+    if reference not in legs:
+        raise ValueError(f"reference = {reference!r}: not one of the legs {', '.join(legs)}")
+    latched = latch(swing[:stop], stance[:stop])[start:]
+    sw, st = swing[start:stop], stance[start:stop]
+    silent = {leg: int(n) for leg, n in zip(legs, (~sw & ~st).sum(axis=0))}
+    cofiring = {leg: int(n) for leg, n in zip(legs, (sw & st).sum(axis=0))}
+    min_stance_all = int((~latched).sum(axis=1).min())
+    found = steady_period(np.concatenate([sw, st], axis=1))
+    empty = dict(convergence=None, period=None, duty=None, onsets=None, phase=None, phase_lag=None,
+                 swing_groups=None, swing_counts=None, min_stance=None)
+    if found is None:
+        return GaitMetrics(legs, start, stop, min_stance_all=min_stance_all, silent=silent, cofiring=cofiring, **empty)
+    first, period = found
+    # The second steady cycle: by then every latch was set inside the periodic part.
+    cycle = latched[first + period: first + 2 * period]
+    before = np.roll(cycle, 1, axis=0)
+    rising = cycle & ~before
+    onsets = {leg: tuple(int(k) for k in np.flatnonzero(rising[:, i])) for i, leg in enumerate(legs)}
+    duty = {leg: Fraction(int((~cycle[:, i]).sum()), period) for i, leg in enumerate(legs)}
+    counts = tuple(int(c) for c in cycle.sum(axis=1))
+    t_on = {leg: (on[0] if on else None) for leg, on in onsets.items()}
+    phase_lag = np.empty((n_legs, n_legs), dtype=object)
+    for i, a in enumerate(legs):
+        for j, b in enumerate(legs):
+            phase_lag[i, j] = (None if t_on[a] is None or t_on[b] is None
+                               else Fraction((t_on[b] - t_on[a]) % period, period))
+    ref = legs.index(reference)
+    phase = {leg: phase_lag[ref, j] for j, leg in enumerate(legs)}
+    groups: dict[int, list[str]] = {}
+    for leg in legs:
+        for k in onsets[leg]:
+            groups.setdefault(k, []).append(leg)
+    swing_groups = tuple(tuple(groups[k]) for k in sorted(groups))
+    return GaitMetrics(
+        legs, start, stop,
+        convergence=first, period=period, duty=duty, onsets=onsets, phase=phase, phase_lag=phase_lag,
+        swing_groups=swing_groups, swing_counts=counts, min_stance=n_legs - max(counts),
+        min_stance_all=min_stance_all, silent=silent, cofiring=cofiring,
+    )
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One stretch of a run between transitions: the reversibilities in force and its metrics."""
+
+    label: str
+    metrics: GaitMetrics
+
+
+def segment_metrics(
+    swing: np.ndarray,
+    stance: np.ndarray,
+    boundaries: Sequence[int],
+    labels: Sequence[str] | None = None,
+    legs: Sequence[str] | None = None,
+    reference: str | None = None,
+) -> list[Segment]:
+    """Metrics per segment of a trace cut at the transition updates `boundaries`
+    (segment i runs from boundary i-1, or 0, to boundary i, or the end)."""
+    n = np.asarray(swing).shape[0]
+    cuts = [0, *boundaries, n]
+    if any(b <= a for a, b in zip(cuts, cuts[1:])):
+        raise ValueError(f"transition updates {list(boundaries)}: must increase strictly within 1..{n - 1}")
+    labels = list(labels) if labels is not None else [f"segment {i}" for i in range(len(cuts) - 1)]
+    if len(labels) != len(cuts) - 1:
+        raise ValueError(f"labels: {len(labels)} given for {len(cuts) - 1} segments")
+    return [
+        Segment(label, gait_metrics(swing, stance, legs, start=a, stop=b, reference=reference))
+        for label, a, b in zip(labels, cuts, cuts[1:])
+    ]
+
+
+def fraction_text(x: Fraction | None) -> str:
+    """'5/6', '1', '0' or '-' for None."""
+    return "-" if x is None else str(x)
+
+
+def format_table(segments: Sequence[Segment]) -> str:
+    """A plain-text table: one block per segment, one row per leg, then the segment's summary."""
+    lines = []
+    for seg in segments:
+        m = seg.metrics
+        lines.append(f"{seg.label}  (updates {m.start}..{m.stop - 1})")
+        if m.settled:
+            groups = " ".join("{" + ",".join(g) + "}" for g in m.swing_groups)
+            lines.append(f"  converged after {m.convergence} updates; period {m.period} updates; "
+                         f"least legs in stance {m.min_stance} (whole segment {m.min_stance_all})")
+            lines.append(f"  swing groups in onset order: {groups}")
+        else:
+            lines.append(f"  not periodic within the segment (no period repeated twice); "
+                         f"least legs in stance {m.min_stance_all}")
+        lines.append(f"  {'leg':<4} {'duty':>6} {'phase':>6} {'silent':>7}")
+        for leg in m.legs:
+            duty = fraction_text(m.duty[leg]) if m.settled else "-"
+            phase = fraction_text(m.phase[leg]) if m.settled else "-"
+            lines.append(f"  {leg:<4} {duty:>6} {phase:>6} {m.silent[leg]:>7}")
+    return "\n".join(lines)

@@ -1,0 +1,220 @@
+"""What `obbcpg run` reports from a co-simulation result: the gait and speed per segment.
+
+Segments are cut at the schedule's transition times. The gait metrics are those of
+`analysis.gait` (docs/network.md), computed from the co-simulation trace sampled at
+the CPG's update instants t = k * update_period: from the legs' foot contacts when the
+scenario has legs (swing = not in contact), else from the CPG's flexor/extensor outputs.
+A lone OBB (ObbCpg) gets its period and the duty of each neuron instead (Section III.A).
+Mean body speed per segment is distance over time from `body_position`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from ..core.timing import TIME_TOLERANCE
+from ..cosim.master import Result
+from ..fmi.catalog import network_of
+from .gait import GaitMetrics, gait_metrics, steady_period
+
+
+@dataclass(frozen=True)
+class Signals:
+    """Where the interesting columns of a result are."""
+
+    cpg: str | None  #: instance with an update_period parameter
+    update_period: float | None  #: s
+    legs: tuple[str, ...]  #: leg names, in column order
+    reference_leg: str | None  #: the network's reference leg for phases (None: the first leg)
+    contact: tuple[str, ...]  #: contact columns (one per leg), or ()
+    flexor: tuple[str, ...]  #: CPG flexor columns per leg, or ()
+    extensor: tuple[str, ...]
+    neurons: tuple[str, ...]  #: a lone OBB's v_i, v_j columns, or ()
+    velocity: str | None
+    position: str | None
+    reversibilities: tuple[str, ...]  #: r_*_eff columns
+
+
+def find_signals(result: Result) -> Signals:
+    """Find the CPG, legs, body and reversibility columns of a result by their variable names."""
+    s = result.scenario
+    names = set(result.names)
+    cpg, period = None, None
+    for inst in s.instances.values():
+        v = inst.variables.get("update_period")
+        if v is not None and v.causality == "parameter":
+            cpg, period = inst.name, float(inst.start_value(v))
+            break
+
+    def per_leg(prefix: str) -> dict[str, str]:
+        found = {}
+        for name in result.names:
+            m = re.fullmatch(rf"[^.]+\.{prefix}_(\w+)", name)
+            if m:
+                found.setdefault(m.group(1), name)
+        return found
+
+    contact, flexor, extensor = per_leg("contact"), per_leg("flexor"), per_leg("extensor")
+    if contact:
+        legs = tuple(contact)
+    else:
+        legs = tuple(leg for leg in flexor if leg in extensor)
+    neurons = tuple(n for n in (f"{cpg}.v_i", f"{cpg}.v_j") if n in names) if cpg else ()
+    velocity = next((n for n in result.names if n.endswith(".body_velocity")), None)
+    position = next((n for n in result.names if n.endswith(".body_position")), None)
+    reversibilities = tuple(n for n in result.names if re.fullmatch(r"[^.]+\.r_\w+_eff", n))
+    return Signals(cpg, period, legs, _reference_leg(s, cpg), tuple(contact[leg] for leg in legs if contact),
+                   tuple(flexor[leg] for leg in legs if flexor and not contact),
+                   tuple(extensor[leg] for leg in legs if extensor and not contact),
+                   neurons if len(neurons) == 2 else (), velocity, position, reversibilities)
+
+
+def _reference_leg(scenario, cpg: str | None) -> str | None:
+    """The reference leg of the CPG instance's network (None for an FMU that is not ours)."""
+    if cpg is None:
+        return None
+    network = network_of(scenario.instances[cpg].model_name)
+    return None if network is None else network.reference_leg
+
+
+def update_rows(result: Result, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(update indices k, row index per k): the last recorded row at or before t = k * period."""
+    t = result.times()
+    first = int(np.ceil(t[0] / period - TIME_TOLERANCE))
+    last = int(np.floor(t[-1] / period + TIME_TOLERANCE))
+    k = np.arange(first, last + 1)
+    rows = np.searchsorted(t, k * period * (1 + TIME_TOLERANCE) + TIME_TOLERANCE * period, side="right") - 1
+    return k, rows
+
+
+def transition_update(time: float, period: float) -> int:
+    """The first CPG update under an input set at communication point `time` (s): inputs are
+    in force for the updates after the point (core.timing)."""
+    return int(np.floor(time / period + TIME_TOLERANCE)) + 1
+
+
+@dataclass(frozen=True)
+class SegmentReport:
+    label: str
+    t0: float  #: s
+    t1: float  #: s
+    first_update: int
+    updates: int
+    reversibilities: dict[str, int]  #: r_*_eff at the end of the segment
+    gait: GaitMetrics | None  #: legged scenarios
+    obb: tuple[int, Fraction, Fraction] | None  #: lone OBB: (period, duty i, duty j), None if not periodic
+    source: str  #: what the metrics were computed from
+    mean_speed: float | None  #: m/s over the segment
+    steady_speed: float | None  #: m/s from the gait's convergence to the segment's end
+
+
+def segment_reports(result: Result) -> list[SegmentReport]:
+    """One report per segment of the run (cut at the schedule's times), from the rows recorded."""
+    sig = find_signals(result)
+    s = result.scenario
+    t = result.times()
+    if len(t) < 2:
+        return []
+    cuts = [c.time for c in s.schedule if c.time < t[-1]]
+    labels = ["start"] + [c.label or f"t = {c.time:g} s" for c in s.schedule][: len(cuts)]
+    bounds = [t[0], *cuts, t[-1]]
+    reports = []
+    if sig.update_period is not None:
+        k, rows = update_rows(result, sig.update_period)
+    for i, label in enumerate(labels):
+        t0, t1 = bounds[i], bounds[i + 1]
+        gait = obb = None
+        source = ""
+        first, count = 0, 0
+        if sig.update_period is not None:
+            k0 = transition_update(t0, sig.update_period) if i else int(k[0])
+            k1 = transition_update(t1, sig.update_period) if i < len(labels) - 1 else int(k[-1]) + 1
+            sel = rows[(k >= k0) & (k < k1)]
+            first, count = k0, len(sel)
+            if sig.contact:
+                stance = np.column_stack([result.column(c)[sel] for c in sig.contact]).astype(bool)
+                gait = _metrics(~stance, stance, sig.legs, sig.reference_leg)
+                source = "leg contacts"
+            elif sig.flexor:
+                swing = np.column_stack([result.column(c)[sel] for c in sig.flexor]).astype(bool)
+                stance = np.column_stack([result.column(c)[sel] for c in sig.extensor]).astype(bool)
+                gait = _metrics(swing, stance, sig.legs, sig.reference_leg)
+                source = "CPG outputs"
+            elif sig.neurons:
+                v = np.column_stack([result.column(c)[sel] for c in sig.neurons]).astype(bool)
+                found = steady_period(v)
+                if found is not None:
+                    start, period = found
+                    cycle = v[start: start + period]
+                    obb = (period, Fraction(int(cycle[:, 0].sum()), period), Fraction(int(cycle[:, 1].sum()), period))
+                source = "neuron outputs"
+        r_end = {}
+        end_row = int(np.searchsorted(t, t1 - TIME_TOLERANCE * max(1.0, abs(t1)), side="left")) - 1
+        end_row = max(end_row, 0)
+        for name in sig.reversibilities:
+            r_end[name.split(".", 1)[1]] = int(result.column(name)[end_row])
+        mean = steady = None
+        if sig.position is not None:
+            pos = result.column(sig.position)
+            mean = _speed(t, pos, t0, t1)
+            if gait is not None and gait.settled and sig.update_period is not None:
+                steady = _speed(t, pos, max(t0, (first + gait.convergence) * sig.update_period), t1)
+        reports.append(SegmentReport(label, t0, t1, first, count, r_end, gait, obb, source, mean, steady))
+    return reports
+
+
+def _metrics(swing, stance, legs, reference: str | None) -> GaitMetrics | None:
+    if len(swing) < 2:
+        return None
+    return gait_metrics(swing, stance, legs, reference=reference if reference in legs else None)
+
+
+def _speed(t: np.ndarray, pos: np.ndarray, t0: float, t1: float) -> float | None:
+    i0 = int(np.searchsorted(t, t0 - 1e-9, side="left"))
+    i1 = int(np.searchsorted(t, t1 + 1e-9, side="right")) - 1
+    if i1 <= i0:
+        return None
+    return float((pos[i1] - pos[i0]) / (t[i1] - t[i0]))
+
+
+def _duty_text(m: GaitMetrics) -> str:
+    duties = sorted(set(m.duty.values()))
+    return str(duties[0]) if len(duties) == 1 else f"{duties[0]}..{duties[-1]}"
+
+
+def format_summary(result: Result, reports: list[SegmentReport]) -> str:
+    """The summary table: one row per segment, columns aligned."""
+    sig = find_signals(result)
+    legged = any(r.gait is not None for r in reports)
+    header = ["segment", "time (s)", "r in force", "period", "duty"]
+    if legged:
+        header += ["least in stance", "swing groups (onset order)"]
+    if sig.position is not None:
+        header += ["mean speed (m/s)", "steady (m/s)"]
+    rows = [header]
+    for r in reports:
+        row = [r.label, f"{r.t0:g}-{r.t1:g}", ", ".join(f"{k}={v}" for k, v in r.reversibilities.items()) or "-"]
+        if r.gait is not None and r.gait.settled:
+            g = r.gait
+            row += [f"{g.period} upd = {g.period * sig.update_period:g} s", _duty_text(g), str(g.min_stance),
+                    " ".join("{" + ",".join(x) + "}" for x in g.swing_groups)]
+        elif r.obb is not None:
+            row += [f"{r.obb[0]} upd = {r.obb[0] * sig.update_period:g} s", f"i {r.obb[1]}, j {r.obb[2]}"]
+        else:
+            row += ["not periodic", "-"] + (["-", "-"] if legged else [])
+        if sig.position is not None:
+            row += ["-" if r.mean_speed is None else f"{r.mean_speed:.4f}",
+                    "-" if r.steady_speed is None else f"{r.steady_speed:.4f}"]
+        rows.append(row)
+    widths = [max(len(row[i]) for row in rows if i < len(row)) for i in range(len(header))]
+    lines = []
+    if reports and reports[0].source:
+        lines.append(f"gait from the {reports[0].source}, sampled at the CPG updates (every {sig.update_period:g} s); "
+                     f"steady = from the segment's convergence on")
+    for row in rows:
+        lines.append("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
+    return "\n".join(lines)

@@ -1,0 +1,7 @@
+"""`python -m obbcpg.cli`: the same as the `obbcpg` command."""
+
+import sys
+
+from . import main
+
+sys.exit(main())

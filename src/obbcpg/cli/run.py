@@ -1,0 +1,85 @@
+"""`obbcpg run SCENARIO`: co-simulate a scenario with fmpy (docs/scenarios.md).
+
+Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
+Booleans 0/1) and <scenario>.png (gait diagram, body speed, reversibilities in force),
+and prints the gait and mean body speed per segment between transitions. When an FMU
+fails mid-run, the rows up to the failure are written and the exit code is 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..analysis.segments import format_summary, segment_reports
+from ..cosim.master import CoSimulationError, Master
+from ..cosim.scenario import ALGORITHMS, load_scenario
+from . import command
+
+
+class ProgressBar:
+    """A one-line progress bar on stderr (only used when stderr is a terminal)."""
+
+    def __init__(self, label: str, stop: float, start: float, width: int = 40):
+        self.label, self.stop, self.start, self.width = label, stop, start, width
+
+    def __call__(self, fraction: float) -> None:
+        done = int(self.width * fraction)
+        t = self.start + fraction * (self.stop - self.start)
+        sys.stderr.write(f"\r{self.label} [{'#' * done}{'.' * (self.width - done)}] {100 * fraction:3.0f}%  "
+                         f"t = {t:g} s ")
+        sys.stderr.flush()
+
+    def end(self) -> None:
+        sys.stderr.write("\n")
+
+
+def _command(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    out = args.out or Path("results") / scenario.name
+    bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
+    failure = None
+    with Master(scenario, algorithm=args.algorithm, progress=bar) as master:
+        try:
+            result = master.run()
+        except CoSimulationError as error:
+            failure, result = error, error.result
+        except KeyboardInterrupt:
+            if getattr(master, "result", None) is not None and master.result.rows:
+                master.result.error = "interrupted"
+                path = master.result.write_csv(out / f"{scenario.name}.csv")
+                print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}",
+                      file=sys.stderr)
+            raise
+        finally:
+            if bar:
+                bar.end()
+    csv = result.write_csv(out / f"{scenario.name}.csv")
+    algorithm = args.algorithm or scenario.algorithm
+    print(f"{scenario.name}: {scenario.description}")
+    print(f"{len(scenario.instances)} FMU instance(s), {algorithm}, step {scenario.step:g} s, "
+          f"{scenario.start:g}..{scenario.stop:g} s")
+    if result.rows >= 2:
+        from ..plot.run import plot_result, plot_transitions
+
+        reports = segment_reports(result)
+        print(format_summary(result, reports))
+        print(f"picture: {plot_result(result, out / f'{scenario.name}.png', reports)}")
+        close_up = plot_transitions(result, out / f"{scenario.name}_transitions.png")
+        if close_up is not None:
+            print(f"picture: {close_up}")
+    print(f"results: {csv} ({result.rows} rows)")
+    if failure is not None:
+        print(f"obbcpg run: {scenario.path}: {failure}; results up to t = {result.times()[-1]:g} s written",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def register(subparsers) -> None:
+    p = command(subparsers, "run", "co-simulate a scenario (FMUs, connections, schedule); CSV, picture, summary",
+                __doc__, _command)
+    p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario file (.toml), e.g. scenarios/hexapod_transitions.toml")
+    p.add_argument("--algorithm", choices=ALGORITHMS, help="master algorithm (default: the scenario's)")
+    p.add_argument("--out", type=Path, help="results folder (default results/<scenario>)")

@@ -1,0 +1,1 @@
+"""Conformance: Cross-Check files, the independent reference generator, the checker."""

@@ -1,0 +1,243 @@
+"""The reference-trace files in the FMI Cross-Check layout, and the kind of every signal
+(docs/conformance.md).
+
+Beside a scenario `scenarios/NAME.toml`:
+- `NAME_ref.csv`: a header of signal names (`instance.variable`), `time` first, comma
+  separated, one row per reference sample, times increasing; Booleans and the 0/1 neuron
+  outputs and contacts as 0/1, Integers as whole numbers.
+- `NAME_ref.opt`: one `Key, value` line each, all numbers (fmpy's `read_ref_opt_file`
+  reads it): `StartTime`, `StopTime`, `StepSize` (s, the communication step), `RelTol`
+  (the Cross-Check field), and ours: `AbsTol`, `RangeTol`, `TimeTol`.
+- `NAME_in.csv` (when the scenario schedules inputs): the inputs as a time table, a
+  repeated time making a step change; the second row of a pair is in force for the
+  communication step that starts at that time.
+
+Signal kinds, declared per FMU output (`check` in fmu_src/<Name>/fmu.toml): `discrete` signals are
+compared exactly and held between samples, `held` Reals (the CPG's potentials,
+thresholds and weights, which change only at updates) are held and compared within the
+tube, `continuous` Reals are interpolated linearly and compared within the tube.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..cosim.recorder import write_csv
+from ..fmi.catalog import declaration_of
+
+KINDS = (
+    (re.compile(r"v_[ij]|r_\w+_eff|flexor_\w+|extensor_\w+|contact_\w+"), "discrete"),
+    (re.compile(r"M_[ij]|theta_[ij]|w_(ij|ji)"), "held"),
+    (re.compile(r"angle_\w+|body_velocity|body_position"), "continuous"),
+)
+KINDS = ("discrete", "held", "continuous")
+
+#: Our tolerance fields in the .opt file, with the values `obbcpg refs` writes.
+#: Tube half-width of a signal: AbsTol + RangeTol * (max - min of its reference samples).
+ABS_TOL = 1e-6
+RANGE_TOL = 1e-5
+#: Two times are the same when they differ by at most TimeTol * max(|t|, StepSize).
+TIME_TOL = 1e-9
+#: The Cross-Check RelTol: the relative tolerance a variable-step solver should use. Our
+#: FMUs integrate with fixed internal steps, so it changes nothing for them; the checker
+#: does not read it.
+REL_TOL = 1e-6
+OPT_FIELDS = ("StartTime", "StopTime", "StepSize", "RelTol", "AbsTol", "RangeTol", "TimeTol")
+
+
+def signal_kinds(scenario: str | Path) -> dict[str, str]:
+    """`instance.variable` -> kind of every output of a scenario file's instances, from the
+    declarations of their FMUs (fmu_src/<Name>/fmu.toml, `check`). An instance is matched to
+    its FMU by the file's name, which is the model name; the FMU need not be built."""
+    path = Path(scenario)
+    try:
+        with open(path, "rb") as stream:
+            instances = tomllib.load(stream).get("instances", {})
+    except (OSError, tomllib.TOMLDecodeError) as error:
+        raise ValueError(f"{path}: not a readable scenario file ({error})") from None
+    kinds = {}
+    for name, table in instances.items():
+        fmu = table.get("fmu") if isinstance(table, dict) else None
+        declaration = declaration_of(Path(str(fmu)).stem) if fmu else None
+        if declaration is not None:
+            kinds.update({f"{name}.{variable}": kind for variable, kind in declaration.checks.items()})
+    return kinds
+
+
+@dataclass(frozen=True)
+class Files:
+    """The three reference files of one scenario."""
+
+    ref: Path
+    opt: Path
+    inputs: Path
+
+    @classmethod
+    def beside(cls, scenario: str | Path, folder: str | Path | None = None) -> "Files":
+        """The files of scenario file `scenario` (NAME.toml), in its folder or in `folder`."""
+        scenario = Path(scenario)
+        where = Path(folder) if folder is not None else scenario.parent
+        name = scenario.stem
+        return cls(where / f"{name}_ref.csv", where / f"{name}_ref.opt", where / f"{name}_in.csv")
+
+
+@dataclass(frozen=True)
+class Table:
+    """Samples of named signals: `values[row, column]` at `time[row]` (s)."""
+
+    names: tuple[str, ...]
+    time: np.ndarray
+    values: np.ndarray
+    source: str  #: the file (or run) it came from, for messages
+
+    def column(self, name: str) -> np.ndarray:
+        return self.values[:, self.names.index(name)]
+
+
+@dataclass(frozen=True)
+class Options:
+    """The .opt fields (s, and the tolerances)."""
+
+    start: float
+    stop: float
+    step: float
+    rel_tol: float
+    abs_tol: float
+    range_tol: float
+    time_tol: float
+
+    def same_time(self, t: float) -> float:
+        """The time tolerance at t (s): TimeTol * max(|t|, StepSize)."""
+        return self.time_tol * max(abs(t), self.step)
+
+
+# -- writing ---------------------------------------------------------------------------
+def write_table(table: Table, path: Path, kinds: dict[str, str]) -> Path:
+    """The table as CSV (`recorder.write_csv`): discrete signals as whole numbers, the others as
+    the shortest text that reads back to the same double. `kinds`: name -> signal kind."""
+    return write_csv(path, table.names, table.time, table.values, [kinds[n] == "discrete" for n in table.names])
+
+
+def write_options(options: Options, path: Path) -> Path:
+    values = (options.start, options.stop, options.step, options.rel_tol, options.abs_tol, options.range_tol,
+              options.time_tol)
+    path.write_text("".join(f"{key}, {value!r}\n" for key, value in zip(OPT_FIELDS, values)))
+    return path
+
+
+# -- reading ---------------------------------------------------------------------------
+def read_options(path: str | Path) -> Options:
+    """Read a .opt file; ValueError naming the file and the line or field."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such reference options file; run `obbcpg refs --update` for its scenario") from None
+    found: dict[str, float] = {}
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        key, comma, value = line.partition(",")
+        try:
+            found[key.strip()] = float(value)
+        except ValueError:
+            found[key.strip()] = math.nan
+        if not comma or not math.isfinite(found[key.strip()]):
+            raise ValueError(f"{path}: line {number} {line.strip()!r}: write 'Key, number'")
+    missing = [key for key in OPT_FIELDS if key not in found]
+    if missing:
+        raise ValueError(f"{path}: no {missing[0]} (needs {', '.join(OPT_FIELDS)})")
+    options = Options(*(found[key] for key in OPT_FIELDS))
+    if not options.stop > options.start:
+        raise ValueError(f"{path}: StopTime = {options.stop!r} must be after StartTime = {options.start!r}")
+    if not options.step > 0:
+        raise ValueError(f"{path}: StepSize = {options.step!r} must be > 0 s")
+    for key in ("AbsTol", "RangeTol", "TimeTol"):
+        if found[key] < 0:
+            raise ValueError(f"{path}: {key} = {found[key]!r} must be >= 0")
+    return options
+
+
+def _number(text: str) -> float:
+    """A CSV cell as a number: decimal or exponent notation, or true/false (1/0)."""
+    word = text.strip()
+    lower = word.lower()
+    if lower in ("true", "false"):
+        return 1.0 if lower == "true" else 0.0
+    value = float(word)  # ValueError on anything else
+    if not math.isfinite(value):
+        raise ValueError(word)
+    return value
+
+
+def read_table(path: str | Path, rename: dict[str, str] | None = None, instance: str | None = None) -> Table:
+    """Read a CSV result or reference: header row, time first, then one row per sample.
+
+    Quoted names (fmpy's style) are fine. `rename` maps a column's name in the file to the
+    signal name it stands for; `instance` prefixes `instance.` to names without a dot
+    (after renaming). Times must not decrease (a repeated time is an event: the later row
+    holds the value after it). ValueError, naming the file and the line, on anything else.
+    """
+    path = Path(path)
+    rename = rename or {}
+    try:
+        stream = open(path, newline="")
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such result file") from None
+    with stream:
+        rows = csv.reader(stream)
+        try:
+            header = next(rows)
+        except StopIteration:
+            raise ValueError(f"{path}: empty; expected a header row of signal names, time first") from None
+        except (csv.Error, UnicodeDecodeError) as error:
+            raise ValueError(f"{path}: line 1: not CSV ({error})") from None
+        header = [cell.strip() for cell in header]
+        if not any(header):
+            raise ValueError(f"{path}: empty first line; expected a header row of signal names, time first")
+        if len(header) < 2 or not header[0]:
+            raise ValueError(f"{path}: line 1: expected a header of signal names, time first, comma separated "
+                             f"(got {','.join(header)!r})")
+        unknown = sorted(set(rename) - set(header[1:]))
+        if unknown:
+            raise ValueError(f"{path}: mapping {unknown[0]}={rename[unknown[0]]}: no column {unknown[0]!r} "
+                             f"in the file (columns: {', '.join(header[1:])})")
+        names = []
+        for name in header[1:]:
+            name = rename.get(name, name)
+            if instance and "." not in name:
+                name = f"{instance}.{name}"
+            if name in names:
+                raise ValueError(f"{path}: line 1: column {name!r} appears twice")
+            names.append(name)
+        data = []
+        try:
+            for line, cells in enumerate(rows, start=2):
+                if not cells or all(not c.strip() for c in cells):
+                    continue
+                if len(cells) != len(header):
+                    raise ValueError(f"{path}: line {line}: {len(cells)} cells, the header has {len(header)}")
+                row = []
+                for column, cell in zip(header, cells):
+                    try:
+                        row.append(_number(cell))
+                    except ValueError:
+                        raise ValueError(f"{path}: line {line}, column {column}: {cell!r} is not a finite number") \
+                            from None
+                if data and row[0] < data[-1][0]:
+                    raise ValueError(f"{path}: line {line}: time {cells[0].strip()} s is before the previous "
+                                     f"row's {data[-1][0]!r} s; times must increase")
+                data.append(row)
+        except (csv.Error, UnicodeDecodeError) as error:
+            raise ValueError(f"{path}: line {rows.line_num}: not CSV ({error})") from None
+    if not data:
+        raise ValueError(f"{path}: no data rows after the header")
+    array = np.array(data, dtype=float)
+    return Table(tuple(names), array[:, 0].copy(), array[:, 1:].copy(), str(path))

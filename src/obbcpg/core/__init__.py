@@ -1,0 +1,1 @@
+"""The model maths: no FMI, no plotting; standard library and numpy only."""

@@ -1,0 +1,476 @@
+"""Six one-joint insect legs and a body: the mechanics the CPG walks (LegDynamics.fmu).
+
+Not from the paper, which stops at the neurons' outputs (Section III.C gives the
+flexor/extensor roles): this module turns the flexor (swing, protractor) and extensor
+(stance, retractor) commands of each leg into a hip angle, a foot contact and the
+forward motion of the body. Equations, units and the sources of the defaults
+(the project ships models/legs.toml) are in docs/legs.md.
+
+Per leg, with activations a_f, a_e, hip angle phi (rad, positive forward) and its rate w:
+
+    tau_a da_f/dt = u_f - a_f,        tau_a da_e/dt = u_e - a_e
+    J dw/dt = T_f a_f - T_e a_e - b w - k (phi - phi_0),    dphi/dt = w
+
+with inelastic stops at angle_min and angle_max. The stance/swing phase latches on the
+last rising edge of the commands. The body moves with the least-squares no-slip speed
+of the stance feet, v = mean over stance legs of (-L cos(phi) w).
+
+The linear part is integrated exactly (matrix exponential) over a fixed internal step;
+limits, latch and body are applied between internal steps, so a run does not depend on
+the communication step as long as it is a multiple of the internal step.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from .params import as_number
+
+#: Leg names: left front, middle, hind; right front, middle, hind.
+LEGS = ("L1", "L2", "L3", "R1", "R2", "R3")
+#: Command (input) names, flexors then extensors, each in LEGS order.
+COMMANDS = tuple(f"flexor_{leg}" for leg in LEGS) + tuple(f"extensor_{leg}" for leg in LEGS)
+#: Output names: angles, foot contacts (each in LEGS order), then the body's speed and position.
+OUTPUTS = tuple(f"angle_{leg}" for leg in LEGS) + tuple(f"contact_{leg}" for leg in LEGS) + (
+    "body_velocity", "body_position")
+#: Relative tolerance on "the communication step is a whole number of internal steps".
+STEP_TOLERANCE = 1e-9
+
+#: Parameter -> unit, in the order of LegParams.
+UNITS = {
+    "leg_length": "m",
+    "inertia": "kg.m2",
+    "damping": "N.m.s/rad",
+    "stiffness": "N.m/rad",
+    "neutral_angle": "rad",
+    "angle_min": "rad",
+    "angle_max": "rad",
+    "protractor_torque": "N.m",
+    "retractor_torque": "N.m",
+    "activation_time_constant": "s",
+    "command_threshold": "1",
+    "internal_step": "s",
+}
+#: Parameter -> what it is (one line; the reasoning behind each default is in the file's `source`).
+MEANINGS = {
+    "leg_length": "hip-to-foot distance in the horizontal plane (lever of the foot)",
+    "inertia": "moment of inertia of a leg about its hip",
+    "damping": "viscous damping of the hip joint",
+    "stiffness": "passive stiffness of the hip joint about neutral_angle",
+    "neutral_angle": "rest angle of the hip with both muscles off (positive = forward)",
+    "angle_min": "rear (retraction) joint limit",
+    "angle_max": "front (protraction) joint limit",
+    "protractor_torque": "hip torque of the fully activated protractor (flexor command 1)",
+    "retractor_torque": "hip torque of the fully activated retractor (extensor command 1)",
+    "activation_time_constant": "first-order activation time constant of both muscles",
+    "command_threshold": "a command above it is on; the phase latches on off-to-on edges",
+    "internal_step": "fixed internal integration step; communication steps must be multiples of it",
+}
+#: Physical parameters that must be > 0.
+POSITIVE = ("leg_length", "inertia", "damping", "stiffness", "protractor_torque",
+            "retractor_torque", "activation_time_constant", "internal_step")
+
+
+def check_parameter(name: str, value: object) -> float:
+    """Return one parameter as a float, or raise ValueError naming it (finite; > 0 if physical)."""
+    if name not in UNITS:
+        raise ValueError(f"unknown leg parameter {name!r} (known: {', '.join(UNITS)})")
+    number = as_number(value, f"{name} = {value!r}: must be a number in {UNITS[name]}")
+    if not math.isfinite(number):
+        raise ValueError(f"{name} = {value!r}: must be finite")
+    if name in POSITIVE and number <= 0:
+        raise ValueError(f"{name} = {value!r}: a physical parameter must be > 0 ({UNITS[name]})")
+    if name == "command_threshold" and not 0 < number < 1:
+        raise ValueError(f"{name} = {value!r}: must lie strictly between 0 and 1")
+    return number
+
+
+@dataclass(frozen=True)
+class LegParams:
+    """Parameters shared by the six legs, SI units (see UNITS); validated on construction."""
+
+    leg_length: float
+    inertia: float
+    damping: float
+    stiffness: float
+    neutral_angle: float
+    angle_min: float
+    angle_max: float
+    protractor_torque: float
+    retractor_torque: float
+    activation_time_constant: float
+    command_threshold: float
+    internal_step: float
+
+    def __post_init__(self):
+        for field in fields(self):
+            object.__setattr__(self, field.name, check_parameter(field.name, getattr(self, field.name)))
+        if not self.angle_min < self.neutral_angle < self.angle_max:
+            raise ValueError(
+                f"angle_min = {self.angle_min}, neutral_angle = {self.neutral_angle}, angle_max = "
+                f"{self.angle_max}: need angle_min < neutral_angle < angle_max (rad)"
+            )
+
+    def replace(self, **changes: float) -> "LegParams":
+        """A copy with some parameters changed (validated again)."""
+        unknown = set(changes) - set(UNITS)
+        if unknown:
+            check_parameter(sorted(unknown)[0], 0.0)
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict[str, float]:
+        return {name: getattr(self, name) for name in UNITS}
+
+    def time_constants(self) -> tuple[float, float, float]:
+        """(activation, slow mechanical, fast mechanical) time constants in s, for a free leg.
+
+        The joint's poles are the roots of J s^2 + b s + k = 0; for an underdamped joint the
+        two mechanical values are both 1 / (decay rate) = 2 J / b.
+        """
+        J, b, k = self.inertia, self.damping, self.stiffness
+        disc = b * b - 4 * J * k
+        if disc <= 0:
+            return self.activation_time_constant, 2 * J / b, 2 * J / b
+        root = math.sqrt(disc)
+        # 2J / (b - root) written as (b + root) / (2k) to avoid cancellation when J is tiny.
+        return self.activation_time_constant, (b + root) / (2 * k), 2 * J / (b + root)
+
+
+def load_leg_params(path: str | Path) -> LegParams:
+    """Read a parameter file (format of models/legs.toml); errors name the file and entry."""
+    path = Path(path)
+    with open(path, "rb") as stream:
+        try:
+            data = tomllib.load(stream)
+        except tomllib.TOMLDecodeError as error:
+            raise ValueError(f"{path}: not valid TOML ({error})") from None
+    table = data.get("parameters")
+    if not isinstance(table, dict):
+        raise ValueError(f"{path}: no [parameters] table")
+    values = {}
+    for name, entry in table.items():
+        where = f"{path}: [parameters.{name}]"
+        if name not in UNITS:
+            raise ValueError(f"{where}: unknown parameter (known: {', '.join(UNITS)})")
+        if not isinstance(entry, dict) or "value" not in entry:
+            raise ValueError(f"{where}: needs value, unit and source")
+        if entry.get("unit") != UNITS[name]:
+            raise ValueError(f"{where} unit = {entry.get('unit')!r}: must be {UNITS[name]!r}")
+        if not isinstance(entry.get("source"), str) or not entry["source"].strip():
+            raise ValueError(f"{where}: source must say where the value comes from")
+        try:
+            values[name] = check_parameter(name, entry["value"])
+        except ValueError as error:
+            raise ValueError(f"{where} value: {error}") from None
+    missing = [name for name in UNITS if name not in values]
+    if missing:
+        raise ValueError(f"{path}: missing [parameters.{missing[0]}]")
+    try:
+        return LegParams(**values)
+    except ValueError as error:
+        raise ValueError(f"{path}: {error}") from None
+
+
+def parameter_sources(path: str | Path) -> dict[str, str]:
+    """Parameter -> its documented source (the `source` text of the parameter file)."""
+    load_leg_params(path)
+    with open(path, "rb") as stream:
+        return {name: entry["source"] for name, entry in tomllib.load(stream)["parameters"].items()}
+
+
+def _expm(matrix: np.ndarray) -> np.ndarray:
+    """Matrix exponential by scaling and squaring of a Taylor series (accurate to ~1e-15)."""
+    norm = np.linalg.norm(matrix, 1)
+    squarings = max(0, int(math.ceil(math.log2(norm / 0.25)))) if norm > 0.25 else 0
+    scaled = matrix / 2.0**squarings
+    result = np.eye(len(matrix))
+    term = np.eye(len(matrix))
+    for order in range(1, 20):
+        term = term @ scaled / order
+        result = result + term
+    for _ in range(squarings):
+        result = result @ result
+    return result
+
+
+def discretise(params: LegParams) -> tuple[np.ndarray, np.ndarray]:
+    """Exact zero-order-hold step of one free leg: x' = Phi x + Gamma [u_f, u_e, 1].
+
+    x = [a_f, a_e, phi, w]; the commands are held constant over the internal step.
+    """
+    p = params
+    tau, J = p.activation_time_constant, p.inertia
+    A = np.zeros((7, 7))
+    A[0, 0] = A[1, 1] = -1 / tau
+    A[0, 4] = A[1, 5] = 1 / tau
+    A[2, 3] = 1.0
+    A[3, 0] = p.protractor_torque / J
+    A[3, 1] = -p.retractor_torque / J
+    A[3, 2] = -p.stiffness / J
+    A[3, 3] = -p.damping / J
+    A[3, 6] = p.stiffness * p.neutral_angle / J
+    step = _expm(A * p.internal_step)
+    return step[:4, :4].copy(), step[:4, 4:].copy()
+
+
+@dataclass(frozen=True)
+class LegTrace:
+    """A recorded run: rows are the times in `time` (s); leg columns in LEGS order."""
+
+    time: np.ndarray           #: (n,) s
+    angle: np.ndarray          #: (n, 6) rad, positive forward
+    contact: np.ndarray        #: (n, 6) 1.0 stance, 0.0 swing
+    body_velocity: np.ndarray  #: (n,) m/s
+    body_position: np.ndarray  #: (n,) m
+
+    def mean_velocity(self, start: float = 0.0) -> float:
+        """Mean body speed (m/s) from time `start` to the end: distance over time."""
+        i = int(np.searchsorted(self.time, start - 1e-12))
+        return float((self.body_position[-1] - self.body_position[i]) / (self.time[-1] - self.time[i]))
+
+
+class LegModel:
+    """Six identical legs and a body, stepped by `step(t, h, commands)`.
+
+    Starts at t = start_time (s) standing: all feet down (stance), angles neutral, muscles
+    relaxed, no command on (so the first command above threshold is a rising edge).
+    """
+
+    def __init__(self, params: LegParams, start_time: float = 0.0):
+        if not isinstance(params, LegParams):
+            raise TypeError("LegModel(params): params must be a LegParams (see load_leg_params)")
+        if isinstance(start_time, bool) or not isinstance(start_time, (int, float)) or not math.isfinite(start_time):
+            raise ValueError(f"start_time = {start_time!r}: must be a finite number of seconds")
+        self.params = params
+        self.start_time = float(start_time)            #: s
+        self._phi, self._gamma = discretise(params)
+        self._input = np.ones((3, len(LEGS)))  #: [u_f; u_e; 1] of the step in progress
+        self.steps = 0                                  #: internal steps taken since t = 0
+        #: [flexor activation, extensor activation, angle (rad), angular velocity (rad/s)] x legs
+        self._x = np.zeros((4, len(LEGS)))
+        self._x[2] = params.neutral_angle
+        self.stance = np.ones(len(LEGS), dtype=bool)    #: latched phase, True = foot down
+        self.command_on = np.zeros((2, len(LEGS)), dtype=bool)  #: [flexor, extensor] above threshold
+        self.body_position = 0.0                        #: m
+
+    @property
+    def activation(self) -> np.ndarray:
+        """[flexor, extensor] muscle activations (2, 6), in [0, 1]."""
+        return self._x[:2]
+
+    @property
+    def angle(self) -> np.ndarray:
+        """Hip angles (rad, positive forward), LEGS order."""
+        return self._x[2]
+
+    @property
+    def angular_velocity(self) -> np.ndarray:
+        """Hip angular velocities (rad/s), LEGS order."""
+        return self._x[3]
+
+    @property
+    def time(self) -> float:
+        """Model time (s): start_time plus internal steps taken times the internal step."""
+        return self.start_time + self.steps * self.params.internal_step
+
+    @property
+    def body_velocity(self) -> float:
+        """Forward body speed (m/s): mean over stance legs of -L cos(phi) w; 0 with no foot down."""
+        count = int(np.count_nonzero(self.stance))
+        if not count:
+            return 0.0
+        x = self._x
+        foot = -self.params.leg_length * np.cos(x[2]) * x[3]
+        return float(np.add.reduce(foot[self.stance]) / count)  # the mean, as ndarray.mean computes it
+
+    def outputs(self) -> dict[str, float]:
+        """The FMU outputs by name (OUTPUTS): angle_<leg> (rad), contact_<leg>, body_velocity, body_position."""
+        contact = [1.0 if c else 0.0 for c in self.stance.tolist()]
+        return dict(zip(OUTPUTS, self.angle.tolist() + contact + [self.body_velocity, float(self.body_position)]))
+
+    def check_commands(self, t: float, commands: Mapping[str, float]) -> np.ndarray:
+        """The commands as a (2, 6) array [flexor, extensor]; ValueError naming a bad one and t."""
+        return np.array(self._command_values(t, commands)).reshape(2, len(LEGS))
+
+    def _command_values(self, t: float, commands: Mapping[str, float]) -> list[float]:
+        """The commands in COMMANDS order, checked (see check_commands)."""
+        if len(commands) == len(COMMANDS):  # the usual case first: every command, each a float in [0, 1]
+            values = [commands.get(name) for name in COMMANDS]
+            if all(isinstance(value, float) and 0.0 <= value <= 1.0 for value in values):
+                return values
+        unknown = sorted(set(commands) - set(COMMANDS))
+        if unknown:
+            raise ValueError(f"unknown command {unknown[0]!r} at t = {t} s (known: flexor_<leg>, extensor_<leg>)")
+        values = []
+        for name in COMMANDS:
+            if name not in commands:
+                raise ValueError(f"command {name} missing at t = {t} s")
+            value = commands[name]
+            number = as_number(value, f"{name} = {value!r} at t = {t} s: a muscle command must be a number in [0, 1]")
+            if not math.isfinite(number):
+                raise ValueError(f"{name} = {number} at t = {t} s: a muscle command must be finite, in [0, 1]")
+            if not 0.0 <= number <= 1.0:
+                raise ValueError(f"{name} = {number} at t = {t} s: a muscle command must lie in [0, 1] (no saturation)")
+            values.append(number)
+        return values
+
+    def internal_steps(self, h: float) -> int:
+        """round(h / internal_step), or ValueError when h is not a positive multiple of it."""
+        dt = self.params.internal_step
+        h = as_number(h, f"communication step h = {h!r}: must be a number of seconds")
+        if not math.isfinite(h) or h <= 0:
+            raise ValueError(f"communication step h = {h} s: must be finite and > 0")
+        n = round(h / dt)
+        if n < 1 or abs(n * dt - h) > STEP_TOLERANCE * h:
+            raise ValueError(
+                f"communication step h = {h} s: not a multiple of internal_step = {dt} s "
+                f"(within a relative {STEP_TOLERANCE})"
+            )
+        return n
+
+    def step(self, t: float, h: float, commands: Mapping[str, float]) -> None:
+        """Advance from t to t + h (s) with the commands held constant; refuses bad input unchanged.
+
+        `t` must be the model time (after a set_state, the time of that state).
+        """
+        n = self.internal_steps(h)
+        at = as_number(t, f"t = {t!r}: must be a number of seconds")
+        if not abs(at - self.time) <= STEP_TOLERANCE * max(abs(at), h):
+            raise ValueError(f"t = {t} s: the model is at t = {self.time} s (restore a state to go back)")
+        u = self._command_values(t, commands)
+        self._latch(u)
+        self._input[:2].flat = u  # [u_f; u_e; 1]
+        drive = self._gamma @ self._input
+        x, phi = self._x, self._phi
+        lowest, highest = self.params.angle_min, self.params.angle_max
+        angles = x[2].tolist()  # the six angles after each internal step, one after the other (for the body)
+        for _ in range(n):
+            x = phi @ x
+            x += drive
+            row = x[2].tolist()
+            if min(row) < lowest or max(row) > highest:
+                row = self._limit(x, row)
+            angles += row
+        self._x = x
+        self.steps += n
+        self._advance_body(angles, n)
+
+    def _advance_body(self, angles: list[float], n: int) -> None:
+        """Body position over n internal steps with the stance set fixed: each step adds the mean over
+        stance legs of -L (sin phi(t+dt) - sin phi(t)), from the angles before and after each step."""
+        count = int(np.count_nonzero(self.stance))
+        if not count:
+            return
+        share = self.stance * (-self.params.leg_length / count)
+        sines = np.sin(np.array(angles)).reshape(n + 1, len(LEGS))
+        position = self.body_position
+        # vecdot takes each row's dot product with the kernel of `share @ row`: the same sums.
+        for advance in np.vecdot(sines[1:] - sines[:-1], share).tolist():
+            position += advance
+        self.body_position = position
+
+    def _latch(self, u: list[float]) -> None:
+        """Swing on a flexor rising edge (also when the extensor rises too, as `gait.latch` counts
+        co-firing), stance on an extensor rising edge alone; no edge: keep the phase.
+        `u`: the commands in COMMANDS order."""
+        threshold = self.params.command_threshold
+        on = [value > threshold for value in u]
+        was = self.command_on.ravel().tolist()
+        if on == was:  # no command switched on or off: no edge
+            return
+        stance = self.stance.tolist()
+        legs = len(LEGS)
+        for leg in range(legs):
+            if on[leg] and not was[leg]:  # flexor rising
+                stance[leg] = False
+            elif on[legs + leg] and not was[legs + leg]:  # extensor rising
+                stance[leg] = True
+        self.stance = np.array(stance)
+        self.command_on = np.array(on).reshape(2, len(LEGS))
+
+    def _limit(self, x: np.ndarray, angles: list[float]) -> list[float]:
+        """Inelastic joint stops, in place on x (angles = x[2] as a list): an angle beyond a limit is put
+        on it, a velocity pointing outwards is set to 0. Returns the limited angles."""
+        lowest, highest = self.params.angle_min, self.params.angle_max
+        velocity = x[3].tolist()
+        for leg, angle in enumerate(angles):
+            if angle < lowest:
+                angles[leg] = lowest
+                if velocity[leg] < 0:
+                    velocity[leg] = 0.0
+            elif angle > highest:
+                angles[leg] = highest
+                if velocity[leg] > 0:
+                    velocity[leg] = 0.0
+        x[2:] = angles, velocity
+        return angles
+
+    def get_state(self) -> dict:
+        """Everything that determines the future, as plain JSON-able values."""
+        return {
+            "start_time": self.start_time,
+            "steps": self.steps,
+            "activation": self.activation.tolist(),
+            "angle": self.angle.tolist(),
+            "angular_velocity": self.angular_velocity.tolist(),
+            "stance": self.stance.tolist(),
+            "command_on": self.command_on.tolist(),
+            "body_position": self.body_position,
+        }
+
+    def set_state(self, state: Mapping) -> None:
+        """Restore a state from get_state (of a model with the same parameters)."""
+        try:
+            start_time = float(state["start_time"])
+            steps = int(state["steps"])
+            activation = np.array(state["activation"], dtype=float).reshape(2, len(LEGS))
+            angle = np.array(state["angle"], dtype=float).reshape(len(LEGS))
+            velocity = np.array(state["angular_velocity"], dtype=float).reshape(len(LEGS))
+            stance = np.array(state["stance"], dtype=bool).reshape(len(LEGS))
+            command_on = np.array(state["command_on"], dtype=bool).reshape(2, len(LEGS))
+            position = float(state["body_position"])
+        except (KeyError, TypeError, ValueError) as error:
+            raise ValueError(f"leg model state: malformed ({error})") from None
+        self.start_time, self.steps, self.stance, self.command_on = start_time, steps, stance, command_on
+        self._x = np.vstack([activation, angle, velocity])
+        self.body_position = position
+
+def drive(model: LegModel, flexor: np.ndarray, extensor: np.ndarray, hold: float,
+          comm_step: float | None = None) -> LegTrace:
+    """Drive `model` with command rows held `hold` s each; record after every `comm_step` s.
+
+    `flexor[k, leg]`, `extensor[k, leg]` (legs in LEGS order) are in force over
+    [t0 + k hold, t0 + (k+1) hold), t0 the model time: the timing of the CPG FMUs'
+    outputs with hold = update_period. `comm_step` defaults to the internal step and
+    must divide `hold`. The first record is the state before any step.
+    """
+    flexor, extensor = np.asarray(flexor, dtype=float), np.asarray(extensor, dtype=float)
+    if flexor.shape != extensor.shape or flexor.ndim != 2 or flexor.shape[1] != len(LEGS):
+        raise ValueError(f"flexor {flexor.shape} and extensor {extensor.shape}: need two (updates, 6) arrays")
+    comm_step = model.params.internal_step if comm_step is None else comm_step
+    per_hold = round(hold / comm_step)
+    if per_hold < 1 or abs(per_hold * comm_step - hold) > STEP_TOLERANCE * hold:
+        raise ValueError(f"hold = {hold} s: not a multiple of the communication step {comm_step} s")
+    rows = len(flexor) * per_hold + 1
+    time, velocity, position = np.empty(rows), np.empty(rows), np.empty(rows)
+    angle, contact = np.empty((rows, len(LEGS))), np.empty((rows, len(LEGS)))
+    t0 = model.time
+
+    def record(i):
+        time[i], velocity[i], position[i] = model.time, model.body_velocity, model.body_position
+        angle[i], contact[i] = model.angle, model.stance
+
+    record(0)
+    for k in range(len(flexor)):
+        commands = dict(zip(COMMANDS, np.concatenate([flexor[k], extensor[k]])))
+        for j in range(per_hold):
+            i = k * per_hold + j
+            model.step(t0 + i * comm_step, comm_step, commands)
+            record(i + 1)
+    return LegTrace(time, angle, contact, velocity, position)

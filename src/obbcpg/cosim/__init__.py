@@ -1,0 +1,1 @@
+"""Co-simulation: scenarios, the master, recording, input schedules, SSP export, run reports."""

@@ -1,0 +1,445 @@
+"""The co-simulation master: runs a `Scenario` through FMI 2.0 (the FMUs reached through
+`adapter.Fmi2Adapter`).
+
+Fixed communication step h; communication point n is at t_n = start + n * h.
+- Gauss-Seidel: instances step one after the other in connection-graph order; each
+  gets, before its step from t_n, the outputs its sources have just produced at t_n+1.
+- Jacobi: every instance gets the outputs of communication point t_n, then all step.
+  The coupled signals arrive one communication step later than with Gauss-Seidel.
+  At t_0 the inputs get the outputs of initialisation (`initial_exchange`), or keep
+  their start values (initial_exchange = false: what fmpy's SSP master does).
+Scheduled inputs are set at their communication point, before the step that starts there.
+
+One batched get per instance per value type per step, and one batched set when those
+inputs' values changed (bit for bit) since the last set, straight through the FMI
+functions with value-reference arrays and buffers made once: outputs are read into a
+shared store per type, and an instance's inputs are gathered from it (or read in place
+when they sit there in order). FMU log messages are forwarded with
+the instance name. Every path out -- success, FMU error, Python error, Ctrl-C --
+terminates and frees every instance and removes the extracted FMUs.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+import signal
+import threading
+import sys
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter
+from .recorder import Result
+from .system import Scenario, Variable
+
+#: FMI 2.0 status codes, by value.
+STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+
+#: Communication steps between two looks at a pending Ctrl-C.
+INTERRUPT_CHECK_STEPS = 50
+
+#: A log sink: (instance, status name, category, message).
+LogSink = Callable[[str, str, str, str], None]
+
+
+def print_log(instance: str, status: str, category: str, message: str) -> None:
+    """The default log sink: one line on stderr, `[instance] status: message`."""
+    print(f"[{instance}] {status}: {message}", file=sys.stderr)
+
+
+class CoSimulationError(RuntimeError):
+    """An FMU refused a call mid-run. `result` holds the rows recorded before it."""
+
+    def __init__(self, message: str, result: Result):
+        super().__init__(message)
+        self.result = result
+
+
+class _Stepped(Exception):
+    """An FMI call returned discard, error or fatal (internal: turned into CoSimulationError)."""
+
+    def __init__(self, instance: str, function: str, status: int):
+        self.instance, self.function, self.status = instance, function, status
+
+
+def _callbacks(sink: Callable[[str, int, str, str], None]):
+    """fmi2CallbackFunctions whose logger calls sink(instance, status, category, message)."""
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    def logger(env, instance, status, category, message):
+        sink(_text(instance), status, _text(category), _text(message))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(ctypes.byref(callbacks))  # formats the variadic message in C
+    return callbacks
+
+
+def _text(raw) -> str:
+    return raw.decode("utf-8", "replace") if raw else ""
+
+
+class _Store:
+    """One shared value buffer per FMI type; a variable has a fixed slot in its type's store."""
+
+    def __init__(self, slots: dict[str, list[str]]):
+        self.index = {t: {path: i for i, path in enumerate(paths)} for t, paths in slots.items()}
+        self.c = {t: (_C_TYPES[t] * max(1, len(paths)))() for t, paths in slots.items()}
+        self.np = {t: np.ctypeslib.as_array(self.c[t]) for t in slots}
+
+    def view(self, kind: str, first: int, count: int):
+        """A ctypes array aliasing `count` slots of the store from `first` (no copy)."""
+        c_type = _C_TYPES[kind]
+        return (c_type * count).from_buffer(self.c[kind], first * ctypes.sizeof(c_type))
+
+
+class _Slave:
+    """One running FMU instance and its precomputed calls."""
+
+    def __init__(self, name: str, fmu: Fmi2Adapter):
+        self.name = name
+        self.fmu = fmu
+        self.component = None  #: the fmi2Component, once instantiated
+        self.do_step = fmu.do_step
+        #: (set function, vr array, count, buffer, gather indices or None, name, [bytes last set or None])
+        self.sets: list[tuple] = []
+        self.gets: list[tuple] = []  #: (get function, vr array, count, store view, name)
+        self.state = "instantiated"
+
+
+class Master:
+    """Loads the FMUs of a scenario into a temporary folder, runs it, always cleans up.
+
+    Use as a context manager; `run()` returns the Result (or raises CoSimulationError).
+    """
+
+    def __init__(self, scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
+                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None):
+        self.scenario = scenario
+        self.algorithm = scenario.algorithm if algorithm is None else algorithm
+        if self.algorithm not in ("gauss-seidel", "jacobi"):
+            raise ValueError(f"algorithm = {self.algorithm!r}: must be gauss-seidel or jacobi")
+        self.initial_exchange = scenario.initial_exchange if initial_exchange is None else initial_exchange
+        self.log = log
+        self.progress = progress
+        self.messages: list[tuple[str, str, str]] = []
+        self.tmp: Path | None = None
+        self.slaves: dict[str, _Slave] = {}
+
+    # -- set-up and clean-up -----------------------------------------------------------
+    def __enter__(self) -> "Master":
+        previous = self._defer_interrupts()
+        try:
+            self._load()
+        except BaseException:
+            self.close()
+            raise
+        finally:
+            self._restore_interrupts(previous)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _sink(self, instance: str, status: int, category: str, message: str) -> None:
+        label = STATUS[status] if 0 <= status < len(STATUS) else str(status)
+        self.messages.append((instance, label, message))
+        if self.log is not None:
+            try:
+                self.log(instance, label, category, message)
+            except Exception:  # a failing sink must not break the FMU call that logs
+                pass
+
+    def _load(self) -> None:
+        from fmpy import extract
+
+        s = self.scenario
+        self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{s.name}-"))
+        self.callbacks = _callbacks(self._sink)
+        for name in s.order:
+            inst = s.instances[name]
+            folder = self.tmp / name
+            extract(str(inst.fmu), unzipdir=str(folder))
+            fmu = Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+            slave = _Slave(name, fmu)
+            self.slaves[name] = slave
+            self._call(slave, "instantiate", lambda: fmu.instantiate(self.callbacks))
+            slave.component, slave.state = fmu.component, "instantiated"
+            self._call(slave, "setupExperiment", lambda: fmu.setup_experiment(s.start, s.stop))
+            for variable, value in inst.parameters:
+                self._call(slave, f"set {variable.name}",
+                           lambda v=variable, x=value: fmu.set_start(v.type, v.value_reference, x))
+            self._call(slave, "enterInitializationMode", fmu.enter_initialization)
+            slave.state = "initialising"
+            self._call(slave, "exitInitializationMode", fmu.exit_initialization)
+            slave.state = "running"
+            if self.interrupted:
+                raise KeyboardInterrupt
+
+    def _call(self, slave: _Slave, what: str, call) -> None:
+        """A set-up call; an fmpy failure becomes a CoSimulationError-ready _Stepped."""
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            call()
+        except FMICallException as error:
+            raise _Stepped(slave.name, what, error.status) from None
+        except Exception as error:  # fmpy raises bare Exception when instantiate returns NULL
+            raise _Stepped(slave.name, f"{what} ({error})", 3) from None
+
+    def close(self) -> None:
+        """Terminate and free every instance, then remove the extracted FMUs. Never raises."""
+        for slave in reversed(list(self.slaves.values())):
+            if slave.state in ("running", "initialising"):
+                try:
+                    slave.fmu.terminate()
+                except Exception:  # noqa: BLE001 -- tear-down goes on
+                    pass
+            slave.fmu.free()
+            slave.state = "freed"
+        self.slaves = {}
+        if self.tmp is not None:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            self.tmp = None
+
+    # -- the plan: buffers, value references and the calls of one step ------------------
+    def _plan(self) -> None:
+        s = self.scenario
+        connected = {c.target.path: c.source for c in s.connections}
+        scheduled = {v.path: v for change in s.schedule for v, _ in change.values}
+        # Slots: every instance's needed outputs, contiguous per instance and type, then scheduled inputs.
+        needed = {c.source.path for c in s.connections} | {v.path for v in s.record}
+        slots: dict[str, list[str]] = {t: [] for t in _C_TYPES}
+        outputs: dict[str, dict[str, list[Variable]]] = {}
+        for name in s.order:
+            per_type = outputs.setdefault(name, {t: [] for t in _C_TYPES})
+            for v in s.instances[name].outputs():
+                if v.path in needed:
+                    per_type[v.type].append(v)
+                    slots[v.type].append(v.path)
+        for path, v in scheduled.items():
+            slots[v.type].append(path)
+        self.store = store = _Store(slots)
+        for path, v in scheduled.items():
+            store.np[v.type][store.index[v.type][path]] = s.instances[v.instance].start_value(v)
+        for name in s.order:
+            slave = self.slaves[name]
+            for kind, variables in outputs[name].items():
+                if variables:
+                    first = store.index[kind][variables[0].path]
+                    slave.gets.append((slave.fmu.getter(kind), _vrs(variables), len(variables),
+                                       store.view(kind, first, len(variables)), name))
+            inputs: dict[str, list[Variable]] = {t: [] for t in _C_TYPES}
+            for v in s.instances[name].inputs():
+                if v.path in connected:
+                    inputs[v.type].append(v)
+            for kind, variables in inputs.items():
+                if not variables:
+                    continue
+                index = np.array([store.index[kind][connected[v.path].path] for v in variables], dtype=np.intp)
+                if np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+                    buffer, gather = store.view(kind, int(index[0]), len(index)), None
+                else:
+                    buffer = (_C_TYPES[kind] * len(index))()
+                    gather = (store.np[kind], index, np.ctypeslib.as_array(buffer))
+                slave.sets.append((slave.fmu.setter(kind), _vrs(variables), len(variables), buffer, gather, name,
+                                   [None]))
+        # Scheduled inputs: one batched set per instance and type at each change.
+        self.changes = []
+        for change in s.schedule:
+            calls = []
+            by_key: dict[tuple[str, str], list[tuple[Variable, object]]] = {}
+            for v, value in change.values:
+                by_key.setdefault((v.instance, v.type), []).append((v, value))
+            for (name, kind), items in by_key.items():
+                values = (_C_TYPES[kind] * len(items))(*[int(x) if kind != "Real" else x for _, x in items])
+                fn = self.slaves[name].fmu.setter(kind)
+                slots_ = [(kind, store.index[kind][v.path], value) for v, value in items]
+                calls.append((fn, self.slaves[name].component, _vrs([v for v, _ in items]), len(items), values,
+                              name, slots_))
+            self.changes.append((change.point, calls))
+        # Recorded columns: (store, its slots, the result columns they go to), per type.
+        self.columns = []
+        for kind in _C_TYPES:
+            columns = [c for c, v in enumerate(s.record) if v.type == kind]
+            if columns:
+                slots = np.array([store.index[kind][s.record[c].path] for c in columns], dtype=np.intp)
+                self.columns.append((store.np[kind], slots, np.array(columns, dtype=np.intp)))
+        if self.algorithm == "gauss-seidel":
+            self.phases = [([(self.slaves[n].component, *x) for x in self.slaves[n].sets],
+                            [self.slaves[n]]) for n in s.order]
+        else:
+            self.phases = [([(self.slaves[n].component, *x) for n in s.order for x in self.slaves[n].sets],
+                            [self.slaves[n] for n in s.order])]
+
+    # -- running -------------------------------------------------------------------------
+    def run(self) -> Result:
+        """Run from start to stop. Raises CoSimulationError (with the partial Result) when an FMU fails."""
+        s = self.scenario
+        self._plan()
+        names = tuple(v.path for v in s.record)
+        times = np.array([s.time(r * s.record_every) for r in range(s.rows)])
+        self.result = Result(s, names, tuple(v.type for v in s.record), times, np.zeros((s.rows, len(names))),
+                             messages=self.messages)
+        # Each record copies the stores whole (one copy per type); the columns are picked out at the end.
+        self._raw = [(store, np.zeros((s.rows, len(store))), slots, columns) for store, slots, columns in self.columns]
+        every = s.record_every
+        changes = dict(self.changes)
+        checks = range(INTERRUPT_CHECK_STEPS, s.steps, INTERRUPT_CHECK_STEPS)
+        boundaries = sorted(set(changes) | set(self._progress_points()) | set(checks) | {s.steps})
+        n = 0
+        previous = self._defer_interrupts()
+        try:
+            for slave in self.slaves.values():
+                for fn, vr, count, view, name in slave.gets:
+                    _check(fn(slave.component, vr, count, view), name, fn)
+            self._record(0)
+            if self.algorithm == "jacobi" and not self.initial_exchange:
+                # No exchange at the start: the first step runs on the inputs' start values.
+                self._steps(0, 1, [([], phase[1]) for phase in self.phases])
+                n = 1
+            for end in boundaries:
+                if self.interrupted:
+                    raise KeyboardInterrupt
+                if end > n:
+                    self._steps(n, end, self.phases)
+                    n = end
+                if end in changes:
+                    self._apply(changes[end])
+                    if end % every == 0:
+                        self._record(end // every)  # the row shows the scheduled inputs now in force
+                if self.progress is not None:
+                    self.progress(n / s.steps)
+            if self.interrupted:
+                raise KeyboardInterrupt
+        except _Stepped as failure:
+            raise self._failure(failure) from None
+        finally:
+            self._fill()
+            self._restore_interrupts(previous)
+        return self.result
+
+    # Ctrl-C must not raise inside an FMU's Python code (pythonfmu turns it into a fatal
+    # error that corrupts the interpreter): while FMUs are loaded or stepped it is only
+    # noted, and raised between FMI calls.
+    def _defer_interrupts(self):
+        self.interrupted = False
+        if threading.current_thread() is threading.main_thread():
+            return signal.signal(signal.SIGINT, self._note_interrupt)
+        return None
+
+    @staticmethod
+    def _restore_interrupts(previous) -> None:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+
+    def _note_interrupt(self, signum, frame) -> None:
+        self.interrupted = True
+
+    def _progress_points(self) -> list[int]:
+        if self.progress is None:
+            return []
+        steps = self.scenario.steps
+        return [steps * i // 100 for i in range(1, 100) if steps * i // 100 > 0]
+
+    def _apply(self, calls) -> None:
+        """Set the scheduled inputs of one change (one batched call per instance and type)."""
+        store = self.store.np
+        for fn, component, vr, count, values, name, slots in calls:
+            _check(fn(component, vr, count, values), name, fn)
+            for kind, index, value in slots:
+                store[kind][index] = value
+
+    def _record(self, row: int) -> None:
+        for store, raw, _, _ in self._raw:
+            raw[row] = store
+        self.result.rows = row + 1
+
+    def _fill(self) -> None:
+        """The recorded columns of the rows so far, from the copies of the stores."""
+        rows = self.result.rows
+        for _, raw, slots, columns in self._raw:
+            self.result.values[:rows, columns] = raw[:rows][:, slots]
+
+    def _steps(self, n0: int, n1: int, phases) -> None:
+        """Communication steps n0 .. n1-1, recording after each step that ends on a recorded point."""
+        s = self.scenario
+        start, h, every = s.start, s.step, s.record_every
+        take, record = np.take, self._record
+        n = n0
+        try:
+            for n in range(n0, n1):
+                t = start + n * h
+                for sets, slaves in phases:
+                    for component, fn, vr, count, buffer, gather, name, last in sets:
+                        if gather is not None:
+                            take(gather[0], gather[1], out=gather[2])
+                        values = bytes(buffer)
+                        if values != last[0]:  # an input keeps its value until set: set only a change
+                            status = fn(component, vr, count, buffer)
+                            if status > 1:
+                                raise _Stepped(name, fn.__name__, status)
+                            last[0] = values
+                    for slave in slaves:
+                        component = slave.component
+                        status = slave.do_step(component, t, h, 1)
+                        if status > 1:
+                            raise _Stepped(slave.name, "fmi2DoStep", status)
+                        for fn, vr, count, view, name in slave.gets:
+                            status = fn(component, vr, count, view)
+                            if status > 1:
+                                raise _Stepped(name, fn.__name__, status)
+                if (n + 1) % every == 0:
+                    record((n + 1) // every)
+        except _Stepped as failure:
+            failure.point = n
+            raise
+
+    def _failure(self, failure: _Stepped) -> CoSimulationError:
+        s = self.scenario
+        slave = self.slaves.get(failure.instance)
+        if slave is not None and failure.status >= 3:
+            slave.state = "error" if failure.status == 3 else "fatal"
+        own = [m for inst, status, m in self.messages if inst == failure.instance and status in ("error", "fatal")]
+        status = STATUS[failure.status] if 0 <= failure.status < len(STATUS) else str(failure.status)
+        result = getattr(self, "result", None)
+        point = getattr(failure, "point", None)
+        where = "" if point is None else f" in the step from t = {s.time(point):g} s"
+        message = (f"{failure.instance}: {failure.function}{where} returned {status}"
+                   + (f": {own[-1]}" if own else " (the FMU logged no message)"))
+        if result is None:
+            result = Result(s, (), (), np.zeros(0), np.zeros((0, 0)), messages=self.messages)
+        result.error = message
+        return CoSimulationError(message, result)
+
+
+def _vrs(variables: list[Variable]):
+    return (ctypes.c_uint * len(variables))(*[v.value_reference for v in variables])
+
+
+def _check(status: int, instance: str, fn) -> None:
+    if status > 1:
+        raise _Stepped(instance, getattr(fn, "__name__", "FMI call"), status)
+
+
+def run_scenario(scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
+                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None) -> Result:
+    """Run a scenario (from `load_scenario`) and return what it recorded.
+
+    `algorithm` and `initial_exchange` override the scenario's. FMU messages go to `log`
+    (default: stderr, `[instance] status: message`; None keeps them only in
+    `Result.messages`). `progress(fraction)` is called about a hundred times.
+    Raises CoSimulationError, carrying the rows recorded so far, when an FMU fails;
+    the FMUs are freed and their folders removed in every case.
+    """
+    with Master(scenario, algorithm, initial_exchange, log, progress) as master:
+        return master.run()

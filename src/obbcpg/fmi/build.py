@@ -1,0 +1,180 @@
+"""Building the Python-flavour FMUs: each carries its own private copy of the model core.
+
+Every FMU folder `fmu_src/<Name>/` (found by its `fmu.toml`) holds the pythonfmu script
+`<Name>.py`. The FMU bundles the modules of `obbcpg` the script imports (found by
+following imports, across subpackages) as a package named `_obbcpg_<hash of their
+source>`, and the script's `obbcpg` imports are rewritten to that name. So an FMU runs the
+same whether or not the host process has `obbcpg` installed or imported (two FMUs that
+carried same-named modules would collide in one process), and two FMUs built from the
+same source share one copy. The manifest and its data files go under `resources/`.
+
+An FMU whose sources (script, manifest, bundled modules, data, pythonfmu version) are
+unchanged since its last build is left as it is (`force` rebuilds): its fingerprint is kept
+in `resources/obbcpg_fingerprint.txt`.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import re
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+
+from ..paths import BUILD, REPO
+from .catalog import discover
+from .declarations import MANIFEST, FmuDeclaration
+from .slave import DATA
+
+PACKAGE = Path(__file__).resolve().parents[1]
+#: What an FMU needs from the importing Python besides the standard library (requirements.txt).
+RUNTIME_REQUIREMENTS = ("numpy>=2.0",)
+FINGERPRINT = "obbcpg_fingerprint.txt"
+
+_IMPORT = re.compile(r"^(\s*)(from|import) obbcpg\b", re.MULTILINE)
+
+
+def _module_file(dotted: str) -> Path:
+    """obbcpg.a.b -> its source file."""
+    path = PACKAGE.joinpath(*dotted.split(".")[1:])
+    return path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+
+
+def _imports(path: Path, dotted: str) -> list[str]:
+    """The obbcpg modules one file imports (absolute or relative), as dotted names."""
+    package = dotted if path.name == "__init__.py" else dotted.rpartition(".")[0]
+    out = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if not isinstance(node, ast.ImportFrom):
+            continue
+        if node.level:
+            base = package.split(".")[: len(package.split(".")) - node.level + 1]
+            module = ".".join(base + ([node.module] if node.module else []))
+        else:
+            module = node.module or ""
+        if not module.startswith("obbcpg"):
+            continue
+        for alias in node.names:  # `from obbcpg.core import network` names a module
+            if _module_file(f"{module}.{alias.name}").exists():
+                out.append(f"{module}.{alias.name}")
+        out.append(module)
+    return out
+
+
+def core_modules(script: Path) -> list[Path]:
+    """The obbcpg source files the script needs (relative to the package), with every
+    package __init__ on the way."""
+    wanted: set[str] = set()
+    todo = _imports(script, "")
+    while todo:
+        name = todo.pop()
+        if name in wanted:
+            continue
+        wanted.add(name)
+        todo.extend(_imports(_module_file(name), name))
+    parts = {p for name in wanted for p in [".".join(name.split(".")[:i]) for i in range(1, name.count(".") + 2)]}
+    return sorted(_module_file(name).relative_to(PACKAGE) for name in parts)
+
+
+def vendor_name(modules: list[Path]) -> str:
+    """`_obbcpg_` plus a hash of the bundled sources: one name per distinct core."""
+    digest = hashlib.sha256()
+    for name in modules:
+        digest.update(str(name).encode() + b"\0" + (PACKAGE / name).read_bytes())
+    return f"_obbcpg_{digest.hexdigest()[:12]}"
+
+
+def _sources(declaration: FmuDeclaration, modules: list[Path], repo: Path) -> list[tuple[str, Path]]:
+    """(name, path) of everything an FMU is built from."""
+    folder = declaration.folder
+    files = [(f.name, f) for f in sorted(folder.iterdir()) if f.suffix in (".py", ".toml")]
+    shared = (folder / MANIFEST).read_text()
+    if "variables_from" in shared:
+        files += [(f.name, f) for f in sorted((folder.parent / "_shared").glob("*.toml"))]
+    return files + [(str(m), PACKAGE / m) for m in modules] + [(d, repo / d) for d in declaration.data]
+
+
+def fingerprint(declaration: FmuDeclaration, modules: list[Path], repo: Path) -> str:
+    """A hash of everything an FMU is built from."""
+    import pythonfmu
+
+    digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\0{RUNTIME_REQUIREMENTS}\0".encode())
+    for name, path in _sources(declaration, modules, repo):
+        digest.update(name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+def built_fingerprint(fmu: Path) -> str | None:
+    """The fingerprint an existing FMU was built with, if it has one."""
+    try:
+        with zipfile.ZipFile(fmu) as archive:
+            return archive.read(f"resources/{FINGERPRINT}").decode().strip()
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+
+
+def flat_manifest(declaration: FmuDeclaration) -> str:
+    """The manifest as the FMU carries it: `variables_from` inlined, so it stands alone."""
+    text = (declaration.folder / MANIFEST).read_text()
+    match = re.search(r'^variables_from\s*=\s*"([^"]+)"\s*$', text, re.MULTILINE)
+    if not match:
+        return text
+    shared = (declaration.folder / match.group(1)).read_text()
+    return text[:match.start()] + text[match.end():] + "\n" + shared
+
+
+def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = REPO) -> list[Path]:
+    """Write what an FMU's slave reads at run time into `folder` (its resources/): the manifest,
+    standing alone, and the data files under data/. Returns the top-level entries written."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / MANIFEST).write_text(flat_manifest(declaration))
+    for item in declaration.data:
+        copy = folder / DATA / item
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(repo / item, copy)
+    return [folder / MANIFEST] + ([folder / DATA] if declaration.data else [])
+
+
+def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force: bool = False) -> tuple[Path, bool]:
+    """Build one FMU into `dest` unless it is up to date; return its path and whether it was built."""
+    from pythonfmu.builder import FmuBuilder
+
+    name = declaration.model_name
+    script = declaration.folder / f"{name}.py"
+    if not script.is_file():
+        raise ValueError(f"{name}: script {script} not found")
+    modules = core_modules(script)
+    package = vendor_name(modules)
+    stamp = fingerprint(declaration, modules, repo)
+    target = dest / f"{name}.fmu"
+    if not force and built_fingerprint(target) == stamp:
+        return target, False
+    with tempfile.TemporaryDirectory(prefix="obbcpg_build_") as tmp:
+        work = Path(tmp)
+        for module in modules:
+            copy = work / package / module
+            copy.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(PACKAGE / module, copy)
+        staged = work / script.name
+        staged.write_text(_IMPORT.sub(rf"\1\2 {package}", script.read_text()))
+        (work / "requirements.txt").write_text("\n".join(RUNTIME_REQUIREMENTS) + "\n")
+        (work / FINGERPRINT).write_text(stamp + "\n")
+        project = [work / package, work / "requirements.txt", work / FINGERPRINT,
+                   *stage_resources(declaration, work, repo)]
+        dest.mkdir(parents=True, exist_ok=True)
+        return Path(FmuBuilder.build_FMU(
+            staged, dest=target, project_files=project,
+            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+        )), True
+
+
+def build(names: list[str] | None = None, dest: Path = BUILD, force: bool = False) -> list[tuple[Path, bool]]:
+    """Build the named FMUs (default: every folder of fmu_src/); (path, built) for each."""
+    known = discover()
+    for name in names or ():
+        if name not in known:
+            raise ValueError(f"unknown FMU {name!r}; known: {', '.join(known)}")
+    chosen = [known[n] for n in names] if names else list(known.values())
+    return [build_fmu(declaration, dest, force=force) for declaration in chosen]

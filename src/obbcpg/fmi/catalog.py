@@ -1,0 +1,43 @@
+"""The project's FMUs: every folder of fmu_src/ that holds an fmu.toml is one.
+
+The builder, the checker, the reference generator and the run report find FMUs here,
+by model name, so that adding an FMU is adding a folder.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from ..core.network import NetworkModel, load
+from ..paths import FMU_SRC, REPO
+from .declarations import MANIFEST, FmuDeclaration, load_declaration
+
+
+def discover(source: Path = FMU_SRC) -> dict[str, FmuDeclaration]:
+    """Model name -> declaration of every FMU folder (one holding fmu.toml), sorted by name."""
+    found = {}
+    for manifest in sorted(source.glob(f"*/{MANIFEST}")):
+        declaration = load_declaration(manifest.parent)
+        if declaration.model_name != manifest.parent.name:
+            raise ValueError(f"{manifest}: model_name = {declaration.model_name!r} must be the folder's name")
+        found[declaration.model_name] = declaration
+    return found
+
+
+@lru_cache(maxsize=None)
+def _catalog(source: Path) -> dict[str, FmuDeclaration]:
+    return discover(source)
+
+
+def declaration_of(model_name: str) -> FmuDeclaration | None:
+    """The declaration of one of our FMUs by its model name, None for an FMU that is not ours."""
+    return _catalog(FMU_SRC).get(model_name)
+
+
+def network_of(model_name: str) -> NetworkModel | None:
+    """The network a CPG FMU is built from, None if the FMU has none or is not ours."""
+    declaration = declaration_of(model_name)
+    if declaration is None or declaration.network is None:
+        return None
+    return load(REPO / declaration.network)

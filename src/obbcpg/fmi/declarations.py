@@ -1,0 +1,240 @@
+"""The variables of an FMU, declared once in `fmu_src/<Name>/fmu.toml` for every flavour.
+
+The pythonfmu flavour registers them at instantiation; the native flavour's
+modelDescription.xml and generated C header come from the same list. A manifest holds:
+
+    model_name = "HexapodCpg"
+    kind = "network_cpg"               # obb | network_cpg | legs: which model it is
+    description = "..."
+    network = "models/hexapod.toml"   # optional: the network of a CPG; its legs expand {leg}
+    leg_parameters = "models/legs.toml" # optional: expands each = "leg_parameter"
+    data = ["models/hexapod.toml"]     # files the FMU carries under resources/data/
+    variables_from = "../_shared/network_cpg.toml"  # optional: [[variables]] of a shared file
+
+    [[variables]]
+    name = "flexor_{leg}"              # "{leg}": one variable per leg of the network
+    causality = "output"               # parameter | input | output
+    type = "Real"                      # Real | Integer | Boolean | String
+    start = 0.0
+    unit = "1"                         # Real only; a unit of UNITS
+    check = "discrete"                 # outputs: discrete | held | continuous (the checker's rule)
+    description = "flexor neuron of leg {leg}: 1.0 firing, 0.0 silent"
+
+    [[variables]]
+    each = "leg_parameter"             # one Real parameter per entry of leg_parameters
+
+In names, descriptions and String starts, {leg} expands to each leg of the network (in
+its file's order), {network} to the network file, {presets} to its presets and
+{first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
+type and `check`: parameters are fixed, Real inputs continuous, other inputs discrete,
+outputs discrete unless `check = "continuous"`.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..core import legs as leg_model
+from ..core.network import load as load_network
+
+MANIFEST = "fmu.toml"
+#: SI base-unit exponents of every unit an obbcpg FMU declares (UnitDefinitions).
+UNITS: dict[str, dict[str, int]] = {
+    "1": {},
+    "s": {"s": 1},
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "kg": {"kg": 1},
+}
+TYPES = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+CAUSALITIES = ("parameter", "input", "output")
+CHECKS = ("discrete", "held", "continuous")
+#: The models an FMU can hold: one OBB, a network CPG of a network file, the leg model.
+KINDS = ("obb", "network_cpg", "legs")
+_KEYS = {"name", "causality", "type", "start", "unit", "check", "description", "each"}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable as every flavour declares it."""
+
+    name: str
+    type: str  #: Real, Integer, Boolean or String
+    causality: str  #: parameter, input or output
+    variability: str  #: fixed, discrete or continuous
+    start: Any  #: start value (of the type's Python class)
+    unit: str | None
+    description: str
+    vr: int  #: value reference: position in the declaration
+    check: str | None = None  #: outputs: how the checker compares it (discrete, held, continuous)
+
+
+@dataclass(frozen=True)
+class FmuDeclaration:
+    """An FMU's manifest with its variables expanded."""
+
+    model_name: str
+    kind: str  #: one of KINDS
+    description: str
+    folder: Path
+    data: tuple[str, ...]  #: repository-relative files carried under resources/data/
+    network: str | None  #: repository-relative network file of a CPG
+    leg_parameters: str | None
+    variables: tuple[Variable, ...]
+
+    def variable(self, name: str) -> Variable:
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    @property
+    def checks(self) -> dict[str, str]:
+        """Output name -> checker rule."""
+        return {v.name: v.check for v in self.variables if v.causality == "output"}
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """The units its Reals use, sorted."""
+        return tuple(sorted({v.unit for v in self.variables if v.unit}))
+
+
+def _fail(where: str, message: str) -> ValueError:
+    return ValueError(f"{where}: {message}")
+
+
+def _variability(causality: str, kind: str, check: str | None) -> str:
+    if causality == "parameter":
+        return "fixed"
+    if causality == "input":
+        return "continuous" if kind == "Real" else "discrete"
+    return "continuous" if check == "continuous" else "discrete"
+
+
+def _typed(value: Any, kind: str, where: str) -> Any:
+    python = TYPES[kind]
+    if python is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if type(value) is not python:
+        raise _fail(where, f"start = {value!r} is not a {kind}")
+    return value
+
+
+def _leg_parameter_entries(path: Path) -> list[dict]:
+    """One parameter entry per leg-model parameter: value, unit, meaning and source."""
+    params = leg_model.load_leg_params(path)
+    sources = leg_model.parameter_sources(path)
+    return [{"name": name, "causality": "parameter", "type": "Real", "start": value,
+             "unit": leg_model.UNITS[name], "description": f"{leg_model.MEANINGS[name]}. Default: {sources[name]}"}
+            for name, value in params.as_dict().items()]
+
+
+def _fill(entry: dict, words: dict[str, str]) -> dict:
+    """The entry with the network's words put into its name, description and String start."""
+    out = dict(entry)
+    for key in ("name", "description", "start"):
+        if isinstance(out.get(key), str):
+            out[key] = out[key].format(**words)
+    return out
+
+
+def _expand(entries: list, legs: tuple[str, ...] | None, words: dict[str, str], leg_parameters: Path | None,
+            where: str) -> list[dict]:
+    out = []
+    for i, entry in enumerate(entries):
+        at = f"{where} variables[{i}]"
+        if not isinstance(entry, dict):
+            raise _fail(at, "must be a table")
+        unknown = set(entry) - _KEYS
+        if unknown:
+            raise _fail(at, f"unknown key {sorted(unknown)[0]!r}")
+        if entry.get("each") == "leg_parameter":
+            if leg_parameters is None:
+                raise _fail(at, "each = 'leg_parameter' needs leg_parameters in the manifest")
+            out.extend(_leg_parameter_entries(leg_parameters))
+        elif "{leg}" in str(entry.get("name", "")):
+            if legs is None:
+                raise _fail(at, "{leg} in a name needs a network in the manifest")
+            out.extend(_fill(entry, {**words, "leg": leg}) for leg in legs)
+        elif "each" in entry:
+            raise _fail(at, f"each = {entry['each']!r}: only 'leg_parameter' is known")
+        else:
+            out.append(_fill(entry, words))
+    return out
+
+
+def _variable(entry: dict, vr: int, where: str) -> Variable:
+    at = f"{where} {entry.get('name', '?')}"
+    name, causality, kind = entry.get("name"), entry.get("causality"), entry.get("type")
+    if not isinstance(name, str) or not name.isidentifier():
+        raise _fail(at, f"name = {name!r}: must be an identifier")
+    if causality not in CAUSALITIES:
+        raise _fail(at, f"causality = {causality!r}: must be one of {', '.join(CAUSALITIES)}")
+    if kind not in TYPES:
+        raise _fail(at, f"type = {kind!r}: must be one of {', '.join(TYPES)}")
+    unit = entry.get("unit")
+    if unit is not None and (kind != "Real" or unit not in UNITS):
+        raise _fail(at, f"unit = {unit!r}: only Reals carry a unit, one of {', '.join(UNITS)}")
+    check = entry.get("check")
+    if causality == "output" and check not in CHECKS:
+        raise _fail(at, f"check = {check!r}: an output needs one of {', '.join(CHECKS)}")
+    if causality != "output" and check is not None:
+        raise _fail(at, "check is for outputs only")
+    if check in ("held", "continuous") and kind != "Real":
+        raise _fail(at, f"check = {check!r} needs a Real")
+    return Variable(name=name, type=kind, causality=causality, variability=_variability(causality, kind, check),
+                    start=_typed(entry.get("start"), kind, at), unit=unit,
+                    description=str(entry.get("description", "")), vr=vr, check=check)
+
+
+def load_declaration(folder: str | Path, data_root: str | Path | None = None) -> FmuDeclaration:
+    """Read `folder/fmu.toml`; the files it names are found under `data_root` (default: the
+    repository, two folders up: fmu_src/<Name>/ -> .). ValueError naming the file and entry."""
+    folder = Path(folder)
+    path = folder / MANIFEST
+    root = Path(data_root) if data_root is not None else folder.resolve().parent.parent
+    try:
+        with open(path, "rb") as stream:
+            data = tomllib.load(stream)
+    except tomllib.TOMLDecodeError as error:
+        raise _fail(str(path), f"not valid TOML ({error})") from None
+    where = str(path)
+    name = data.get("model_name")
+    if not isinstance(name, str) or not name.isidentifier():
+        raise _fail(where, f"model_name = {name!r}: must be an identifier")
+    kind = data.get("kind")
+    if kind not in KINDS:
+        raise _fail(where, f"kind = {kind!r}: must be one of {', '.join(KINDS)}")
+    network = data.get("network")
+    legs, words = None, {}
+    if network:
+        net = load_network(root / network)
+        legs = net.legs
+        words = {"network": network, "presets": ", ".join(net.preset_names), "first_preset": net.preset_names[0]}
+    entries = list(data.get("variables", []))
+    shared = data.get("variables_from")
+    if shared:
+        with open(folder / shared, "rb") as stream:
+            entries = tomllib.load(stream).get("variables", []) + entries
+    leg_parameters = data.get("leg_parameters")
+    entries = _expand(entries, legs, words, root / leg_parameters if leg_parameters else None, where)
+    variables = tuple(_variable(entry, vr, where) for vr, entry in enumerate(entries))
+    names = [v.name for v in variables]
+    duplicate = next((n for n in names if names.count(n) > 1), None)
+    if duplicate:
+        raise _fail(where, f"variable {duplicate!r} is declared twice")
+    carried = tuple(data.get("data", ()))
+    for needed in (network, leg_parameters):
+        if needed and needed not in carried:
+            raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
+    return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
+                          data=carried, network=network, leg_parameters=leg_parameters, variables=variables)

@@ -1,0 +1,143 @@
+"""The version-neutral part of every Python-flavour FMU: declare, start, advance, publish.
+
+A model slave knows nothing of pythonfmu or of an FMI version. It reads its variables
+from the FMU's declaration (`fmu.toml`, see `declarations`), keeps each as an attribute
+named like it, and says how to build its model from the parameters (`start`), how to
+advance it (`advance`), what to show (`publish`) and what its internal state is. An FMI
+binding (`pythonfmu2` for FMI 2.0) mixes it in and supplies `log(message)`,
+`instance_name`, `modelName` and `resources`. Errors never leave the FMI calls: they are
+logged as one line naming the instance and refused through the call's status.
+
+Timing of discrete CPG updates: see `obbcpg.core.timing`.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import abstractmethod
+from pathlib import Path
+from typing import Any
+
+from ..core.params import check_update_period
+from ..core.timing import last_update_within
+from .declarations import FmuDeclaration, load_declaration
+
+#: Inside a built FMU: where the manifest and the data files are, under resources/.
+DATA = "data"
+
+
+def carried_declaration(resources: str | Path) -> FmuDeclaration:
+    """The declaration an FMU carries in its resources folder."""
+    return load_declaration(Path(resources), data_root=Path(resources) / DATA)
+
+
+class Slave:
+    """The model side of an FMU. Subclasses implement `start()`, `advance(t, h)`, `publish()`,
+    `model_state()` and `restore_model(state)`."""
+
+    declaration: FmuDeclaration
+    resources: str
+    instance_name: str
+    modelName: str
+
+    def declare(self) -> None:
+        """Read the carried declaration; every variable becomes an attribute holding its start."""
+        self.declaration = carried_declaration(self.resources)
+        self.start_time = 0.0  #: s, from setupExperiment
+        self._refusal: str | None = None  #: why initialisation failed, if it did
+        for variable in self.declaration.variables:
+            setattr(self, variable.name, variable.start)
+
+    def data_file(self, relative: str) -> Path:
+        """A file the FMU carries (a repository-relative path of the manifest's `data`)."""
+        return Path(self.resources) / DATA / relative
+
+    # -- what the binding calls --------------------------------------------------------------
+    def fail(self, what: str, error: Exception) -> str:
+        """Log `error` as one line naming the instance; return the line."""
+        message = f"{self.modelName} '{self.instance_name}': {error}; {what}"
+        self.log_error(message)
+        return message
+
+    def initialise(self) -> bool:
+        """Build the model from the parameters; False (logged) when they are refused."""
+        self._refusal = None
+        try:
+            self.start()
+            self.publish()
+        except Exception as error:  # noqa: BLE001 -- nothing may escape to the FMI layer
+            self._refusal = self.fail("initialisation refused", error)
+        return self._refusal is None
+
+    def step(self, current_time: float, step_size: float) -> bool:
+        """One communication step; False (logged, state kept) when it is refused."""
+        if self._refusal:
+            self.log_error(f"{self._refusal}; no step is possible")
+            return False
+        try:
+            if self.advance(current_time, step_size) is not False:
+                self.publish()
+        except Exception as error:  # noqa: BLE001
+            self.fail(f"step from t = {current_time:g} s refused, state kept", error)
+            return False
+        return True
+
+    @abstractmethod
+    def log_error(self, message: str) -> None:
+        """Send one error line to the host's logger (the binding's job)."""
+
+    # -- what a model provides ------------------------------------------------------------
+    @abstractmethod
+    def start(self) -> None:
+        """Check the parameters and build the model (ValueError naming a bad one)."""
+
+    @abstractmethod
+    def advance(self, t: float, h: float) -> bool | None:
+        """Advance the model over (t, t + h] s; raise ValueError, before changing anything, to refuse.
+        Return False when nothing changed (the outputs are then not published again)."""
+
+    @abstractmethod
+    def publish(self) -> None:
+        """Copy the model's state to the output variables."""
+
+    @abstractmethod
+    def model_state(self) -> Any:
+        """Everything that determines the model's future, JSON-serialisable."""
+
+    @abstractmethod
+    def restore_model(self, state: Any) -> None:
+        """Restore a `model_state()`."""
+
+
+class CpgSlave(Slave):
+    """A CPG of discrete updates: subclasses give `make_cpg()` and `reversibilities_in_force()`."""
+
+    def start(self) -> None:
+        check_update_period(self.update_period)
+        self.cpg = self.make_cpg()
+
+    def advance(self, t: float, h: float) -> bool | None:
+        if not (math.isfinite(h) and h >= 0):
+            raise ValueError(f"step size h = {h!r}: must be finite and >= 0")
+        last = last_update_within(t + h - self.start_time, self.update_period)
+        if last <= self.cpg.k:
+            return False  # no update inside the step: the outputs stay as published
+        # Inputs are constant over the step: check them before the first update.
+        r = self.reversibilities_in_force(self.start_time + (self.cpg.k + 1) * self.update_period)
+        for _ in range(last - self.cpg.k):
+            self.cpg.step(r)
+        return None
+
+    def model_state(self) -> Any:
+        return self.cpg.get_state()
+
+    def restore_model(self, state: Any) -> None:
+        self.cpg.set_state(state)
+
+    @abstractmethod
+    def make_cpg(self):
+        """A `FastCpg` built from the parameters."""
+
+    @abstractmethod
+    def reversibilities_in_force(self, t: float) -> tuple[int, ...]:
+        """Per-neuron reversibilities from parameters and inputs; ValueError naming one <= 0 at t (s)."""

@@ -1,0 +1,69 @@
+"""The benchmarks run (smoke sizes) and their traces-identical checks hold, and can fail.
+No timing is asserted: speed is measured by `make bench`, not tested."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import BUILT, REPO  # noqa: E402
+
+sys.path.insert(0, str(REPO / "bench"))
+
+import monolithic  # noqa: E402
+import run as bench  # noqa: E402
+import scaling  # noqa: E402
+from obbcpg.core.exact import ExactCpg  # noqa: E402
+from obbcpg.cosim.master import run_scenario  # noqa: E402
+from obbcpg.cosim.ssp import export_ssp, simulate_exported  # noqa: E402
+
+
+def test_smoke_run_writes_the_table(fmus, tmp_path):
+    out = tmp_path / "results.md"
+    done = subprocess.run([sys.executable, str(REPO / "bench" / "run.py"), "--smoke", "--no-build", "--fmus", str(BUILT),
+                           "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    text = out.read_text()
+    for row in ("simulate_ssp / ours", "ours / monolithic", "growth exponent", "legs doStep", "master's own work",
+                "numpy", "pythonfmu"):
+        assert row in text, row
+
+
+@pytest.fixture(scope="module")
+def short(fmus, tmp_path_factory):
+    return bench.scenario_for(0.6, tmp_path_factory.mktemp("bench"), BUILT)
+
+
+def test_monolithic_loop_equals_the_cosimulation_and_the_check_sees_a_shift(short):
+    mono = monolithic.run(short)
+    assert monolithic.differences(mono, run_scenario(short, algorithm="jacobi", initial_exchange=False, log=None)) == []
+    # Gauss-Seidel passes each command one step earlier: the legs move differently, the CPG does not.
+    shifted = monolithic.differences(mono, run_scenario(short, algorithm="gauss-seidel", log=None))
+    assert "legs.angle_L1" in shifted and not any(name.startswith("cpg.") for name in shifted)
+
+
+def test_fmpy_check_is_bit_exact(short, tmp_path):
+    result = run_scenario(short, algorithm="jacobi", initial_exchange=False, log=None)
+    theirs = simulate_exported(short, export_ssp(short, tmp_path / "short.ssp"))
+    bench.check_same_as_fmpy(short, result, theirs)
+    theirs["legs.body_position"][7] = np.nextafter(theirs["legs.body_position"][7], 1.0)  # one ulp off
+    with pytest.raises(bench.CheckFailed, match="legs.body_position"):
+        bench.check_same_as_fmpy(short, result, theirs)
+
+
+@pytest.mark.parametrize("legs, r_flexor", [(4, 1), (6, 5), (10, 3)])
+def test_ring_networks_start_without_deadlock(legs, r_flexor):
+    topology, r, potentials = scaling.ring_network(legs, r_flexor, 1)
+    cpg = ExactCpg(topology, r, potentials)
+    fired = np.zeros(len(topology.neurons), dtype=int)
+    for _ in range(4 * (r_flexor + 1)):
+        fired += cpg.step()
+    assert fired.min() > 0  # every neuron fires within a few periods
+
+
+def test_ring_network_refuses_odd_sizes():
+    with pytest.raises(ValueError, match="legs = 5"):
+        scaling.ring_network(5)

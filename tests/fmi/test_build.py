@@ -1,0 +1,63 @@
+"""`obbcpg build`: every folder of fmu_src/ is an FMU, rebuilt only when what it is built from changed."""
+
+import shutil
+import subprocess
+import sys
+import zipfile
+
+from obbcpg.fmi import build as fmubuild
+from obbcpg.fmi.catalog import discover
+from obbcpg.fmi.declarations import load_declaration
+from obbcpg.paths import FMU_SRC, REPO
+
+
+def build(dest, *extra):
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(dest), *extra],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.strip()
+
+
+def test_every_folder_with_a_manifest_is_an_fmu():
+    assert list(discover()) == ["HexapodCpg", "LegDynamics", "ObbCpg", "QuadrupedCpg"]
+    assert sorted(p.name for p in FMU_SRC.iterdir() if (p / "fmu.toml").is_file()) == list(discover())
+
+
+def test_an_unchanged_fmu_is_not_rebuilt_and_force_rebuilds_it(tmp_path):
+    assert build(tmp_path) == f"built {tmp_path / 'ObbCpg.fmu'}"
+    first = (tmp_path / "ObbCpg.fmu").read_bytes()
+    assert build(tmp_path) == f"up to date {tmp_path / 'ObbCpg.fmu'}"
+    assert (tmp_path / "ObbCpg.fmu").read_bytes() == first
+    assert build(tmp_path, "--force") == f"built {tmp_path / 'ObbCpg.fmu'}"
+
+
+def test_a_changed_manifest_changes_the_fingerprint(tmp_path):
+    repo = tmp_path / "repo"
+    shutil.copytree(FMU_SRC / "ObbCpg", repo / "fmu_src" / "ObbCpg")
+    declaration = load_declaration(repo / "fmu_src" / "ObbCpg")
+    modules = fmubuild.core_modules(repo / "fmu_src" / "ObbCpg" / "ObbCpg.py")
+    before = fmubuild.fingerprint(declaration, modules, REPO)
+    manifest = repo / "fmu_src" / "ObbCpg" / "fmu.toml"
+    manifest.write_text(manifest.read_text().replace("start = 3\n", "start = 4\n", 1))
+    assert fmubuild.fingerprint(declaration, modules, REPO) != before
+
+
+def test_the_fmu_carries_only_the_modules_its_script_imports():
+    modules = {str(m) for m in fmubuild.core_modules(FMU_SRC / "ObbCpg" / "ObbCpg.py")}
+    assert {"__init__.py", "core/fast.py", "fmi/pythonfmu2.py", "fmi/slave.py", "core/timing.py"} <= modules
+    assert not {m for m in modules if m.startswith(("cosim/", "conformance/", "analysis/", "plot/", "cli/"))}
+    assert "fmi/build.py" not in modules
+
+
+def test_an_fmu_without_fingerprint_is_rebuilt(tmp_path):
+    with zipfile.ZipFile(tmp_path / "ObbCpg.fmu", "w") as archive:
+        archive.writestr("modelDescription.xml", "<fmiModelDescription/>")
+    assert build(tmp_path).startswith("built ")
+
+
+def test_an_unknown_fmu_name_is_bad_input(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "Quadcopter", "--dest", str(tmp_path)],
+                          capture_output=True, text=True)
+    assert done.returncode == 2
+    assert done.stderr.strip() == ("obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, ObbCpg, "
+                                   "QuadrupedCpg")

@@ -1,0 +1,81 @@
+"""The layers of src/obbcpg and what each may import (docs/design.md). A module's imports are
+read from its source, so a forbidden import fails here even if no test runs that code."""
+
+import ast
+import sys
+from pathlib import Path
+
+import pytest
+
+from obbcpg.paths import REPO
+
+PACKAGE = REPO / "src" / "obbcpg"
+#: Layer -> the project's layers it may import (besides itself), bottom up.
+ALLOWED = {
+    "core": set(),
+    "fmi": {"core"},
+    "cosim": {"core", "fmi"},
+    "conformance": {"core", "fmi", "cosim"},
+    "analysis": {"core", "fmi", "cosim"},
+    "plot": {"core", "analysis", "cosim"},
+    "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot"},
+}
+#: Outside packages a layer may import; the standard library is always allowed.
+EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu"}, "cosim": {"numpy", "fmpy"},
+            "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
+            "cli": set()}
+
+
+def imports(path: Path) -> list[tuple[str, int]]:
+    """(absolute module, line) of every import of one source file."""
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    package = parts[:-1] if path.name != "__init__.py" else parts[:-1]
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found += [(alias.name, node.lineno) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - node.level + 1]
+                found.append((".".join(base + ((node.module,) if node.module else ())), node.lineno))
+            else:
+                found.append((node.module, node.lineno))
+    return found
+
+
+def violations(layer: str) -> list[str]:
+    bad = []
+    for path in sorted((PACKAGE / layer).rglob("*.py")):
+        for module, line in imports(path):
+            top = module.split(".")[0]
+            if top == "obbcpg":
+                used = module.split(".")[1] if module.count(".") else "__init__"
+                if used not in ALLOWED[layer] | {layer, "paths", "__init__"} or (layer == "core" and used == "paths"):
+                    bad.append(f"{path.relative_to(REPO)}:{line} imports {module}")
+            elif top not in sys.stdlib_module_names and top not in EXTERNAL[layer]:
+                bad.append(f"{path.relative_to(REPO)}:{line} imports {module}")
+    return bad
+
+
+@pytest.mark.parametrize("layer", ALLOWED)
+def test_each_layer_imports_only_what_lies_below_it(layer):
+    assert violations(layer) == []
+
+
+def test_the_check_sees_a_forbidden_import(tmp_path, monkeypatch):
+    bad = PACKAGE / "core" / "_layer_probe.py"
+    bad.write_text("from ..cosim import master\nimport matplotlib\n")
+    try:
+        assert violations("core") == ["src/obbcpg/core/_layer_probe.py:1 imports obbcpg.cosim",
+                                      "src/obbcpg/core/_layer_probe.py:2 imports matplotlib"]
+    finally:
+        bad.unlink()
+
+
+def test_matplotlib_is_imported_only_when_a_picture_is_drawn():
+    code = ("import sys, obbcpg.cli, obbcpg.analysis.segments, obbcpg.conformance.check, obbcpg.cosim.master;"
+            "from obbcpg.cli import main;"
+            "print('matplotlib' in sys.modules)")
+    import subprocess
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.stdout.strip() == "False", done.stderr
