@@ -28,6 +28,12 @@ def ObbCpg(resources):
     return lambda instance_name: Script(instance_name=instance_name, resources=resources)
 
 
+def initialised(slave):
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    return slave
+
+
 def vrs_of(slave, kind):
     return [vr for vr, v in slave.vars.items() if isinstance(v, kind)]
 
@@ -36,7 +42,7 @@ def vrs_of(slave, kind):
                                                 (Integer, "get_integer", Fmi2Slave.get_integer),
                                                 (Boolean, "get_boolean", Fmi2Slave.get_boolean)])
 def test_get_equals_pythonfmus_own(ObbCpg, kind, ours, theirs):
-    slave = ObbCpg(instance_name="obb")
+    slave = initialised(ObbCpg(instance_name="obb"))
     vrs = vrs_of(slave, kind)
     assert vrs
     for _ in range(2):  # the first call builds the getter, the second uses it
@@ -61,19 +67,29 @@ def test_set_equals_pythonfmus_own(ObbCpg):
 
 
 @pytest.mark.parametrize("call", ["get_real", "set_real", "get_integer", "set_boolean"])
-def test_a_value_reference_of_another_type_is_pythonfmus_type_error(ObbCpg, call):
-    slave = ObbCpg(instance_name="obb")
+def test_a_value_reference_of_another_type_is_refused_without_raising(ObbCpg, call):
+    """pythonfmu's own raise TypeError (fatal, then a host crash); ours log an Error line,
+    change nothing, and the next doStep returns Error."""
+    slave = initialised(ObbCpg(instance_name="obb"))
+    slave.log_error = lambda message: logged.append(message)
+    logged = []
     wrong = vrs_of(slave, Integer if call.endswith(("real", "boolean")) else Real)[0]
     args = ([wrong],) if call.startswith("get") else ([wrong], [1])
-    with pytest.raises(TypeError) as theirs:
+    with pytest.raises(TypeError):
         getattr(Fmi2Slave, call)(slave, *args)
-    with pytest.raises(TypeError) as ours:
-        getattr(slave, call)(*args)
-    assert str(ours.value) == str(theirs.value)
+    before = slave._get_fmu_state()
+    got = getattr(slave, call)(*args)
+    assert got == ([0.0] if call == "get_real" else [0] if call == "get_integer" else None)
+    assert slave._get_fmu_state() == before
+    kind = "Real" if call.endswith("real") else "Integer" if call.endswith("integer") else "Boolean"
+    function = ("get" if call.startswith("get") else "set") + kind
+    assert logged == [f"ObbCpg 'obb': {function}: value reference {wrong} is not a {kind} ({slave.vars[wrong].name!r} is "
+                      f"{type(slave.vars[wrong]).__name__}); call refused, the instance is in the error state"]
+    assert slave.do_step(0.0, 1.0) is False
 
 
 def test_a_step_without_update_keeps_the_outputs_and_one_with_an_update_publishes(ObbCpg):
-    slave = ObbCpg(instance_name="obb")  # 1 s per update, Table 1 start: (0.66, 0.34)
+    slave = initialised(ObbCpg(instance_name="obb"))  # 1 s per update, Table 1 start: (0.66, 0.34)
     published = []
     slave.publish = lambda: published.append(Script.publish(slave))
     assert slave.do_step(0.0, 0.5) and published == [] and (slave.M_i, slave.M_j) == (0.66, 0.34)

@@ -117,7 +117,8 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
     check_span(result, options)
     missing = [name for name in ref.names if name not in result.names]
     if missing:
-        raise ValueError(f"{result.source}: no column for signal {missing[0]} (columns: {', '.join(result.names)}); "
+        columns = result.header or result.names
+        raise ValueError(f"{result.source}: no column for signal {missing[0]} (columns: {', '.join(columns)}); "
                          f"rename with --map COLUMN={missing[0]} or prefix bare names with --instance")
     verdicts = []
     union = np.union1d(ref.time, result.time)
@@ -197,11 +198,13 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
     """Check one scenario: a run through the FMUs by our master, or the CSV `result_file`
     (its columns renamed by `rename`, bare names prefixed with `instance`)."""
     path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such scenario file" if not path.exists() else f"{path}: not a scenario file")
     reference = Reference.of(path)
     files = Files.beside(path)
     span = (reference.options.start, reference.options.stop)
     if result_file is not None:
-        result = read_table(result_file, rename or {}, instance)
+        result = read_table(result_file, rename or {}, instance, keep=set(reference.table.names))
         what = str(result_file)
     else:
         from ..cosim.master import CoSimulationError, run_scenario

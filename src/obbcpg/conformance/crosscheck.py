@@ -24,6 +24,8 @@ import csv
 import math
 import re
 import tomllib
+from array import array
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -96,6 +98,7 @@ class Table:
     time: np.ndarray
     values: np.ndarray
     source: str  #: the file (or run) it came from, for messages
+    header: tuple[str, ...] | None = None  #: every column of the file, when only some were kept
 
     def column(self, name: str) -> np.ndarray:
         return self.values[:, self.names.index(name)]
@@ -177,13 +180,16 @@ def _number(text: str) -> float:
     return value
 
 
-def read_table(path: str | Path, rename: dict[str, str] | None = None, instance: str | None = None) -> Table:
+def read_table(path: str | Path, rename: dict[str, str] | None = None, instance: str | None = None,
+               keep: Collection[str] | None = None) -> Table:
     """Read a CSV result or reference: header row, time first, then one row per sample.
 
     Quoted names (fmpy's style) are fine. `rename` maps a column's name in the file to the
     signal name it stands for; `instance` prefixes `instance.` to names without a dot
     (after renaming). Times must not decrease (a repeated time is an event: the later row
     holds the value after it). ValueError, naming the file and the line, on anything else.
+    With `keep`, every cell is checked but only those columns are kept: the file is
+    streamed, so memory grows with the kept columns only (8 bytes a cell).
     """
     path = Path(path)
     rename = rename or {}
@@ -217,7 +223,9 @@ def read_table(path: str | Path, rename: dict[str, str] | None = None, instance:
             if name in names:
                 raise ValueError(f"{path}: line 1: column {name!r} appears twice")
             names.append(name)
-        data = []
+        kept = [c for c, name in enumerate(names) if keep is None or name in keep]
+        data = array("d")  # time and the kept cells of each row, row after row
+        previous = None
         try:
             for line, cells in enumerate(rows, start=2):
                 if not cells or all(not c.strip() for c in cells):
@@ -231,13 +239,16 @@ def read_table(path: str | Path, rename: dict[str, str] | None = None, instance:
                     except ValueError:
                         raise ValueError(f"{path}: line {line}, column {column}: {cell!r} is not a finite number") \
                             from None
-                if data and row[0] < data[-1][0]:
+                if previous is not None and row[0] < previous:
                     raise ValueError(f"{path}: line {line}: time {cells[0].strip()} s is before the previous "
-                                     f"row's {data[-1][0]!r} s; times must increase")
-                data.append(row)
+                                     f"row's {previous!r} s; times must increase")
+                previous = row[0]
+                data.append(row[0])
+                data.extend(row[c + 1] for c in kept)
         except (csv.Error, UnicodeDecodeError) as error:
             raise ValueError(f"{path}: line {rows.line_num}: not CSV ({error})") from None
     if not data:
         raise ValueError(f"{path}: no data rows after the header")
-    array = np.array(data, dtype=float)
-    return Table(tuple(names), array[:, 0].copy(), array[:, 1:].copy(), str(path))
+    table = np.frombuffer(data, dtype=float).reshape(-1, len(kept) + 1)
+    return Table(tuple(names[c] for c in kept), table[:, 0].copy(), table[:, 1:].copy(), str(path),
+                 None if keep is None else tuple(names))

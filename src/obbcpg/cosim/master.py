@@ -22,6 +22,8 @@ terminates and frees every instance and removes the extracted FMUs.
 from __future__ import annotations
 
 import ctypes
+import os
+import re
 import shutil
 import signal
 import threading
@@ -41,6 +43,14 @@ STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 
 #: Communication steps between two looks at a pending Ctrl-C.
 INTERRUPT_CHECK_STEPS = 50
+
+#: Characters a file URI carries as they are. pythonfmu 0.7.0 decodes only %20 of the
+#: resource URI, so an FMU extracted under any other character cannot find its script
+#: (a host crash); the master extracts only into folders named with these.
+URI_SAFE = re.compile(r"[A-Za-z0-9/._~-]*")
+
+#: Signals the master treats as Ctrl-C: noted during FMI calls, raised between them.
+INTERRUPTS = (signal.SIGINT, signal.SIGTERM)
 
 #: A log sink: (instance, status name, category, message).
 LogSink = Callable[[str, str, str, str], None]
@@ -163,7 +173,8 @@ class Master:
         from fmpy import extract
 
         s = self.scenario
-        self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{s.name}-"))
+        self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{re.sub(r'[^A-Za-z0-9_.-]', '_', s.name)}-",
+                                         dir=extraction_base()))
         self.callbacks = _callbacks(self._sink)
         for name in s.order:
             inst = s.instances[name]
@@ -331,16 +342,17 @@ class Master:
     # Ctrl-C must not raise inside an FMU's Python code (pythonfmu turns it into a fatal
     # error that corrupts the interpreter): while FMUs are loaded or stepped it is only
     # noted, and raised between FMI calls.
+    # SIGTERM is treated the same way.
     def _defer_interrupts(self):
         self.interrupted = False
         if threading.current_thread() is threading.main_thread():
-            return signal.signal(signal.SIGINT, self._note_interrupt)
+            return [(number, signal.signal(number, self._note_interrupt)) for number in INTERRUPTS]
         return None
 
     @staticmethod
     def _restore_interrupts(previous) -> None:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
+        for number, handler in previous or ():
+            signal.signal(number, handler)
 
     def _note_interrupt(self, signum, frame) -> None:
         self.interrupted = True
@@ -420,6 +432,18 @@ class Master:
             result = Result(s, (), (), np.zeros(0), np.zeros((0, 0)), messages=self.messages)
         result.error = message
         return CoSimulationError(message, result)
+
+
+def extraction_base() -> str:
+    """The folder the master extracts FMUs under: the temporary folder (TMPDIR) when its
+    path needs no percent-encoding in a file URI, else the first such of /tmp, /var/tmp.
+    ValueError when there is none."""
+    for folder in (tempfile.gettempdir(), "/tmp", "/var/tmp"):
+        folder = os.path.realpath(folder)
+        if URI_SAFE.fullmatch(folder) and os.path.isdir(folder) and os.access(folder, os.W_OK | os.X_OK):
+            return folder
+    raise ValueError(f"temporary folder {tempfile.gettempdir()!r}: FMUs cannot be extracted under a path with "
+                     f"characters other than letters, digits and /._~-; set TMPDIR to such a folder")
 
 
 def _vrs(variables: list[Variable]):

@@ -30,6 +30,14 @@ CONNECTABLE = ("Real", "Integer", "Boolean")
 #: Relative tolerance on "this time is a whole number of communication steps".
 GRID_TOLERANCE = 1e-9
 
+#: The FMI 2 Integer range (fmi2Integer is a 32-bit int).
+INTEGER_RANGE = (-2**31, 2**31 - 1)
+
+#: Bounds of a run, checked before any FMU is loaded: communication steps, and the bytes
+#: the record takes (one double per recorded column and row, times and store copies included).
+MAX_STEPS = 10**9
+MAX_RECORD_BYTES = 2 * 2**30
+
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record"}
 _EXPERIMENT_KEYS = {"start", "stop", "step", "algorithm", "initial_exchange"}
@@ -94,6 +102,10 @@ def coerce(variable: Variable, value: Any, where: str) -> Any:
     if kind in ("Integer", "Enumeration"):
         if isinstance(value, bool) or not isinstance(value, int):
             raise ValueError(f"{where} = {value!r}: {variable.path} is {kind}, give a whole number")
+        low, high = INTEGER_RANGE
+        if not low <= value <= high:
+            raise ValueError(f"{where} = {value!r}: {variable.path} is {kind}, outside the FMI 2 range "
+                             f"{low}..{high}")
         return value
     if kind == "Boolean":
         if not isinstance(value, bool):
@@ -131,11 +143,16 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     reader = _Reader(path)
+    if not path.exists():
+        raise ValueError(f"{path}: no such scenario file")
+    if path.is_dir():
+        raise ValueError(f"{path}: a folder, not a scenario file")
     try:
         with open(path, "rb") as stream:
-            data = tomllib.load(stream)
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such scenario file") from None
+            text = stream.read().decode("utf-8")
+        data = tomllib.loads(text)
+    except UnicodeDecodeError as error:
+        raise reader.fail(f"not a scenario file: not UTF-8 text (byte {error.start})") from None
     except tomllib.TOMLDecodeError as error:
         raise reader.fail(f"not valid TOML: {error}") from None
     reader.check_keys(data, _TOP_KEYS, "")
@@ -148,6 +165,7 @@ def load_scenario(path: str | Path) -> Scenario:
     connections = _read_connections(reader, data.get("connections", []), instances)
     schedule = _read_schedule(reader, data.get("schedule", []), instances, connections, start, stop, step)
     record, every = _read_record(reader, data.get("record", {}), instances, schedule, step, steps)
+    _check_size(reader, steps, every, record)
     _warn_undriven(path, instances, connections, schedule)
     order = _stepping_order(instances, connections)
     return Scenario(path, path.stem, description, instances, connections, schedule, start, stop, step, steps,
@@ -405,6 +423,18 @@ def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple
         raise reader.fail(f"record.interval = {interval!r}: must be a whole number of communication steps "
                           f"({step!r} s) that divides the run ({steps} steps)")
     return tuple(chosen.values()), every
+
+
+def _check_size(reader: _Reader, steps: int, every: int, record) -> None:
+    """Refuse, before any FMU is loaded, a run that cannot finish or whose record does not fit."""
+    if steps > MAX_STEPS:
+        raise reader.fail(f"experiment: {steps} communication steps; at most {MAX_STEPS} (make the step longer "
+                          f"or the run shorter)")
+    rows = steps // every + 1
+    need = 8 * rows * (2 * len(record) + 2)  # the values, the store copies, the times
+    if need > MAX_RECORD_BYTES:
+        raise reader.fail(f"record: {rows} rows of {len(record)} variables need {need / 2**30:.1f} GiB; at most "
+                          f"{MAX_RECORD_BYTES / 2**30:g} GiB (record fewer variables or a longer record.interval)")
 
 
 def _warn_undriven(path: Path, instances, connections, schedule) -> None:

@@ -7,12 +7,17 @@ the FMU state with the model's internal state.
 
 pythonfmu 0.7.0 turns a Python exception into a C++ one that skips releasing the GIL
 state, and the host process crashes later. So no exception leaves these methods: errors
-are logged and refused through the status doStep returns.
+are logged and refused through the status doStep returns. A call that returns no status
+through pythonfmu (get, set, set state) and is refused -- a value reference of another
+type, a fixed parameter set after initialisation, a state not of this FMU -- changes
+nothing, logs an Error line and puts the instance in the error state: the next doStep
+returns Error.
 """
 
 from __future__ import annotations
 
 import ctypes
+import json
 from operator import attrgetter
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
@@ -86,6 +91,9 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
     def setup_experiment(self, start_time: float, stop_time, tolerance) -> None:
         self.start_time = float(start_time)
 
+    def enter_initialization_mode(self):
+        self.enter_initialisation()
+
     def exit_initialization_mode(self):
         self.initialise()
 
@@ -103,16 +111,27 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
             table[kind] = {vr: v.local_name for vr, v in self.vars.items() if isinstance(v, kind)}
         return table[kind]
 
+    def _wrong_type(self, kind, vrs) -> str | None:
+        names = self._names(kind)
+        wrong = [vr for vr in vrs if vr not in names]
+        if not wrong:
+            return None
+        other = self.vars.get(wrong[0])
+        what = f"{other.name!r} is {type(other).__name__}" if other is not None else "no such variable"
+        return f"value reference {wrong[0]} is not a {kind.__name__} ({what})"
+
     def _get(self, kind, convert, vrs):
-        """The values of `vrs` (a list), through one attrgetter made the first time these vrs are asked for."""
+        """The values of `vrs` (a list), through one attrgetter made the first time these vrs are asked for;
+        zeros, refused, for a value reference not of type `kind`."""
         getters = self.__dict__.setdefault("_getters", {})
         key = (kind, *vrs)
         getter = getters.get(key)
         if getter is None:
             names = self._names(kind)
-            for vr in vrs:
-                if vr not in names:
-                    raise TypeError(f"Variable with valueReference={vr} is not of type {kind.__name__}!")
+            wrong = self._wrong_type(kind, vrs)
+            if wrong:
+                self.refuse(f"get{kind.__name__}: {wrong}")
+                return [convert(0)] * len(vrs)
             attributes = [names[vr] for vr in vrs]
             # attrgetter of one name returns the value itself, not a tuple
             getter = getters[key] = attrgetter(*attributes) if len(attributes) > 1 else \
@@ -120,11 +139,22 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
         return list(map(convert, getter(self)))
 
     def _set(self, kind, vrs, values) -> None:
+        """Set all of `vrs` or, refused, none (a wrong type, or a variable fixed in the current state)."""
         names = self._names(kind)
+        wrong = self._wrong_type(kind, vrs)
+        if wrong:
+            return self.refuse(f"set{kind.__name__}: {wrong}")
+        if self.mode == "stepping":
+            fixed = [names[vr] for vr in vrs if not self._settable_when_stepping(names[vr])]
+            if fixed:
+                return self.refuse(f"set{kind.__name__}: {fixed[0]} cannot change after initialisation "
+                                   f"(only inputs and tunable parameters can)")
         for vr, value in zip(vrs, values):
-            if vr not in names:
-                raise TypeError(f"Variable with valueReference={vr} is not of type {kind.__name__}!")
             setattr(self, names[vr], value)
+
+    def _settable_when_stepping(self, name: str) -> bool:
+        variable = self.declaration.variable(name)
+        return variable.causality == "input" or variable.variability == "tunable"
 
     def get_real(self, vrs):
         return self._get(Real, float, vrs)
@@ -151,8 +181,33 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
         return state
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        """Restore a state of this FMU all or nothing; anything else is refused, nothing changed."""
+        expected = {v.name for v in self.vars.values()} | {"__model__"}
+        if not isinstance(state, dict) or set(state) != expected:
+            reason = state.get("__invalid__") if isinstance(state, dict) else None
+            return self.refuse(f"setFMUstate: {reason or 'not a state of this ' + self.modelName + ' FMU'}")
+        before = self._get_fmu_state()
+        try:
+            self._restore(state)
+        except Exception as error:  # noqa: BLE001 -- a state that does not fit: undo what was set
+            try:
+                self._restore(before)
+            except Exception:  # noqa: BLE001
+                pass
+            self.refuse(f"setFMUstate: not a state of this {self.modelName} FMU ({error})")
+
+    def _restore(self, state: dict[str, Any]) -> None:
         state = dict(state)
         model = state.pop("__model__")
         super()._set_fmu_state(state)
         self.restore_model(model)
         self.publish()
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes) -> dict[str, Any]:
+        """A serialised state, or a marker that it is not one (refused by `_set_fmu_state`);
+        pythonfmu calls it on the class."""
+        try:
+            return json.loads(bytes(state).decode("utf-8"))
+        except Exception as error:  # noqa: BLE001
+            return {"__invalid__": f"not a serialised FMU state ({type(error).__name__})"}

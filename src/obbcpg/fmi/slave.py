@@ -25,6 +25,10 @@ from .declarations import FmuDeclaration, load_declaration
 #: Inside a built FMU: where the manifest and the data files are, under resources/.
 DATA = "data"
 
+#: Most discrete updates one doStep may make: a step that needs more is refused before
+#: it starts (it could not finish in reasonable time, nor be interrupted).
+MAX_UPDATES_PER_STEP = 10**6
+
 
 def carried_declaration(resources: str | Path) -> FmuDeclaration:
     """The declaration an FMU carries in its resources folder."""
@@ -44,7 +48,8 @@ class Slave:
         """Read the carried declaration; every variable becomes an attribute holding its start."""
         self.declaration = carried_declaration(self.resources)
         self.start_time = 0.0  #: s, from setupExperiment
-        self._refusal: str | None = None  #: why initialisation failed, if it did
+        self._refusal: str | None = None  #: why the instance is in the error state, if it is
+        self.mode = "instantiated"  #: FMI 2 state: instantiated, initialisation, stepping
         for variable in self.declaration.variables:
             setattr(self, variable.name, variable.start)
 
@@ -59,9 +64,23 @@ class Slave:
         self.log_error(message)
         return message
 
+    def refuse(self, error: str) -> None:
+        """Refuse a call that has no status of its own to return: log it, enter the error
+        state (every later doStep returns Error)."""
+        message = self.fail("call refused, the instance is in the error state", ValueError(error))
+        self._refusal = self._refusal or message
+
+    def enter_initialisation(self) -> None:
+        if self.mode != "instantiated":
+            self.refuse(f"enterInitializationMode in the {self.mode} state")
+        self.mode = "initialisation"
+
     def initialise(self) -> bool:
         """Build the model from the parameters; False (logged) when they are refused."""
-        self._refusal = None
+        if self.mode != "initialisation":
+            self.refuse(f"exitInitializationMode in the {self.mode} state; call enterInitializationMode first")
+            return False
+        self.mode = "stepping"
         try:
             self.start()
             self.publish()
@@ -71,6 +90,9 @@ class Slave:
 
     def step(self, current_time: float, step_size: float) -> bool:
         """One communication step; False (logged, state kept) when it is refused."""
+        if self.mode != "stepping":
+            self.refuse(f"doStep in the {self.mode} state; initialise first (enter/exitInitializationMode)")
+            return False
         if self._refusal:
             self.log_error(f"{self._refusal}; no step is possible")
             return False
@@ -122,6 +144,9 @@ class CpgSlave(Slave):
         last = last_update_within(t + h - self.start_time, self.update_period)
         if last <= self.cpg.k:
             return False  # no update inside the step: the outputs stay as published
+        if last - self.cpg.k > MAX_UPDATES_PER_STEP:
+            raise ValueError(f"step of h = {h:g} s needs {last - self.cpg.k} updates of update_period = "
+                             f"{self.update_period:g} s; at most {MAX_UPDATES_PER_STEP} per step")
         # Inputs are constant over the step: check them before the first update.
         r = self.reversibilities_in_force(self.start_time + (self.cpg.k + 1) * self.update_period)
         for _ in range(last - self.cpg.k):
