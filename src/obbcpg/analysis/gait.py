@@ -46,6 +46,8 @@ def steady_period(rows: np.ndarray) -> tuple[int, int] | None:
     """(start, period) of the shortest period P such that rows[k] == rows[k + P] for every
     k >= start and at least two full periods follow `start`; None if there is none."""
     n = len(rows)
+    if n < 2:
+        return None  # no two periods in fewer than two rows (and no shape to reshape an empty trace to)
     flat = rows.reshape(n, -1)
     for p in range(1, n // 2 + 1):
         differ = np.flatnonzero((flat[:-p] != flat[p:]).any(axis=1))

@@ -3,7 +3,10 @@
 Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
 Booleans 0/1) and <scenario>.png (gait diagram, body speed, reversibilities in force),
 and prints the gait and mean body speed per segment between transitions. When an FMU
-fails mid-run, the rows up to the failure are written and the exit code is 1.
+fails mid-run, the rows up to the failure are written and the exit code is 1; a failed or
+interrupted run never replaces an earlier result: when <scenario>.csv exists, its rows go
+to <scenario>_failed.csv (and its pictures to <scenario>_failed*.png) instead, and the
+message says so. Every file is written whole or not at all (temporary name, then rename).
 """
 
 from __future__ import annotations
@@ -35,6 +38,13 @@ class ProgressBar:
         sys.stderr.write("\n")
 
 
+def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
+    """The file name stem of a run's outputs, and what the message adds about a result kept."""
+    if failed and (out / f"{name}.csv").exists():
+        return f"{name}_failed", f"; the earlier result {out / f'{name}.csv'} is kept"
+    return name, ""
+
+
 def _command(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     out = args.out or Path("results") / scenario.name
@@ -48,14 +58,16 @@ def _command(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             if getattr(master, "result", None) is not None and master.result.rows:
                 master.result.error = "interrupted"
-                path = master.result.write_csv(out / f"{scenario.name}.csv")
-                print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}",
+                stem, kept = _stem(out, scenario.name, True)
+                path = master.result.write_csv(out / f"{stem}.csv")
+                print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}{kept}",
                       file=sys.stderr)
             raise
         finally:
             if bar:
                 bar.end()
-    csv = result.write_csv(out / f"{scenario.name}.csv")
+    stem, kept = _stem(out, scenario.name, failure is not None)
+    csv = result.write_csv(out / f"{stem}.csv")
     algorithm = args.algorithm or scenario.algorithm
     print(f"{scenario.name}: {scenario.description}")
     print(f"{len(scenario.instances)} FMU instance(s), {algorithm}, step {scenario.step:g} s, "
@@ -65,14 +77,14 @@ def _command(args: argparse.Namespace) -> int:
 
         reports = segment_reports(result)
         print(format_summary(result, reports))
-        print(f"picture: {plot_result(result, out / f'{scenario.name}.png', reports)}")
-        close_up = plot_transitions(result, out / f"{scenario.name}_transitions.png")
+        print(f"picture: {plot_result(result, out / f'{stem}.png', reports)}")
+        close_up = plot_transitions(result, out / f"{stem}_transitions.png")
         if close_up is not None:
             print(f"picture: {close_up}")
     print(f"results: {csv} ({result.rows} rows)")
     if failure is not None:
-        print(f"obbcpg run: {scenario.path}: {failure}; results up to t = {result.times()[-1]:g} s written",
-              file=sys.stderr)
+        print(f"obbcpg run: {scenario.path}: {failure}; results up to t = {result.times()[-1]:g} s written to "
+              f"{csv}{kept}", file=sys.stderr)
         return 1
     return 0
 

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim.recorder import write_csv
+from ..cosim.recorder import replace_atomically, write_csv
 from ..fmi.catalog import declaration_of
 
 KINDS = (
@@ -131,8 +131,9 @@ def write_table(table: Table, path: Path, kinds: dict[str, str]) -> Path:
 def write_options(options: Options, path: Path) -> Path:
     values = (options.start, options.stop, options.step, options.rel_tol, options.abs_tol, options.range_tol,
               options.time_tol)
-    path.write_text("".join(f"{key}, {value!r}\n" for key, value in zip(OPT_FIELDS, values)))
-    return path
+    with replace_atomically(path) as out:
+        out.write("".join(f"{key}, {value!r}\n" for key, value in zip(OPT_FIELDS, values)))
+    return Path(path)
 
 
 # -- reading ---------------------------------------------------------------------------

@@ -31,6 +31,11 @@ class Trace:
         return self.v[:, self.topology.neurons.index(neuron)]
 
 
+#: Most memory a trace may take (bytes), checked before the run starts; the gait metrics
+#: and the diagram of a trace take about four times as much, and a minute per 100 MiB.
+MAX_TRACE_BYTES = 128 * 2**20
+
+
 def simulate(
     topology: Topology,
     reversibilities: Sequence[int],
@@ -44,6 +49,10 @@ def simulate(
     `transitions` maps an update k >= 1 to the reversibilities in force from k on.
     Raises DeadlockError when every neuron is silent with no transition to come.
     """
+    per_update = len(topology.neurons) * 9 + len(topology.edges) * 16  # bytes of v, r and M
+    if not 0 <= updates <= MAX_TRACE_BYTES // per_update:
+        raise ValueError(f"updates = {updates}: must be 0..{MAX_TRACE_BYTES // per_update} (a trace of this "
+                         f"network takes {per_update} bytes per update; at most {MAX_TRACE_BYTES / 2**20:g} MiB)")
     transitions = dict(transitions or {})
     for k in transitions:
         if not 1 <= k <= updates:

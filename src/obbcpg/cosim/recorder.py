@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -25,27 +26,43 @@ def _whole(value: float, name: str) -> str:
     return str(int(value))
 
 
+@contextmanager
+def replace_atomically(path: str | Path, mode: str = "w"):
+    """A stream to write `path` through: a temporary file beside it, renamed over `path`
+    when the block ends without error (else removed), so readers -- and a concurrent writer
+    of the same file -- only ever see a whole file. The folder is created; the file gets
+    the permissions of a new file (umask), not mkstemp's 0600."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, mode, **({"newline": ""} if "b" not in mode else {})) as out:
+            yield out
+            out.flush()
+            os.fsync(out.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
 def write_csv(path: str | Path, names: Sequence[str], time: np.ndarray, values: np.ndarray, whole: Sequence[bool],
               time_digits: int | None = None) -> Path:
     """Write samples `values[row, column]` at `time[row]` (s) to `path`; columns with `whole`
     set as whole numbers (ValueError if one is not). Times exactly, or with `time_digits`
     significant digits."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     names = tuple(names)
     stamp = repr if time_digits is None else (lambda t: f"{t:.{time_digits}g}")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as out:
-            out.write(",".join(("time",) + names) + "\n")
-            for t, row in zip(np.asarray(time, dtype=float).tolist(), np.asarray(values, dtype=float).tolist()):
-                cells = [stamp(t)]
-                cells.extend(_whole(x, n) if w else repr(x) for x, w, n in zip(row, whole, names))
-                out.write(",".join(cells) + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with replace_atomically(path) as out:
+        out.write(",".join(("time",) + names) + "\n")
+        for t, row in zip(np.asarray(time, dtype=float).tolist(), np.asarray(values, dtype=float).tolist()):
+            cells = [stamp(t)]
+            cells.extend(_whole(x, n) if w else repr(x) for x, w, n in zip(row, whole, names))
+            out.write(",".join(cells) + "\n")
     return path
 
 

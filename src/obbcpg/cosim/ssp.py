@@ -22,6 +22,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .recorder import replace_atomically
 from .scenario import Scenario, Variable
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -138,7 +139,7 @@ def export_ssp(scenario: Scenario, path: str | Path) -> Path:
                 entry = f"resources/{name}_{fmu.name}"
             files[fmu] = entry
         sources[name] = files[fmu]
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
+    with replace_atomically(path, "wb") as out, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("SystemStructure.ssd", ssd_text(scenario, sources))
         for fmu, entry in files.items():
             zf.write(fmu, entry)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import os
 import re
 import shutil
 import tempfile
@@ -107,9 +108,11 @@ def fingerprint(declaration: FmuDeclaration, modules: list[Path], repo: Path) ->
 
 
 def built_fingerprint(fmu: Path) -> str | None:
-    """The fingerprint an existing FMU was built with, if it has one."""
+    """The fingerprint an existing FMU was built with, if it has one and its modelDescription.xml."""
     try:
         with zipfile.ZipFile(fmu) as archive:
+            if "modelDescription.xml" not in archive.namelist():
+                return None
             return archive.read(f"resources/{FINGERPRINT}").decode().strip()
     except (OSError, KeyError, zipfile.BadZipFile):
         return None
@@ -163,11 +166,20 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force:
         (work / FINGERPRINT).write_text(stamp + "\n")
         project = [work / package, work / "requirements.txt", work / FINGERPRINT,
                    *stage_resources(declaration, work, repo)]
+        # Zipped beside the target under a temporary name, renamed when whole: an interrupted
+        # build leaves the previous FMU (or none), never a partial one that looks up to date.
         dest.mkdir(parents=True, exist_ok=True)
-        return Path(FmuBuilder.build_FMU(
-            staged, dest=target, project_files=project,
-            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-        )), True
+        partial = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=dest))
+        try:
+            built = Path(FmuBuilder.build_FMU(
+                staged, dest=partial / target.name, project_files=project,
+                canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+            ))
+            built.chmod(0o644)
+            os.replace(built, target)
+        finally:
+            shutil.rmtree(partial, ignore_errors=True)
+        return target, True
 
 
 def build(names: list[str] | None = None, dest: Path = BUILD, force: bool = False) -> list[tuple[Path, bool]]:

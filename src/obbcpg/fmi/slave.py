@@ -86,6 +86,7 @@ class Slave:
             self.publish()
         except Exception as error:  # noqa: BLE001 -- nothing may escape to the FMI layer
             self._refusal = self.fail("initialisation refused", error)
+            self.show_requested()
         return self._refusal is None
 
     def step(self, current_time: float, step_size: float) -> bool:
@@ -103,6 +104,9 @@ class Slave:
             self.fail(f"step from t = {current_time:g} s refused, state kept", error)
             return False
         return True
+
+    def show_requested(self) -> None:
+        """After a refused initialisation: outputs that echo parameters show the values asked for."""
 
     @abstractmethod
     def log_error(self, message: str) -> None:
@@ -152,6 +156,18 @@ class CpgSlave(Slave):
         for _ in range(last - self.cpg.k):
             self.cpg.step(r)
         return None
+
+    def show_requested(self) -> None:
+        """Each `r_G_eff` output shows r_G + s_G * dr_G as set, not the model's last value."""
+        for v in self.declaration.variables:
+            group = v.name[2:-4] if v.causality == "output" and v.name.startswith("r_") and \
+                v.name.endswith("_eff") else None
+            if group:
+                try:
+                    setattr(self, v.name, int(getattr(self, f"r_{group}")
+                                              + getattr(self, f"s_{group}", 0) * getattr(self, f"dr_{group}", 0)))
+                except Exception:  # noqa: BLE001 -- a value that is no number stays as it was
+                    pass
 
     def model_state(self) -> Any:
         return self.cpg.get_state()

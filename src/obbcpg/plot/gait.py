@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from ..analysis.gait import latch  # noqa: E402
+from ..cosim.recorder import replace_atomically  # noqa: E402
 from ..analysis.gaitrun import ratio  # noqa: E402
 
 STANCE_COLOUR = "#2b2b2b"
@@ -22,12 +23,15 @@ SILENT_COLOUR = "#d1495b"
 
 
 def save_figure(fig, path: str | Path) -> Path:
-    """Lay out, write (PNG, 110 dpi) and close a figure; create its folder. Returns the path."""
+    """Lay out, write (PNG, 110 dpi) and close a figure; create its folder. Returns the path.
+    The file is written whole or not at all (see `recorder.replace_atomically`)."""
     fig.tight_layout()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        with replace_atomically(path, "wb") as out:
+            fig.savefig(out, dpi=110, format="png")
+    finally:
+        plt.close(fig)
     return path
 
 

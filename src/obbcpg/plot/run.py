@@ -19,6 +19,12 @@ from .gait import STANCE_COLOUR, SWING_COLOUR, draw_gait, save_figure  # noqa: E
 
 TRANSITION_COLOUR = "#1f5fa8"
 
+#: Most transitions labelled, and drawn, in the run's picture, and shown up close (the
+#: first ones): a schedule that changes every step would otherwise take minutes to draw.
+MAX_LABELLED = 12
+MAX_DRAWN = 60
+MAX_CLOSE_UPS = 4
+
 
 def plot_result(result: Result, path: str | Path, reports: list[SegmentReport] | None = None) -> Path:
     """One PNG, panels on a shared time axis (s): the gait diagram (from the foot contacts, or
@@ -78,9 +84,9 @@ def plot_result(result: Result, path: str | Path, reports: list[SegmentReport] |
             ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
         elif panel == "speed":
             ax.plot(t, result.column(sig.velocity), color="#555555", linewidth=0.6, label="body velocity")
-            for r in reports:
-                if r.mean_speed is not None:
-                    ax.hlines(r.mean_speed, r.t0, r.t1, color="#d1495b", linewidth=2)
+            means = [(r.mean_speed, r.t0, r.t1) for r in reports if r.mean_speed is not None]
+            if means:
+                ax.hlines(*zip(*means), color="#d1495b", linewidth=2)
             ax.plot([], [], color="#d1495b", linewidth=2, label="segment mean")
             ax.set_ylabel("speed (m/s)")
             ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
@@ -90,12 +96,19 @@ def plot_result(result: Result, path: str | Path, reports: list[SegmentReport] |
             ax.set_ylabel("reversibility")
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
             ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), fontsize=8, frameon=False)
-    for ax in axes:
-        for change in result.scenario.schedule:
-            ax.axvline(change.time, color=TRANSITION_COLOUR, linestyle="--", linewidth=1.1)
-    for change in result.scenario.schedule:
-        axes[0].text(change.time, 1.01, f" {change.label or ''} ({change.time:g} s)", color=TRANSITION_COLOUR,
-                     fontsize=8, transform=axes[0].get_xaxis_transform(), va="bottom")
+    schedule = result.scenario.schedule
+    if 0 < len(schedule) <= MAX_DRAWN:
+        for ax in axes:  # one collection per panel however many transitions
+            ax.vlines([c.time for c in schedule], 0, 1, transform=ax.get_xaxis_transform(), color=TRANSITION_COLOUR,
+                      linestyle="--", linewidth=1.1 if len(schedule) <= MAX_LABELLED else 0.4)
+    if len(schedule) <= MAX_LABELLED:
+        for change in schedule:
+            axes[0].text(change.time, 1.01, f" {change.label or ''} ({change.time:g} s)", color=TRANSITION_COLOUR,
+                         fontsize=8, transform=axes[0].get_xaxis_transform(), va="bottom")
+    else:
+        drawn = "dashed" if len(schedule) <= MAX_DRAWN else f"more than {MAX_DRAWN}: not drawn"
+        axes[0].text(1.0, 1.01, f"{len(schedule)} transitions ({drawn})", color=TRANSITION_COLOUR, fontsize=8,
+                     transform=axes[0].transAxes, va="bottom", ha="right")
     axes[-1].set_xlabel("time (s)")
     axes[-1].set_xlim(float(t[0]), float(t[-1]) + dt)
     title = f"{result.scenario.name}: {result.scenario.description}"
@@ -110,10 +123,12 @@ CLOSE_UP_WINDOW = (1.5, 3.0)
 
 
 def plot_transitions(result: Result, path: str | Path) -> Path | None:
-    """A close-up PNG of each scheduled transition of a walking run: the gait diagram from the
-    foot contacts and the body speed, from 1.5 s before to 3 s after. None if nothing to show."""
+    """A close-up PNG of each scheduled transition of a walking run (the first MAX_CLOSE_UPS):
+    the gait diagram from the foot contacts and the body speed, from 1.5 s before to 3 s
+    after. None if nothing to show."""
     sig = find_signals(result)
     changes = [c for c in result.scenario.schedule if c.time > result.times()[0]]
+    total, changes = len(changes), changes[:MAX_CLOSE_UPS]
     if not (changes and sig.contact and sig.velocity):
         return None
     t = result.times()
@@ -141,5 +156,6 @@ def plot_transitions(result: Result, path: str | Path) -> Path | None:
     axes[0, -1].legend(handles=[Patch(color=STANCE_COLOUR, label="stance (foot down)"),
                                 Patch(color=SWING_COLOUR, label="swing (foot up)")],
                        loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
-    fig.suptitle(f"{result.scenario.name}: the transitions up close (dashed: the command)", fontsize=10)
+    shown = "" if total == len(changes) else f" (the first {len(changes)} of {total})"
+    fig.suptitle(f"{result.scenario.name}: the transitions up close{shown} (dashed: the command)", fontsize=10)
     return save_figure(fig, path)
