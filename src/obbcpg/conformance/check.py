@@ -197,9 +197,10 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
                    instance: str | None = None) -> CheckReport:
     """Check one scenario: a run through the FMUs by our master, or the CSV `result_file`
     (its columns renamed by `rename`, bare names prefixed with `instance`)."""
+    from ..cosim.scenario import read_toml
+
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such scenario file" if not path.exists() else f"{path}: not a scenario file")
+    read_toml(path)  # a missing or unreadable scenario is named before its reference
     reference = Reference.of(path)
     files = Files.beside(path)
     span = (reference.options.start, reference.options.stop)

@@ -34,7 +34,7 @@ from typing import Callable
 
 import numpy as np
 
-from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter
+from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter, check_extracted
 from .recorder import Result
 from .system import Scenario, Variable
 
@@ -180,6 +180,7 @@ class Master:
             inst = s.instances[name]
             folder = self.tmp / name
             extract(str(inst.fmu), unzipdir=str(folder))
+            check_extracted(folder, inst.model_identifier, f"{s.path}: instances.{name}.fmu = {str(inst.fmu)!r}")
             fmu = Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
             slave = _Slave(name, fmu)
             self.slaves[name] = slave

@@ -135,6 +135,23 @@ def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
     return md.guid, md.coSimulation.modelIdentifier, md.modelName, variables
 
 
+def read_toml(path: Path) -> dict:
+    """The TOML table of a scenario file; ValueError (one line) when it is missing, a folder,
+    not UTF-8 text or not TOML."""
+    if not path.exists():
+        raise ValueError(f"{path}: no such scenario file")
+    if path.is_dir():
+        raise ValueError(f"{path}: a folder, not a scenario file")
+    reader = _Reader(path)
+    try:
+        with open(path, "rb") as stream:
+            return tomllib.loads(stream.read().decode("utf-8"))
+    except UnicodeDecodeError as error:
+        raise reader.fail(f"not a scenario file: not UTF-8 text (byte {error.start})") from None
+    except tomllib.TOMLDecodeError as error:
+        raise reader.fail(f"not valid TOML: {error}") from None
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read and check a scenario file (format: docs/scenarios.md). No FMU is instantiated.
 
@@ -143,18 +160,7 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     reader = _Reader(path)
-    if not path.exists():
-        raise ValueError(f"{path}: no such scenario file")
-    if path.is_dir():
-        raise ValueError(f"{path}: a folder, not a scenario file")
-    try:
-        with open(path, "rb") as stream:
-            text = stream.read().decode("utf-8")
-        data = tomllib.loads(text)
-    except UnicodeDecodeError as error:
-        raise reader.fail(f"not a scenario file: not UTF-8 text (byte {error.start})") from None
-    except tomllib.TOMLDecodeError as error:
-        raise reader.fail(f"not valid TOML: {error}") from None
+    data = read_toml(path)
     reader.check_keys(data, _TOP_KEYS, "")
     description = data.get("description", "")
     if not isinstance(description, str):

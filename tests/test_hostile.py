@@ -1,0 +1,384 @@
+"""Hostile input and faults (issue 17), one group per class of failure: every case asserts
+the exit code, the one-line message, that no temporary folder is left and that no good
+result is lost; none may crash the host, hang, wrap a value silently or print a traceback.
+
+Cases that could crash the interpreter if the guard regressed (loading a damaged FMU, odd
+temporary folders) run `obbcpg` in a subprocess; the others call `obbcpg.cli.main`.
+"""
+
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from obbcpg import cli
+from obbcpg.cosim.recorder import write_csv
+from obbcpg.cosim.scenario import INTEGER_RANGE, load_scenario
+
+from conftest import BUILT, SCENARIOS
+from fmuhelp import Instance, extracted
+
+FIG3 = (SCENARIOS / "paper_fig3.toml").read_text()
+WAVE = (SCENARIOS / "hexapod_wave.toml").read_text().replace("stop = 20.0", "stop = 0.5")
+
+
+def scenario(folder: Path, name: str, text: str) -> Path:
+    """A scenario file in `folder` whose FMUs are the session's."""
+    path = folder / name
+    path.write_text(text.replace("../build/", f"{BUILT}/"))
+    return path
+
+
+def only_line(stderr: str) -> str:
+    """The one line `obbcpg` printed on stderr (FMU log lines, `[instance] ...`, aside)."""
+    lines = [line for line in stderr.splitlines() if line and not line.startswith(("[", "warning: "))]
+    assert len(lines) == 1, stderr
+    return lines[0]
+
+
+def obbcpg(args, tmp_path: Path, tmpdir: Path | None = None, wait: bool = True):
+    """Run `obbcpg ARGS` in a subprocess whose temporary folder is `tmpdir` (made empty)."""
+    tmpdir = tmpdir or tmp_path / "tmp"
+    tmpdir.mkdir(exist_ok=True)
+    env = dict(os.environ, TMPDIR=str(tmpdir), TMP=str(tmpdir), TEMP=str(tmpdir))
+    proc = subprocess.Popen([sys.executable, "-m", "obbcpg.cli", *map(str, args)], env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    if not wait:
+        return proc
+    stdout, stderr = proc.communicate(timeout=300)
+    assert "Traceback" not in stderr, stderr
+    assert os.listdir(tmpdir) == [], "a temporary folder was left behind"
+    return proc.returncode, stdout, stderr
+
+
+@pytest.fixture
+def main(tmp_path, monkeypatch, capsys):
+    """`obbcpg.cli.main(args)` in this process with its own temporary folder: (exit code, stdout, stderr)."""
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmpdir))
+
+    def run(*args):
+        code = cli.main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        assert "Traceback" not in err, err
+        assert os.listdir(tmpdir) == [], "a temporary folder was left behind"
+        return code, out, err
+    return run
+
+
+def damaged(fmu: Path, folder: Path, name: str, change) -> Path:
+    """A copy of `fmu` whose members pass through change(name, bytes) -> bytes or None (dropped)."""
+    copy = folder / f"{name}.fmu"
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(copy, "w") as target:
+        for item in source.infolist():
+            data = change(item.filename, source.read(item))
+            if data is not None:
+                target.writestr(item, data)
+    return copy
+
+
+# -- 1. host crashes from ordinary input ------------------------------------------------------
+@pytest.mark.parametrize("file_name, tmp_name", [("wave(1).toml", "tmp"), ("wave [1] 50%.toml", "t m(p)%#é")],
+                         ids=["parentheses", "spaces-percent-unicode"])
+def test_a_run_survives_names_a_file_uri_must_encode(fmus, tmp_path, file_name, tmp_name):
+    path = scenario(tmp_path, file_name, WAVE)
+    code, out, err = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path, tmp_path / tmp_name)
+    assert code == 0, err
+    assert f"results: {tmp_path / 'out' / path.stem}.csv (51 rows)" in out
+
+
+@pytest.mark.parametrize("what, change, message", [
+    ("truncated binary", lambda n, d: d[: len(d) // 3] if n.startswith("binaries/") else d,
+     r"binaries/linux64/ObbCpg.so is not a loadable library \(cut short: \d+ bytes"),
+    ("binary missing its last bytes", lambda n, d: d[:-64] if n.startswith("binaries/") else d,
+     r"binaries/linux64/ObbCpg.so is not a loadable library \(cut short"),
+    ("missing script", lambda n, d: None if n == "resources/ObbCpg.py" else d,
+     r"resources/slavemodule.txt names 'ObbCpg', but resources/ObbCpg.py is missing"),
+    ("script that does not compile", lambda n, d: d + b"\n)(\n" if n == "resources/ObbCpg.py" else d,
+     r"resources/ObbCpg.py does not compile \(unmatched '\)'"),
+])
+def test_a_damaged_fmu_is_refused_before_it_is_loaded(fmus, tmp_path, what, change, message):
+    fmu = damaged(fmus["ObbCpg"], tmp_path, "Damaged", change)
+    path = scenario(tmp_path, "damaged.toml", FIG3.replace("../build/ObbCpg.fmu", str(fmu)))
+    code, _, err = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path)
+    assert code == 2
+    assert re.fullmatch(rf"obbcpg run: {re.escape(str(path))}: instances.obb.fmu = '.*Damaged.fmu': {message}.*",
+                        only_line(err))
+    assert not (tmp_path / "out").exists()
+
+
+def test_wrong_type_calls_from_a_host_are_logged_errors_not_crashes(fmus):
+    with extracted(fmus["ObbCpg"]) as (unzipdir, md):
+        obb = Instance(unzipdir, md, "obb")
+        real, integer = obb.vars["v_i"], obb.vars["r_i"]
+        before = obb.get("M_i")
+        for _ in range(5):  # the third used to crash the host
+            assert obb.fmu.getInteger([real.valueReference]) == [0]
+        assert obb.fmu.getReal([integer.valueReference]) == [0.0]
+        r_i = obb.get("r_i")
+        obb.fmu.setBoolean([real.valueReference], [True])
+        assert obb.get("M_i") == before and obb.get("r_i") == r_i
+        errors = [m for status, m in obb.log if status == 3]
+        assert errors[0] == (f"ObbCpg 'obb': getInteger: value reference {real.valueReference} is not a Integer "
+                             f"('v_i' is Real); call refused, the instance is in the error state")
+        assert len(errors) == 7
+        with pytest.raises(Exception, match="fmi2DoStep failed with status 2"):  # refused: Discard
+            obb.fmu.doStep(0.0, 1.0)
+        obb.free()
+
+
+# -- 2. integers outside the FMI 2 range ------------------------------------------------------
+LOW, HIGH = INTEGER_RANGE
+
+
+@pytest.mark.parametrize("where, text, entry", [
+    ("start value", WAVE.replace("r_flexor = 5", "r_flexor = 4294967297"), "instances.cpg.parameters.r_flexor"),
+    ("start value, low", WAVE.replace("dr_flexor = 0", f"dr_flexor = {LOW - 1}"), "instances.cpg.parameters.dr_flexor"),
+    ("schedule", WAVE.replace("s_flexor = false, ", "").replace("dr_flexor = 0, ", "")
+     + f'\n[[schedule]]\ntime = 0.2\nset = {{ cpg.s_flexor = true, cpg.dr_flexor = {HIGH + 1} }}\n',
+     "schedule[0].set.cpg.dr_flexor"),
+])
+def test_an_integer_outside_the_fmi2_range_is_refused_before_any_fmu_loads(fmus, tmp_path, main, where, text, entry):
+    path = scenario(tmp_path, "wrap.toml", text)
+    code, _, err = main("run", path, "--out", tmp_path / "out")
+    assert code == 2
+    assert re.fullmatch(rf"obbcpg run: {re.escape(str(path))}: {re.escape(entry)} = -?\d+: cpg\.\w+ is Integer, "
+                        rf"outside the FMI 2 range {LOW}\.\.{HIGH}", only_line(err))
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_ends_of_the_fmi2_integer_range_are_accepted(fmus, tmp_path):
+    for value in (LOW, HIGH):
+        load_scenario(scenario(tmp_path, "edge.toml", WAVE.replace("dr_flexor = 0", f"dr_flexor = {value}")))
+
+
+# -- 3. work without bounds -------------------------------------------------------------------
+def test_an_update_period_that_needs_too_many_updates_per_step_is_refused_at_once(fmus, tmp_path):
+    path = scenario(tmp_path, "tiny.toml", WAVE.replace("update_period = 0.1", "update_period = 1e-12"))
+    code, out, err = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path)
+    assert code == 1
+    assert re.fullmatch(r"obbcpg run: .*tiny.toml: cpg: fmi2DoStep in the step from t = 0 s returned discard: "
+                        r"HexapodCpg 'cpg': step of h = 0.01 s needs \d+ updates of update_period = 1e-12 s; "
+                        r"at most 1000000 per step; step from t = 0 s refused, state kept; results up to t = 0 s "
+                        r"written to .*tiny.csv", only_line(err))
+
+
+@pytest.mark.parametrize("change, message", [
+    (("stop = 0.5", "stop = 1e6"), r"record: 100000001 rows of 28 variables need 43.2 GiB; at most 2 GiB"),
+    (("stop = 0.5", "stop = 1e8"), r"experiment: 10000000000 communication steps; at most 1000000000"),
+])
+def test_a_run_too_large_to_record_is_refused_before_the_fmus_load(fmus, tmp_path, main, change, message):
+    path = scenario(tmp_path, "huge.toml", WAVE.replace(*change))
+    code, _, err = main("run", path, "--out", tmp_path / "out")
+    assert code == 2
+    assert re.fullmatch(rf"obbcpg run: .*huge.toml: {message} .*", only_line(err))
+
+
+@pytest.mark.parametrize("updates", [100_000_000, 3_500_000])
+def test_gait_refuses_a_trace_that_does_not_fit(main, tmp_path, updates):
+    code, _, err = main("gait", "--updates", updates, "--out", tmp_path / "g.png")
+    assert code == 2
+    assert re.fullmatch(rf"obbcpg gait: updates = {updates}: must be 0\.\.\d+ \(a trace of this network takes "
+                        r"316 bytes per update; at most 128 MiB\)", only_line(err))
+    assert not (tmp_path / "g.png").exists()
+
+
+# -- 4. lost or corrupt data ------------------------------------------------------------------
+def test_sigterm_stops_a_run_like_ctrl_c(fmus, tmp_path):
+    path = scenario(tmp_path, "long.toml", WAVE.replace("stop = 0.5", "stop = 600.0"))
+    tmpdir = tmp_path / "tmp"
+    proc = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path, wait=False)
+    deadline = time.monotonic() + 120
+    while not any(tmpdir.iterdir()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)  # stepping
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in err
+    assert re.fullmatch(r"obbcpg run: interrupted; rows up to t = [\d.]+ s in .*long.csv", err.splitlines()[0])
+    assert err.splitlines()[1] == "obbcpg run: interrupted"
+    assert os.listdir(tmpdir) == []
+    rows = list(csv.reader((tmp_path / "out" / "long.csv").open()))
+    assert len(rows) > 2 and all(len(row) == len(rows[0]) for row in rows)
+
+
+def test_a_failing_rerun_keeps_the_good_result_and_says_so(fmus, tmp_path, main):
+    out = tmp_path / "out"
+    good = scenario(tmp_path, "rerun.toml", WAVE)
+    assert main("run", good, "--out", out)[0] == 0
+    kept = {p.name: p.read_bytes() for p in out.iterdir()}
+    scenario(tmp_path, "rerun.toml", WAVE.replace("r_flexor = 5", "r_flexor = 0"))
+    code, _, err = main("run", good, "--out", out)
+    assert code == 1
+    assert only_line(err).endswith(f"results up to t = 0 s written to {out / 'rerun_failed.csv'}; the earlier "
+                                   f"result {out / 'rerun.csv'} is kept")
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.name in kept} == kept
+    assert sorted(p.name for p in out.iterdir()) == sorted([*kept, "rerun_failed.csv"])
+
+
+def test_two_runs_into_the_same_folder_never_leave_a_corrupt_file(fmus, tmp_path):
+    path = scenario(tmp_path, "both.toml", WAVE.replace("stop = 0.5", "stop = 3.0"))
+    runs = [obbcpg(["run", path, "--out", tmp_path / "out", "--algorithm", algorithm], tmp_path,
+                   tmp_path / algorithm, wait=False) for algorithm in ("gauss-seidel", "jacobi")]
+    for proc in runs:
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+    written = (tmp_path / "out" / "both.csv").read_text()
+    wanted = {}
+    for algorithm in ("gauss-seidel", "jacobi"):
+        assert main_free_run(path, algorithm, tmp_path / algorithm) == 0
+        wanted[algorithm] = (tmp_path / algorithm / "both.csv").read_text()
+    assert written in wanted.values()
+    assert [p.name for p in (tmp_path / "out").iterdir() if p.name.startswith(".")] == []
+
+
+def main_free_run(path: Path, algorithm: str, out: Path) -> int:
+    return cli.main(["run", str(path), "--algorithm", algorithm, "--out", str(out)])
+
+
+def test_a_write_that_fails_midway_leaves_the_old_file_and_no_temporary(tmp_path):
+    path = write_csv(tmp_path / "r.csv", ["x.n"], np.array([0.0, 1.0]), np.array([[1.0], [2.0]]), [True])
+    good = path.read_bytes()
+    assert path.stat().st_mode & 0o777 == 0o666 & ~current_umask()
+    many = np.arange(100_000.0)
+    values = np.ones((len(many), 1))
+    values[-1] = 0.5  # not whole: refused at the last row, after most of the file was written
+    with pytest.raises(ValueError, match=r"x.n: discrete value 0.5 is not a whole number"):
+        write_csv(path, ["x.n"], many, values, [True])
+    assert path.read_bytes() == good and os.listdir(tmp_path) == ["r.csv"]
+
+
+def current_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def test_an_fmu_without_its_model_description_is_rebuilt(fmus, tmp_path):
+    from obbcpg.fmi.build import build_fmu, built_fingerprint
+    from obbcpg.fmi.catalog import declaration_of
+
+    cut = damaged(fmus["ObbCpg"], tmp_path, "ObbCpg", lambda n, d: None if n == "modelDescription.xml" else d)
+    assert built_fingerprint(fmus["ObbCpg"]) is not None and built_fingerprint(cut) is None
+    path, built = build_fmu(declaration_of("ObbCpg"), tmp_path)
+    assert built and path == cut and "modelDescription.xml" in zipfile.ZipFile(path).namelist()
+    assert sorted(os.listdir(tmp_path)) == ["ObbCpg.fmu"]  # no partial build beside it
+
+
+# -- 5. misreported results -------------------------------------------------------------------
+def test_a_failing_fmu_with_segments_shorter_than_an_update_exits_1_with_its_message(fmus, tmp_path, main):
+    text = FIG3.replace("time = 40.0", "time = 1.0").replace("obb.dr_j = -9", "obb.dr_j = -12")
+    path = scenario(tmp_path, "short.toml", text)
+    code, out, err = main("run", path, "--out", tmp_path / "out")
+    assert code == 1
+    assert re.fullmatch(r"obbcpg run: .*short.toml: obb: fmi2DoStep in the step from t = 2 s returned discard: "
+                        r"ObbCpg 'obb': effective r_j = 0 at t = 3 s; a reversibility must be >= 1.*", only_line(err))
+
+
+def test_the_row_of_a_refused_initialisation_shows_the_requested_values(fmus, tmp_path, main):
+    path = scenario(tmp_path, "refused.toml", WAVE.replace("r_flexor = 5", "r_flexor = 0")
+                    .replace("r_extensor = 1", "r_extensor = 7"))
+    code, _, err = main("run", path, "--out", tmp_path / "out")
+    assert code == 1 and "initialisation refused" in only_line(err)
+    (row,) = csv.DictReader((tmp_path / "out" / "refused.csv").open())
+    assert (row["cpg.r_flexor_eff"], row["cpg.r_extensor_eff"]) == ("0", "7")
+
+
+@pytest.mark.parametrize("command", ["run", "check", "export-ssp"])
+def test_a_missing_folder_or_binary_scenario_file_is_named_as_such(tmp_path, main, command):
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(bytes(range(256)))
+    for path, message in ((tmp_path / "nope.toml", "no such scenario file"), (tmp_path, "a folder, not a scenario file"),
+                          (binary, "not a scenario file: not UTF-8 text (byte 128)")):
+        code, _, err = main(command, path)
+        assert code == 2
+        assert only_line(err).endswith(f"{path}: {message}"), err
+
+
+# -- 6. the FMI 2.0 state machine of the Python flavour ---------------------------------------
+def test_calls_in_the_wrong_state_and_states_of_other_fmus_are_refused(fmus):
+    with extracted(fmus["ObbCpg"]) as (obb_dir, obb_md), extracted(fmus["HexapodCpg"]) as (hex_dir, hex_md):
+        hexapod = Instance(hex_dir, hex_md, "hex")
+        obb = Instance(obb_dir, obb_md, "obb")  # after: fmpy's logger proxy is the last instance's
+        obb.fmu.doStep(0.0, 3.0)
+        state = obb.fmu.getFMUstate()
+        own = obb.fmu.serializeFMUstate(state)
+        other = hexapod.fmu.serializeFMUstate(hexapod.fmu.getFMUstate())
+        outputs = [obb.get(n) for n in ("M_i", "M_j", "v_i", "v_j")]
+        for serialised in (other, b"\x00not json", json.dumps({"M_i": 1}).encode(), own[: len(own) // 2]):
+            obb.fmu.setFMUstate(obb.fmu.deSerializeFMUstate(serialised))
+            assert [obb.get(n) for n in ("M_i", "M_j", "v_i", "v_j")] == outputs  # nothing half-restored
+        errors = [m for s, m in obb.log if s == 3]
+        assert len(errors) == 4 and all(m.startswith("ObbCpg 'obb': setFMUstate: ") for m in errors)
+        assert "not a state of this ObbCpg FMU" in errors[0] and "not a serialised FMU state" in errors[1]
+        fixed = Instance(obb_dir, obb_md, "fixed")
+        period = fixed.get("update_period")
+        fixed.set("update_period", 0.0)  # fixed after initialisation: refused, no division by zero later
+        assert fixed.get("update_period") == period
+        assert [m for s, m in fixed.log if s == 3] == [
+            "ObbCpg 'fixed': setReal: update_period cannot change after initialisation (only inputs and tunable "
+            "parameters can); call refused, the instance is in the error state"]
+        with pytest.raises(Exception, match="fmi2DoStep failed with status 2"):
+            fixed.fmu.doStep(0.0, 3.0)
+        for instance in (obb, hexapod, fixed):
+            instance.free()
+
+
+def test_do_step_before_initialisation_is_refused(fmus):
+    from fmpy.fmi2 import FMU2Slave
+
+    with extracted(fmus["ObbCpg"]) as (unzipdir, md):
+        probe = Instance(unzipdir, md, "probe")  # its callbacks and log, then a second, uninitialised instance
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier="ObbCpg", instanceName="raw")
+        fmu.instantiate(loggingOn=True, callbacks=probe._callbacks)
+        fmu.setupExperiment(startTime=0.0)
+        with pytest.raises(Exception, match="fmi2DoStep failed with status 2"):
+            fmu.doStep(0.0, 3.0)
+        assert ("ObbCpg 'raw': doStep in the instantiated state; initialise first (enter/exitInitializationMode); "
+                "call refused, the instance is in the error state") in [m for s, m in probe.log if s == 3]
+        fmu.freeInstance()
+        probe.free()
+
+
+# -- 7. cost ----------------------------------------------------------------------------------
+def test_check_keeps_only_the_reference_columns_of_a_result(tmp_path):
+    from obbcpg.conformance.crosscheck import read_table
+
+    names = ["time", "obb.v_i"] + [f"extra_{c}" for c in range(200)]
+    rows = [[str(r), "1"] + ["0.5"] * 200 for r in range(50)]
+    rows[30][150] = "nan"
+    path = tmp_path / "wide.csv"
+    path.write_text("\n".join(",".join(row) for row in [names, *rows]) + "\n")
+    with pytest.raises(ValueError, match=r"line 32, column extra_148: 'nan' is not a finite number"):
+        read_table(path, keep={"obb.v_i"})  # a column not kept is still checked
+    rows[30][150] = "0.5"
+    path.write_text("\n".join(",".join(row) for row in [names, *rows]) + "\n")
+    table = read_table(path, keep={"obb.v_i"})
+    assert table.names == ("obb.v_i",) and table.values.shape == (50, 1) and len(table.header) == 201
+
+
+def test_a_schedule_that_toggles_every_step_draws_a_bounded_picture(fmus, tmp_path, main):
+    from matplotlib.image import imread
+
+    from obbcpg.plot.run import MAX_CLOSE_UPS
+
+    text = WAVE.replace("stop = 0.5", "stop = 4.0").replace("s_flexor = false, ", "").replace("dr_flexor = 0", "dr_flexor = -2")
+    text = text.replace('[record]', "".join(f"[[schedule]]\ntime = {n / 100!r}\nset = {{ cpg.s_flexor = {str(n % 2 == 1).lower()} }}\n"
+                                            for n in range(1, 400)) + "[record]")
+    path = scenario(tmp_path, "toggle.toml", text)
+    code, out, _ = main("run", path, "--out", tmp_path / "out")
+    assert code == 0
+    close_ups = imread(tmp_path / "out" / "toggle_transitions.png")
+    assert close_ups.shape[1] == round((4.6 * MAX_CLOSE_UPS + 1.6) * 110)
