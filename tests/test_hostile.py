@@ -171,7 +171,7 @@ def test_an_update_period_that_needs_too_many_updates_per_step_is_refused_at_onc
     assert code == 1
     assert re.fullmatch(r"obbcpg run: .*tiny.toml: cpg: fmi2DoStep in the step from t = 0 s returned discard: "
                         r"HexapodCpg 'cpg': step of h = 0.01 s needs \d+ updates of update_period = 1e-12 s; "
-                        r"at most 1000000 per step; step from t = 0 s refused, state kept; results up to t = 0 s "
+                        r"at most 100000 per step; step from t = 0 s refused, state kept; results up to t = 0 s "
                         r"written to .*tiny.csv", only_line(err))
 
 
@@ -382,3 +382,12 @@ def test_a_schedule_that_toggles_every_step_draws_a_bounded_picture(fmus, tmp_pa
     assert code == 0
     close_ups = imread(tmp_path / "out" / "toggle_transitions.png")
     assert close_ups.shape[1] == round((4.6 * MAX_CLOSE_UPS + 1.6) * 110)
+
+
+def test_a_record_coarser_than_the_cpg_updates_is_not_measured_as_a_gait(fmus, tmp_path, main):
+    path = scenario(tmp_path, "fast.toml", WAVE.replace("update_period = 0.1", "update_period = 0.0001"))
+    code, out, _ = main("run", path, "--out", tmp_path / "out")
+    assert code == 0
+    assert ("gait not measured: the CPG updates every 0.0001 s, more often than the record samples (every 0.01 s)"
+            in out.splitlines())
+    assert out.splitlines()[-3].split()[4:6] == ["not", "measured"]

@@ -123,14 +123,15 @@ def segment_reports(result: Result) -> list[SegmentReport]:
     labels = ["start"] + [c.label or f"t = {c.time:g} s" for c in s.schedule][: len(cuts)]
     bounds = [t[0], *cuts, t[-1]]
     reports = []
-    if sig.update_period is not None:
+    measured = resolves_updates(result, sig)
+    if measured:
         k, rows = update_rows(result, sig.update_period)
     for i, label in enumerate(labels):
         t0, t1 = bounds[i], bounds[i + 1]
         gait = obb = None
         source = ""
         first, count = 0, 0
-        if sig.update_period is not None:
+        if measured:
             k0 = transition_update(t0, sig.update_period) if i else int(k[0])
             k1 = transition_update(t1, sig.update_period) if i < len(labels) - 1 else int(k[-1]) + 1
             sel = rows[(k >= k0) & (k < k1)]
@@ -165,6 +166,13 @@ def segment_reports(result: Result) -> list[SegmentReport]:
                 steady = _speed(t, pos, max(t0, (first + gait.convergence) * sig.update_period), t1)
         reports.append(SegmentReport(label, t0, t1, first, count, r_end, gait, obb, source, mean, steady))
     return reports
+
+
+def resolves_updates(result: Result, sig: Signals) -> bool:
+    """Whether the record samples every CPG update (gait metrics need one row per update;
+    a record coarser than the updates would be sampled into long runs of repeated rows)."""
+    t = result.times()
+    return sig.update_period is not None and len(t) > 1 and sig.update_period >= (t[1] - t[0]) * (1 - TIME_TOLERANCE)
 
 
 def _metrics(swing, stance, legs, reference: str | None) -> GaitMetrics | None:
@@ -205,13 +213,16 @@ def format_summary(result: Result, reports: list[SegmentReport]) -> str:
         elif r.obb is not None:
             row += [f"{r.obb[0]} upd = {r.obb[0] * sig.update_period:g} s", f"i {r.obb[1]}, j {r.obb[2]}"]
         else:
-            row += ["not periodic", "-"] + (["-", "-"] if legged else [])
+            row += ["not periodic" if r.source else "not measured", "-"] + (["-", "-"] if legged else [])
         if sig.position is not None:
             row += ["-" if r.mean_speed is None else f"{r.mean_speed:.4f}",
                     "-" if r.steady_speed is None else f"{r.steady_speed:.4f}"]
         rows.append(row)
     widths = [max(len(row[i]) for row in rows if i < len(row)) for i in range(len(header))]
     lines = []
+    if sig.update_period is not None and not resolves_updates(result, sig):
+        lines.append(f"gait not measured: the CPG updates every {sig.update_period:g} s, more often than the "
+                     f"record samples (every {result.times()[1] - result.times()[0]:g} s)")
     if reports and reports[0].source:
         lines.append(f"gait from the {reports[0].source}, sampled at the CPG updates (every {sig.update_period:g} s); "
                      f"steady = from the segment's convergence on")

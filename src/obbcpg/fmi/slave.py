@@ -26,8 +26,8 @@ from .declarations import FmuDeclaration, load_declaration
 DATA = "data"
 
 #: Most discrete updates one doStep may make: a step that needs more is refused before
-#: it starts (it could not finish in reasonable time, nor be interrupted).
-MAX_UPDATES_PER_STEP = 10**6
+#: it starts (about a second of work for the hexapod, which Ctrl-C cannot interrupt).
+MAX_UPDATES_PER_STEP = 10**5
 
 
 def carried_declaration(resources: str | Path) -> FmuDeclaration:
