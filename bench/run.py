@@ -13,6 +13,9 @@ that the load of a shared machine falls on all of them alike):
    log-log least-squares growth exponent.
 4. one co-simulation step taken apart: each FMU's doStep, the get/set calls, the master's own
    work, the model cores' share (bench/stepprofile.py).
+5. sweep throughput: runs per second on 1 and 2 Dask worker processes and the overhead per
+   run against a plain loop over the same runs (bench/sweep.py; measured once); rows
+   checked identical.
 A failed trace check exits 1.
 """
 
@@ -39,6 +42,7 @@ sys.path.insert(0, str(BENCH))
 import monolithic  # noqa: E402
 import scaling  # noqa: E402
 import stepprofile  # noqa: E402
+import sweep as sweepbench  # noqa: E402
 from obbcpg.core.fast import FastCpg  # noqa: E402
 from obbcpg.cosim.master import Master  # noqa: E402
 from obbcpg.cosim.scenario import load_scenario  # noqa: E402
@@ -178,7 +182,7 @@ def us(seconds: float) -> str:
     return f"{seconds * 1e6:.2f} us"
 
 
-def report(args, info, cosim, scale, prof) -> str:
+def report(args, info, cosim, scale, prof, sweep) -> str:
     c, g = cosim, GOALS
     ssp_ratio = c["fmpy"][0] / c["ours"][0]
     mono_ratio = c["ours"][0] / c["mono"][0]
@@ -213,6 +217,7 @@ def report(args, info, cosim, scale, prof) -> str:
     e = scale["exponent"]
     lines.append(f"| 3. **growth exponent** (log-log fit over N = {', '.join(map(str, scale['rows']))}) | "
                  f"**{e:.2f}** | <= {g['exponent']} | {'yes' if e <= g['exponent'] else 'no'} |")
+    lines += sweepbench.report_lines(sweep)
     p = prof
     _, legs = monolithic.instances(args.scenario)
     legs_extra = p["calls"][f"{legs} doStep"] - p["core"]["legs"] - p["core"]["record"]
@@ -278,10 +283,11 @@ def main(argv=None) -> int:
             scale = network_scaling([4, 6, 8] if args.smoke else [6, 60, 600], 20 if args.smoke else 2000,
                                     args.repeats)
             prof = step_profile(scenario, cosim)
-        except CheckFailed as failure:
+            sweep = sweepbench.measure(Path(folder), args.fmus, args.smoke)
+        except (CheckFailed, sweepbench.RowsDiffer) as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
             return 1
-    text = report(args, info, cosim, scale, prof)
+    text = report(args, info, cosim, scale, prof, sweep)
     print(text, end="")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -18,12 +18,13 @@ ALLOWED = {
     "conformance": {"core", "fmi", "cosim"},
     "analysis": {"core", "fmi", "cosim"},
     "plot": {"core", "analysis", "cosim"},
-    "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot"},
+    "sweep": {"core", "fmi", "cosim", "conformance", "analysis"},
+    "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot", "sweep"},
 }
 #: Outside packages a layer may import; the standard library is always allowed.
 EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu"}, "cosim": {"numpy", "fmpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
-            "cli": set()}
+            "sweep": {"numpy", "fmpy", "distributed"}, "cli": set()}
 
 
 def imports(path: Path) -> list[tuple[str, int]]:

@@ -10,6 +10,7 @@ Layers, each importing only those listed before it (docs/design.md):
   run reports.
 - `conformance`: Cross-Check files, the independent reference generator, the checker.
 - `analysis`: gait metrics, the SMER link, walking, the comparison with the paper.
+- `sweep`: sweep files, one run's row, the resumable results table, Dask execution.
 - `plot`: pictures (matplotlib, imported only when a picture is drawn).
 - `cli`: one module per command.
 """

@@ -140,6 +140,10 @@ class Master:
         previous = self._defer_interrupts()
         try:
             self._load()
+        except _Stepped as failure:
+            error = self._failure(failure)
+            self.close()
+            raise error from None
         except BaseException:
             self.close()
             raise

@@ -1,0 +1,115 @@
+"""The pictures of `obbcpg sweep`, from the rows of a results file ({column: text}).
+
+- gait_map: mean body speed (colour) over two swept axes, the gait named in each cell,
+  one panel per value of a third axis;
+- outcomes: per value of one axis, the share of runs reaching each gait or deadlocking,
+  and a histogram of the convergence times (updates).
+Both show segment s0 (the runs' first segment).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .gait import save_figure  # noqa: E402
+
+
+def _value(text: str):
+    try:
+        number = float(text)
+    except ValueError:
+        return text
+    return int(number) if number == int(number) and "." not in text else number
+
+
+def _sorted_values(rows, column: str) -> list:
+    return sorted({_value(row[column]) for row in rows}, key=lambda v: (isinstance(v, str), v))
+
+
+def plot_sweep(rows: list[dict[str, str]], plot: dict, path: str | Path, title: str = "") -> Path:
+    """Draw the [plot] of a sweep file (kind gait_map or outcomes) from its rows, as a PNG."""
+    if plot["kind"] == "gait_map":
+        return plot_gait_map(rows, plot["x"], plot["y"], plot.get("panels"), path, title)
+    return plot_outcomes(rows, plot["by"], path, title)
+
+
+def plot_gait_map(rows, x: str, y: str, panels: str | None, path, title: str = "") -> Path:
+    """Mean speed (m/s, colour) over x and y, the gait (and duty factor) written in each cell."""
+    groups = _sorted_values(rows, panels) if panels else [None]
+    xs, ys = _sorted_values(rows, x), _sorted_values(rows, y)
+    speeds = [float(r["s0.mean_speed"]) for r in rows if r["status"] == "ok" and r["s0.mean_speed"]]
+    top = max(speeds, default=1.0)
+    columns = min(2, len(groups))
+    lines = -(-len(groups) // columns)
+    fig, axes = plt.subplots(lines, columns, figsize=(2.0 + 0.75 * len(xs) * columns, 0.8 + (0.9 + 0.5 * len(ys)) * lines),
+                             squeeze=False)
+    for ax, group in zip(axes.ravel(), groups):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for r in rows:
+            if panels and _value(r[panels]) != group:
+                continue
+            i, j = ys.index(_value(r[y])), xs.index(_value(r[x]))
+            if r["status"] != "ok":
+                label = "failed"
+            else:
+                grid[i, j] = float(r["s0.mean_speed"]) if r["s0.mean_speed"] else np.nan
+                label = r["s0.gait"] + (f"\n{r['s0.duty']}" if r["s0.duty"] and r["s0.gait"] != "deadlock" else "")
+            ax.text(j, i, label, ha="center", va="center", fontsize=6.5)
+        image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", vmin=0.0, vmax=top, alpha=0.85)
+        ax.set_xticks(range(len(xs)), [f"{v:g}" if not isinstance(v, str) else v for v in xs], fontsize=8)
+        ax.set_yticks(range(len(ys)), [str(v) for v in ys], fontsize=8)
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        ax.set_title(f"{panels} = {group}" if panels else "", fontsize=10)
+        fig.colorbar(image, ax=ax, label="mean speed (m/s)")
+    for ax in axes.ravel()[len(groups):]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return save_figure(fig, Path(path))
+
+
+def plot_outcomes(rows, by: str, path, title: str = "") -> Path:
+    """Share of runs per outcome (gait reached, deadlock, ...) and convergence histograms, per value of `by`."""
+    values = _sorted_values(rows, by)
+    outcomes = Counter(r["s0.gait"] if r["status"] == "ok" else "failed" for r in rows)
+    order = [name for name, _ in outcomes.most_common()]
+    colours = dict(zip(order, plt.get_cmap("tab10").colors * 3))
+    colours["deadlock"] = "black"
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.6))
+    labelled = set()
+    for i, value in enumerate(values):
+        mine = [r for r in rows if _value(r[by]) == value]
+        counts = Counter(r["s0.gait"] if r["status"] == "ok" else "failed" for r in mine)
+        bottom = 0.0
+        for name in order:
+            share = counts[name] / len(mine)
+            if share:
+                left.bar(i, share, bottom=bottom, color=colours[name], edgecolor="white",
+                         label=None if name in labelled else name)
+                labelled.add(name)
+                if share > 0.04:
+                    left.text(i, bottom + share / 2, f"{name} {100 * share:.1f}%", ha="center", va="center",
+                              fontsize=7, color="white" if name == "deadlock" else "black")
+                bottom += share
+        times = [int(r["s0.convergence"]) for r in mine if r["s0.convergence"] and r["s0.gait"] != "deadlock"]
+        if times:
+            right.hist(times, bins=range(0, max(times) + 2), alpha=0.6, label=f"{by} = {value} ({len(times)} runs)")
+    left.set_xticks(range(len(values)), [f"{by} = {v}" for v in values])
+    left.set_ylabel(f"share of {len(rows) // max(1, len(values))} runs")
+    left.set_ylim(0, 1)
+    left.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    right.set_xlabel("convergence time (updates until the outputs repeat; runs without deadlock)")
+    right.set_ylabel("runs")
+    right.legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return save_figure(fig, Path(path))
+

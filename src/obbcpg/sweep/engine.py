@@ -1,0 +1,171 @@
+"""Running a sweep's missing runs on Dask (`distributed`), or in a plain loop.
+
+With no scheduler address a LocalCluster starts on this machine: one single-threaded
+worker process per core, on the loopback interface. The sweep, the gait names and the
+bytes of the base's FMUs travel to each worker once, in a worker plugin that the
+scheduler hands to every worker that joins (also one restarted after a crash); a worker
+keeps the FMUs in its temporary folder under their SHA-256, so workers need the obbcpg
+package but not our files. Runs go out in batches; each batch's rows are appended to the
+results table as soon as it finishes. A batch whose worker dies is rerun by Dask on
+another; a batch that cannot be run gives failed rows carrying the error.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from distributed import Client, LocalCluster, WorkerPlugin, as_completed
+
+from .runner import SEGMENT_FIELDS, names_for, run_batch, segment_labels
+from .spec import Sweep
+from .table import ResultsTable
+
+#: Batches per worker the runs are cut into (when no batch size is given): enough to
+#: balance the load, few enough that scheduling costs little next to the runs.
+BATCHES_PER_WORKER = 8
+#: Largest automatic batch (runs).
+MAX_BATCH = 64
+#: Seconds to wait for a cluster to start or close.
+TIMEOUT = 60
+
+#: Progress callback: (runs done, runs to do, seconds since the start).
+Progress = Callable[[int, int, float], None]
+
+#: Per worker process: plugin name -> (sweep, gait names, {instance: local FMU path}).
+_CONTEXT: dict[str, tuple[Sweep, dict, dict[str, Path]]] = {}
+
+
+class SweepPlugin(WorkerPlugin):
+    """Carries a sweep and its FMUs (bytes by SHA-256) to each worker, once."""
+
+    def __init__(self, name: str, sweep: Sweep, names: dict, fmus: dict[str, tuple[str, bytes]]):
+        self.name, self.sweep, self.names, self.fmus = name, sweep, names, fmus
+
+    def setup(self, worker=None) -> None:
+        folder = Path(tempfile.gettempdir()) / "obbcpg-fmus"
+        folder.mkdir(exist_ok=True)
+        local = {}
+        for instance, (digest, data) in self.fmus.items():
+            path = folder / f"{digest}.fmu"
+            if not path.is_file():
+                part = folder / f".{digest}.{os.getpid()}.part"
+                part.write_bytes(data)
+                os.replace(part, path)
+            local[instance] = path
+        _CONTEXT[self.name] = (self.sweep, self.names, local)
+
+
+def _remote_batch(plugin: str, batch: list) -> list[list[Any]]:
+    sweep, names, fmus = _CONTEXT[plugin]
+    return run_batch(sweep, batch, names, fmus)
+
+
+def fmu_payload(sweep: Sweep) -> dict[str, tuple[str, bytes]]:
+    """instance -> (SHA-256, bytes) of each FMU of a scenario base."""
+    if sweep.scenario is None:
+        return {}
+    out = {}
+    for name, inst in sweep.scenario.instances.items():
+        data = inst.fmu.read_bytes()
+        out[name] = (hashlib.sha256(data).hexdigest(), data)
+    return out
+
+
+@dataclass
+class Outcome:
+    """What a call of `execute` did."""
+
+    computed: int  #: runs computed now
+    skipped: int  #: runs already in the table
+    failed: int  #: computed runs whose status is failed
+    workers: int
+    seconds: float  #: wall time of the whole call
+    startup: float = 0.0  #: of which starting or reaching the cluster and handing out the plugin
+
+
+def _batches(todo: list, size: int) -> list[list]:
+    return [todo[i: i + size] for i in range(0, len(todo), size)]
+
+
+def batch_size(runs: int, workers: int) -> int:
+    """The automatic batch size: runs / (BATCHES_PER_WORKER x workers), within 1..MAX_BATCH."""
+    return max(1, min(MAX_BATCH, math.ceil(runs / (BATCHES_PER_WORKER * max(1, workers)))))
+
+
+def _failed_rows(sweep: Sweep, batch: list, error: str) -> list[list[Any]]:
+    blank = [""] * (len(SEGMENT_FIELDS) * len(segment_labels(sweep)))
+    return [[n] + sweep.cells(values) + blank + ["", "failed", error] for n, values in batch]
+
+
+def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, workers: int | None = None,
+            batch: int | None = None, progress: Progress | None = None,
+            on_rows: Callable[[Client, list], None] | None = None) -> Outcome:
+    """Compute the sweep's runs that `table` lacks, on the cluster at `scheduler` or on a new
+    LocalCluster of `workers` processes (default: one per core). `on_rows(client, rows)` is
+    called after each batch is written. Ctrl-C cancels what is left; the rows written stay."""
+    t0 = time.perf_counter()
+    runs = sweep.runs()
+    todo = [(n, v) for n, v in runs if n not in table.done]
+    if not todo:
+        return Outcome(0, len(runs), 0, 0, 0.0)
+    names = names_for(sweep)
+    payload = fmu_payload(sweep)
+    digest = hashlib.sha256(repr((str(sweep.path), sorted((k, h) for k, (h, _) in payload.items()))).encode())
+    plugin = f"obbcpg-sweep-{digest.hexdigest()[:16]}"
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+        client = Client(cluster, timeout=TIMEOUT)
+    else:
+        client = Client(scheduler, timeout=TIMEOUT)
+    futures = []
+    failed = done = 0
+    try:
+        client.register_plugin(SweepPlugin(plugin, sweep, names, payload), name=plugin)
+        count = sum(client.nthreads().values())
+        startup = time.perf_counter() - t0
+        size = batch or batch_size(len(todo), count)
+        futures = [client.submit(_remote_batch, plugin, b, pure=False) for b in _batches(todo, size)]
+        batch_of = dict(zip((f.key for f in futures), _batches(todo, size)))
+        for future in as_completed(futures):
+            try:
+                rows = future.result()
+            except Exception as error:  # a batch that Dask could not run: its runs are failed rows
+                rows = _failed_rows(sweep, batch_of[future.key], " ".join(f"{type(error).__name__}: {error}".split()))
+            future.release()
+            table.append(rows)
+            done += len(rows)
+            failed += sum(row[-2] == "failed" for row in rows)
+            if progress is not None:
+                progress(done, len(todo), time.perf_counter() - t0)
+            if on_rows is not None:
+                on_rows(client, rows)
+        return Outcome(done, len(runs) - len(todo), failed, count, time.perf_counter() - t0, startup)
+    finally:
+        client.cancel(futures)
+        client.close(timeout=TIMEOUT)
+        if cluster is not None:
+            cluster.close(timeout=TIMEOUT)
+
+
+def execute_serial(sweep: Sweep, table: ResultsTable, batch: int = 1) -> Outcome:
+    """The same runs in a plain loop in this process (the reference and the benchmark's baseline)."""
+    t0 = time.perf_counter()
+    runs = sweep.runs()
+    todo = [(n, v) for n, v in runs if n not in table.done]
+    names = names_for(sweep)
+    failed = 0
+    for b in _batches(todo, batch):
+        rows = run_batch(sweep, b, names)
+        table.append(rows)
+        failed += sum(row[-2] == "failed" for row in rows)
+    return Outcome(len(todo), len(runs) - len(todo), failed, 1, time.perf_counter() - t0)
