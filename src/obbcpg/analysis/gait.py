@@ -42,15 +42,17 @@ def _as_bool(values, name: str) -> np.ndarray:
     return array.astype(bool)
 
 
-def steady_period(rows: np.ndarray) -> tuple[int, int] | None:
+def steady_period(rows: np.ndarray, cover: float = 0.0) -> tuple[int, int] | None:
     """(start, period) of the shortest period P such that rows[k] == rows[k + P] for every
-    k >= start and at least two full periods follow `start`; None if there is none."""
+    k >= start, at least two full periods follow `start` and they span at least the fraction
+    `cover` of the rows; None if there is none. (With cover 0 the last rows of a long
+    cycle can pass for a short period, e.g. three updates of stance in a row for P = 1.)"""
     n = len(rows)
     flat = rows.reshape(n, -1)
     for p in range(1, n // 2 + 1):
         differ = np.flatnonzero((flat[:-p] != flat[p:]).any(axis=1))
         start = int(differ[-1]) + 1 if len(differ) else 0
-        if n - start >= 2 * p:
+        if n - start >= max(2 * p, cover * n):
             return start, p
     return None
 
@@ -91,11 +93,13 @@ def gait_metrics(
     start: int = 0,
     stop: int | None = None,
     reference: str | None = None,
+    cover: float = 0.0,
 ) -> GaitMetrics:
     """Measure the gait in updates [start, stop) of a flexor (`swing`) / extensor (`stance`) trace.
 
     Latching uses the whole trace up to `stop`, so a stretch that starts mid-swing is read
-    right. `reference` is the leg whose swing onset is phase 0 (default: the first leg).
+    right. `reference` is the leg whose swing onset is phase 0 (default: the first leg);
+    `cover` is the least share of the stretch the steady cycles must span (steady_period).
     """
     swing, stance = _as_bool(swing, "swing"), _as_bool(stance, "stance")
     n_updates, n_legs = swing.shape
@@ -113,7 +117,7 @@ def gait_metrics(
     silent = {leg: int(n) for leg, n in zip(legs, (~sw & ~st).sum(axis=0))}
     cofiring = {leg: int(n) for leg, n in zip(legs, (sw & st).sum(axis=0))}
     min_stance_all = int((~latched).sum(axis=1).min())
-    found = steady_period(np.concatenate([sw, st], axis=1))
+    found = steady_period(np.concatenate([sw, st], axis=1), cover)
     empty = dict(convergence=None, period=None, duty=None, onsets=None, phase=None, phase_lag=None,
                  swing_groups=None, swing_counts=None, min_stance=None)
     if found is None:

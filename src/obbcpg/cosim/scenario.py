@@ -123,6 +123,24 @@ def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
     return md.guid, md.coSimulation.modelIdentifier, md.modelName, variables
 
 
+def read_toml(path: Path, kind: str, top_keys: set[str]) -> tuple[_Reader, dict, str]:
+    """(reader, table, description) of a TOML file of `kind` (scenario, sweep) whose top-level
+    keys must be among `top_keys`; ValueError of one line for a missing file or bad TOML."""
+    reader = _Reader(path)
+    try:
+        with open(path, "rb") as stream:
+            data = tomllib.load(stream)
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such {kind} file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise reader.fail(f"not valid TOML: {error}") from None
+    reader.check_keys(data, top_keys, "")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise reader.fail(f"description = {description!r}: must be a text")
+    return reader, data, description
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read and check a scenario file (format: docs/scenarios.md). No FMU is instantiated.
 
@@ -130,19 +148,7 @@ def load_scenario(path: str | Path) -> Scenario:
     about inputs that nothing drives.
     """
     path = Path(path)
-    reader = _Reader(path)
-    try:
-        with open(path, "rb") as stream:
-            data = tomllib.load(stream)
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such scenario file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise reader.fail(f"not valid TOML: {error}") from None
-    reader.check_keys(data, _TOP_KEYS, "")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise reader.fail(f"description = {description!r}: must be a text")
-
+    reader, data, description = read_toml(path, "scenario", _TOP_KEYS)
     start, stop, step, steps, algorithm, initial_exchange = _read_experiment(reader, data.get("experiment"))
     instances = _read_instances(reader, data.get("instances"))
     connections = _read_connections(reader, data.get("connections", []), instances)

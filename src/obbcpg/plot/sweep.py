@@ -106,7 +106,7 @@ def plot_outcomes(rows, by: str, path, title: str = "") -> Path:
     left.set_ylabel(f"share of {len(rows) // max(1, len(values))} runs")
     left.set_ylim(0, 1)
     left.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
-    right.set_xlabel("convergence time (updates until the outputs repeat; runs without deadlock)")
+    right.set_xlabel("updates until the outputs repeat (runs without deadlock)")
     right.set_ylabel("runs")
     right.legend(fontsize=8)
     if title:

@@ -30,6 +30,9 @@ from .spec import Sweep, run_scenario_for
 
 #: Per-segment measures, in column order.
 SEGMENT_FIELDS = ("gait", "period", "duty", "swing_groups", "convergence", "silent", "deadlock", "mean_speed")
+#: A segment has settled when its outputs repeat over at least this share of its updates
+#: (analysis.gait.steady_period: a shorter tail can pass for a short period).
+COVER = 0.5
 #: Measures of the whole run, after the segments.
 RUN_FIELDS = ("wall_time_s", "status", "error")
 
@@ -52,7 +55,7 @@ def gait_names(network: NetworkModel) -> dict[tuple, str]:
     for name in network.preset_names:
         preset = network.preset(name)
         r = network.reversibilities(preset.r_by_group)
-        m = _network_metrics(network, r, preset.potentials, preset.orbit.transient + 3 * preset.orbit.period + 2)
+        m = _network_metrics(network, r, preset.potentials, 2 * preset.orbit.transient + 4 * preset.orbit.period)
         names.setdefault(_cycle(m.swing_groups), name)
     return names
 
@@ -95,7 +98,7 @@ def _network_metrics(network: NetworkModel, r, potentials, updates: int) -> Gait
     for k in range(1, updates + 1):
         v[k] = cpg.step()
     swing, stance = network.leg_arrays(v)
-    return gait_metrics(swing, stance, network.legs, reference=network.reference_leg)
+    return gait_metrics(swing, stance, network.legs, reference=network.reference_leg, cover=COVER)
 
 
 def _run_network(sweep: Sweep, values: dict[str, Any], names) -> list[Any]:
@@ -119,7 +122,7 @@ def _cpg_metrics(result: Result, period: float | None, k0: int, k1: int) -> Gait
         return None
     swing = np.column_stack([result.column(f)[sel] for f, _ in pairs])
     stance = np.column_stack([result.column(e)[sel] for _, e in pairs])
-    return gait_metrics(swing, stance, [f.split(".flexor_")[1] for f, _ in pairs])
+    return gait_metrics(swing, stance, [f.split(".flexor_")[1] for f, _ in pairs], cover=COVER)
 
 
 def _run_scenario(sweep: Sweep, values: dict[str, Any], names, fmus: dict[str, Path] | None) -> list[Any]:

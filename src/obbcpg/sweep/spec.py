@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
@@ -24,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..core.network import NetworkModel, load
-from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario
+from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml
 from ..cosim.system import Scenario
 from ..fmi.catalog import network_of
 
@@ -114,18 +113,7 @@ def _draw(axis: Axis, rng: np.random.Generator, network: NetworkModel | None):
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check a sweep file (format: docs/sweeps.md); the base scenario is loaded too."""
     path = Path(path)
-    reader = _Reader(path)
-    try:
-        with open(path, "rb") as stream:
-            data = tomllib.load(stream)
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such sweep file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise reader.fail(f"not valid TOML: {error}") from None
-    reader.check_keys(data, _TOP_KEYS, "")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise reader.fail(f"description = {description!r}: must be a text")
+    reader, data, description = read_toml(path, "sweep", _TOP_KEYS)
     scenario = network = None
     updates = 0
     base: dict[str, Any] = {}
