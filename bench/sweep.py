@@ -4,7 +4,9 @@ like with like on a machine whose load changes; the rows must be the same in all
 
 Runs per second count the runs over the time from the first task handed out to the last
 row written; the cluster's start-up (processes, the FMUs sent to each worker) is reported
-beside it.
+beside it. The plain loop runs before and after the Dask runs (its time is the mean), and
+the overhead is also given against the runs' own wall times measured on the worker in
+the same interval, which a shared machine's changing load cannot skew.
 """
 
 from __future__ import annotations
@@ -48,21 +50,28 @@ def measure(folder: Path, fmus: Path, smoke: bool = False) -> dict:
     runs = sweep.runs()
     expected = {n: [n] + sweep.cells(v) for n, v in runs}
     names = names_for(sweep)
-    t0 = time.perf_counter()
-    plain_rows = [run_one(sweep, n, v, names) for n, v in runs]
-    plain = time.perf_counter() - t0
-    plain_table = ResultsTable(folder / "plain.csv", header(sweep), expected)
-    plain_table.append(plain_rows)
-    out = {"runs": len(runs), "plain": plain}
+
+    def plain_loop() -> tuple[float, list]:
+        t0 = time.perf_counter()
+        rows = [run_one(sweep, n, v, names) for n, v in runs]
+        return time.perf_counter() - t0, rows
+
+    before, plain_rows = plain_loop()
+    ResultsTable(folder / "plain.csv", header(sweep), expected).append(plain_rows)
+    out = {"runs": len(runs)}
     for workers in (1, 2):
         path = folder / f"workers{workers}.csv"
         outcome = execute(sweep, ResultsTable(path, header(sweep), expected), workers=workers)
         if _rows(path) != _rows(folder / "plain.csv"):
             raise RowsDiffer(f"{workers} worker(s): the rows differ from the plain loop's")
-        out[workers] = {"running": outcome.seconds - outcome.startup, "startup": outcome.startup}
+        inside = sum(float(row["wall_time_s"]) for row in read_rows(path))
+        out[workers] = {"running": outcome.seconds - outcome.startup, "startup": outcome.startup, "inside": inside}
+    after, _ = plain_loop()
+    out["plain"] = (before + after) / 2  # before and after the Dask runs: the load's drift falls on both
     out["rate"] = {w: len(runs) / out[w]["running"] for w in (1, 2)}
     out["speedup"] = out["rate"][2] / out["rate"][1]
-    out["overhead"] = out[1]["running"] / plain - 1
+    out["overhead"] = out[1]["running"] / out["plain"] - 1
+    out["outside"] = out[1]["running"] / out[1]["inside"] - 1
     return out
 
 
@@ -82,4 +91,6 @@ def report_lines(m: dict) -> list[str]:
         f"| 5. **overhead per run, 1 worker vs the plain loop** | **{100 * m['overhead']:+.1f} %** "
         f"({1000 * (m[1]['running'] - m['plain']) / m['runs']:+.1f} ms of {1000 * m['plain'] / m['runs']:.0f} ms) | "
         f"< {100 * GOALS['overhead']:.0f} % | {over_met} |",
+        f"| 5. Dask's own share, 1 worker (running time / the runs' own wall times on the worker - 1, same interval) | "
+        f"{100 * m['outside']:+.1f} % | | |",
     ]

@@ -50,6 +50,8 @@ class SweepPlugin(WorkerPlugin):
         self.name, self.sweep, self.names, self.fmus = name, sweep, names, fmus
 
     def setup(self, worker=None) -> None:
+        import fmpy.fmi2  # noqa: F401 -- what the first run would import, paid at start-up
+
         folder = Path(tempfile.gettempdir()) / "obbcpg-fmus"
         folder.mkdir(exist_ok=True)
         local = {}
