@@ -1,6 +1,6 @@
 """The monolithic baseline: a HexapodCpg + LegDynamics scenario as one in-process Python loop.
 
-The same model core as the FMUs (`obbcpg.fast.FastCpg` on the network of
+The same model core as the FMUs (`obbcpg.core.fast.FastCpg` on the network of
 models/hexapod.toml, `obbcpg.core.legs.LegModel`), stepped directly with no FMI in between,
 with the coupling of our Jacobi master with `initial_exchange = false` (what fmpy's SSP
 master does): over the step from t_n the legs hold the CPG's outputs at t_n (their start

@@ -1,4 +1,4 @@
-"""Leg dynamics (obbcpg.legs): step responses, limits, latch, body motion, timing, bad input."""
+"""Leg dynamics (obbcpg.core.legs): step responses, limits, latch, body motion, timing, bad input."""
 
 import json
 import math

@@ -92,7 +92,7 @@ def core_trace(preset: str, updates: int, transitions: dict[int, dict[str, int]]
 
 def test_obb_outputs_equal_the_exact_core_of_fig3(fmus):
     """paper_fig3 commands (3, 3) at 40 s with 3 s per update: in force from update 14, as in
-    obbcpg.paper (Table 2's state there); every output at every update equals the exact core."""
+    obbcpg.analysis.paper (Table 2's state there); every output at every update equals the exact core."""
     scenario = load_scenario(SCENARIOS / "paper_fig3.toml")
     result = run_scenario(scenario, log=None)
     assert transition_update(40.0, 3.0) == paper.TRANSITION_UPDATE
