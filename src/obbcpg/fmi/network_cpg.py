@@ -24,12 +24,8 @@ def network(path: str) -> NetworkModel:
 class NetworkCpg(CpgSlave):
     """Outputs flexor_<leg>, extensor_<leg> (1.0 firing, 0.0 silent) and the reversibilities in force."""
 
-    @property
-    def network(self) -> NetworkModel:
-        return network(str(self.data_file(self.declaration.network)))
-
     def make_cpg(self) -> FastCpg:
-        net = self.network
+        net = self.net = network(str(self.data_file(self.declaration.network)))
         preset = net.preset(self.gait)
         wanted = {"flexor": self.r_flexor, "extensor": self.r_extensor}
         r = net.reversibilities(wanted)
@@ -48,7 +44,7 @@ class NetworkCpg(CpgSlave):
         for group, value in r.items():
             if value < 1:
                 raise ValueError(f"effective r_{group} = {value} at t = {t:g} s; a reversibility must be >= 1")
-        return self.network.reversibilities(r)
+        return self.net.reversibilities(r)
 
     def publish(self) -> None:
         v, r = self.cpg.v, self.cpg.r

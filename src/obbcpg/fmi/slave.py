@@ -14,6 +14,7 @@ Timing of discrete CPG updates: see `obbcpg.core.timing`.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from abc import abstractmethod
 from pathlib import Path
 from typing import Any
@@ -26,8 +27,9 @@ from .declarations import FmuDeclaration, load_declaration
 DATA = "data"
 
 
-def carried_declaration(resources: str | Path) -> FmuDeclaration:
-    """The declaration an FMU carries in its resources folder."""
+@lru_cache(maxsize=None)
+def carried_declaration(resources: str) -> FmuDeclaration:
+    """The declaration an FMU carries in its resources folder, read once per process and folder."""
     return load_declaration(Path(resources), data_root=Path(resources) / DATA)
 
 
@@ -42,7 +44,7 @@ class Slave:
 
     def declare(self) -> None:
         """Read the carried declaration; every variable becomes an attribute holding its start."""
-        self.declaration = carried_declaration(self.resources)
+        self.declaration = carried_declaration(str(self.resources))
         self.start_time = 0.0  #: s, from setupExperiment
         self._refusal: str | None = None  #: why initialisation failed, if it did
         for variable in self.declaration.variables:
