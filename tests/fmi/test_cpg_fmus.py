@@ -21,7 +21,7 @@ from conftest import REPO
 
 HEXAPOD = load(REPO / "models" / "hexapod.toml")
 LEGS = HEXAPOD.legs
-CPG_FMUS = ["ObbCpg", "HexapodCpg"]
+CPG_FMUS = ["ObbCpg", "HexapodCpg", "QuadrupedCpg"]
 
 
 @pytest.mark.parametrize("name", CPG_FMUS)
