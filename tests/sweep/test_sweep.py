@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import BUILT
+from conftest import BUILT, COMMITTED_SCENARIOS, SCENARIOS
 from obbcpg.cli import main
 from obbcpg.sweep.engine import execute, execute_serial
 from obbcpg.sweep.runner import header
@@ -249,3 +249,10 @@ def test_cli_sweep_exits_1_when_runs_failed_and_draws_the_picture(grid, tmp_path
     assert (tmp_path / "cli.png").stat().st_size > 10_000
     with out.open() as stream:
         assert len(list(csv.reader(stream))) == 21
+
+
+def test_the_shipped_sweeps_load_with_their_run_counts(fmus):
+    gait_map = load_sweep(SCENARIOS / "sweeps" / "gait_map.toml")
+    initial = load_sweep(COMMITTED_SCENARIOS / "sweeps" / "initial_states.toml")  # no FMU; reads models/
+    assert (gait_map.count, len(gait_map.runs())) == (240, 240)
+    assert (initial.count, initial.draws, len(initial.parameter_columns())) == (2000, 1000, 1 + 13)
