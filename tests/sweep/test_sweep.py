@@ -256,3 +256,29 @@ def test_the_shipped_sweeps_load_with_their_run_counts(fmus):
     initial = load_sweep(COMMITTED_SCENARIOS / "sweeps" / "initial_states.toml")  # no FMU; reads models/
     assert (gait_map.count, len(gait_map.runs())) == (240, 240)
     assert (initial.count, initial.draws, len(initial.parameter_columns())) == (2000, 1000, 1 + 13)
+
+
+def test_ctrl_c_stops_the_sweep_and_keeps_the_rows_written(tmp_path):
+    text = """
+network = "{models}"
+updates = 400
+[random]
+runs = 20000
+seed = 1
+[random.draw]
+potentials = {{ uniform = [0.0, 1.0] }}
+""".format(models=Path(__file__).parents[2] / "models" / "hexapod.toml")
+    path = write(tmp_path, "many.toml", text)
+    out = tmp_path / "many.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "obbcpg.cli", "sweep", str(path), "--out", str(out), "--workers", "1",
+                             "--batch", "20"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while (not out.exists() or out.read_text().count("\n") < 2) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    runs = [row["run"] for row in read_rows(out)]
+    assert 0 < len(runs) < 20000 and len(set(runs)) == len(runs)
+    assert f"interrupted; {len(runs)} of 20000 rows kept in {out}" in stderr
