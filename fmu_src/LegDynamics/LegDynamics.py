@@ -5,6 +5,7 @@ the entries of models/legs.toml (declared through fmu.toml); every step is LegMo
 """
 
 from obbcpg.core import legs
+from obbcpg.core.legs import COMMANDS, UNITS
 from obbcpg.fmi import pythonfmu2
 
 pythonfmu2.hold_script_globals(globals())
@@ -14,11 +15,11 @@ class LegDynamics(pythonfmu2.PythonFmu2Slave):
     """Flexor/extensor commands in [0, 1] -> hip angles, foot contacts, body speed and distance."""
 
     def start(self):
-        params = legs.LegParams(**{name: getattr(self, name) for name in legs.UNITS})
+        params = legs.LegParams(**{name: getattr(self, name) for name in UNITS})
         self.model = legs.LegModel(params, self.start_time)
 
     def advance(self, t, h):
-        self.model.step(t, h, {name: getattr(self, name) for name in legs.COMMANDS})
+        self.model.step(t, h, {name: getattr(self, name) for name in COMMANDS})
 
     def publish(self):
         for name, value in self.model.outputs().items():

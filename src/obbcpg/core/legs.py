@@ -81,7 +81,7 @@ def check_parameter(name: str, value: object) -> float:
     """Return one parameter as a float, or raise ValueError naming it (finite; > 0 if physical)."""
     if name not in UNITS:
         raise ValueError(f"unknown leg parameter {name!r} (known: {', '.join(UNITS)})")
-    number = as_number(value, f"{name} = {value!r}: must be a number in {UNITS[name]}")
+    number = as_number(value, "{name} = {value!r}: must be a number in {unit}", name=name, unit=UNITS[name])
     if not math.isfinite(number):
         raise ValueError(f"{name} = {value!r}: must be finite")
     if name in POSITIVE and number <= 0:
@@ -312,7 +312,8 @@ class LegModel:
             if name not in commands:
                 raise ValueError(f"command {name} missing at t = {t} s")
             value = commands[name]
-            number = as_number(value, f"{name} = {value!r} at t = {t} s: a muscle command must be a number in [0, 1]")
+            number = as_number(value, "{name} = {value!r} at t = {t} s: a muscle command must be a number in [0, 1]",
+                               name=name, t=t)
             if not math.isfinite(number):
                 raise ValueError(f"{name} = {number} at t = {t} s: a muscle command must be finite, in [0, 1]")
             if not 0.0 <= number <= 1.0:
@@ -323,7 +324,7 @@ class LegModel:
     def internal_steps(self, h: float) -> int:
         """round(h / internal_step), or ValueError when h is not a positive multiple of it."""
         dt = self.params.internal_step
-        h = as_number(h, f"communication step h = {h!r}: must be a number of seconds")
+        h = as_number(h, "communication step h = {value!r}: must be a number of seconds")
         if not math.isfinite(h) or h <= 0:
             raise ValueError(f"communication step h = {h} s: must be finite and > 0")
         n = round(h / dt)
@@ -340,7 +341,7 @@ class LegModel:
         `t` must be the model time (after a set_state, the time of that state).
         """
         n = self.internal_steps(h)
-        at = as_number(t, f"t = {t!r}: must be a number of seconds")
+        at = as_number(t, "t = {value!r}: must be a number of seconds")
         if not abs(at - self.time) <= STEP_TOLERANCE * max(abs(at), h):
             raise ValueError(f"t = {t} s: the model is at t = {self.time} s (restore a state to go back)")
         u = self._command_values(t, commands)

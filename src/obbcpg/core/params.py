@@ -26,19 +26,20 @@ def check_reversibility(name: str, value: object) -> int:
     return int(value)
 
 
-def as_number(value: object, error: str) -> float:
-    """float(value), or ValueError(error) when the value is not a number (a bool is not one)."""
-    if isinstance(value, bool):
-        raise ValueError(error)
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise ValueError(error) from None
+def as_number(value: object, error: str, **fields: object) -> float:
+    """float(value), or ValueError(error.format(value=value, **fields)) when the value is not a
+    number (a bool is not one). The message is formatted only then: this runs on hot paths."""
+    if not isinstance(value, bool):
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            pass
+    raise ValueError(error.format(value=value, **fields))
 
 
 def check_update_period(value: object, name: str = "update_period") -> float:
     """Return the update period (s) as a float if it is finite and > 0, else raise ValueError."""
-    period = as_number(value, f"{name} = {value!r}: must be a number of seconds > 0")
+    period = as_number(value, "{name} = {value!r}: must be a number of seconds > 0", name=name)
     if not math.isfinite(period) or period <= 0:
         raise ValueError(f"{name} = {value!r}: must be a finite number of seconds > 0")
     return period

@@ -9,9 +9,9 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
-from ..core.network import NetworkModel, load
+from ..core.network import NetworkModel
 from ..paths import FMU_SRC, REPO
-from .declarations import MANIFEST, FmuDeclaration, load_declaration
+from .declarations import MANIFEST, FmuDeclaration, load_declaration, network_file
 
 
 def discover(source: Path = FMU_SRC) -> dict[str, FmuDeclaration]:
@@ -40,4 +40,4 @@ def network_of(model_name: str) -> NetworkModel | None:
     declaration = declaration_of(model_name)
     if declaration is None or declaration.network is None:
         return None
-    return load(REPO / declaration.network)
+    return network_file(str(REPO / declaration.network))

@@ -6,7 +6,7 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     model_name = "HexapodCpg"
     kind = "network_cpg"               # obb | network_cpg | legs: which model it is
     description = "..."
-    network = "models/hexapod.toml"   # optional: the network of a CPG; its legs expand {leg}
+    network = "models/hexapod.toml"   # a CPG's network; its legs expand {leg} (kind "legs": the leg model's)
     leg_parameters = "models/legs.toml" # optional: expands each = "leg_parameter"
     data = ["models/hexapod.toml"]     # files the FMU carries under resources/data/
     variables_from = "../_shared/network_cpg.toml"  # optional: [[variables]] of a shared file
@@ -33,12 +33,13 @@ outputs discrete unless `check = "continuous"`.
 from __future__ import annotations
 
 import tomllib
+from functools import lru_cache
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ..core import legs as leg_model
-from ..core.network import load as load_network
+from ..core.network import NetworkModel, load
 
 MANIFEST = "fmu.toml"
 #: SI base-unit exponents of every unit an obbcpg FMU declares (UnitDefinitions).
@@ -106,6 +107,12 @@ class FmuDeclaration:
     def units(self) -> tuple[str, ...]:
         """The units its Reals use, sorted."""
         return tuple(sorted({v.unit for v in self.variables if v.unit}))
+
+
+@lru_cache(maxsize=None)
+def network_file(path: str) -> NetworkModel:
+    """A network file, read (and checked) once per process."""
+    return load(Path(path))
 
 
 def _fail(where: str, message: str) -> ValueError:
@@ -215,9 +222,10 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     if kind not in KINDS:
         raise _fail(where, f"kind = {kind!r}: must be one of {', '.join(KINDS)}")
     network = data.get("network")
-    legs, words = None, {}
+    legs = leg_model.LEGS if kind == "legs" else None  # the leg model's own six legs
+    words = {}
     if network:
-        net = load_network(root / network)
+        net = network_file(str(root / network))
         legs = net.legs
         words = {"network": network, "presets": ", ".join(net.preset_names), "first_preset": net.preset_names[0]}
     entries = list(data.get("variables", []))

@@ -7,25 +7,16 @@ r_flexor and all extensors r_extensor; a transition adds dr while s is true (eq.
 
 from __future__ import annotations
 
-from functools import lru_cache
-from pathlib import Path
-
 from ..core.fast import FastCpg
-from ..core.network import NetworkModel, load
+from .declarations import network_file
 from .slave import CpgSlave
-
-
-@lru_cache(maxsize=None)
-def network(path: str) -> NetworkModel:
-    """The network file, read once per process."""
-    return load(Path(path))
 
 
 class NetworkCpg(CpgSlave):
     """Outputs flexor_<leg>, extensor_<leg> (1.0 firing, 0.0 silent) and the reversibilities in force."""
 
     def make_cpg(self) -> FastCpg:
-        net = self.net = network(str(self.data_file(self.declaration.network)))
+        net = self.net = network_file(str(self.data_file(self.declaration.network)))
         preset = net.preset(self.gait)
         wanted = {"flexor": self.r_flexor, "extensor": self.r_extensor}
         r = net.reversibilities(wanted)
