@@ -324,7 +324,8 @@ class LegModel:
     def internal_steps(self, h: float) -> int:
         """round(h / internal_step), or ValueError when h is not a positive multiple of it."""
         dt = self.params.internal_step
-        h = as_number(h, "communication step h = {value!r}: must be a number of seconds")
+        if type(h) is not float:  # an FMI master passes floats: no call on the usual path
+            h = as_number(h, "communication step h = {value!r}: must be a number of seconds")
         if not math.isfinite(h) or h <= 0:
             raise ValueError(f"communication step h = {h} s: must be finite and > 0")
         n = round(h / dt)
@@ -341,7 +342,7 @@ class LegModel:
         `t` must be the model time (after a set_state, the time of that state).
         """
         n = self.internal_steps(h)
-        at = as_number(t, "t = {value!r}: must be a number of seconds")
+        at = t if type(t) is float else as_number(t, "t = {value!r}: must be a number of seconds")
         if not abs(at - self.time) <= STEP_TOLERANCE * max(abs(at), h):
             raise ValueError(f"t = {t} s: the model is at t = {self.time} s (restore a state to go back)")
         u = self._command_values(t, commands)

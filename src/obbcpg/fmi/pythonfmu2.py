@@ -89,8 +89,7 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
     def exit_initialization_mode(self):
         self.initialise()
 
-    def do_step(self, current_time: float, step_size: float) -> bool:
-        return self.step(current_time, step_size)
+    do_step = Slave.step  # called every communication step: no extra frame
 
     # -- values: pythonfmu's get/set functions with the lookups made once -------------------
     # Same results and errors as pythonfmu 0.7.0's own (a variable is an attribute of the slave
