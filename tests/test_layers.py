@@ -21,7 +21,7 @@ ALLOWED = {
     "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot"},
 }
 #: Outside packages a layer may import; the standard library is always allowed.
-EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu"}, "cosim": {"numpy", "fmpy"},
+EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
             "cli": set()}
 

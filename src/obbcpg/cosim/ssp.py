@@ -1,37 +1,44 @@
 """`obbcpg export-ssp`: a scenario as an SSP 1.0 package, and running it with fmpy's SSP master.
 
-The .ssp is a zip: `SystemStructure.ssd` at its root, each FMU once under `resources/`,
-and `resources/<scenario>_in.csv`, the schedule as a table of the system's inputs over
-time (FMI Cross-Check style). The .ssd declares one component per instance with the
+The .ssp is a zip: `SystemStructure.ssd` at its root and each FMU once under `resources/`.
+The .ssd (written with ElementTree) declares one component per instance with the
 connectors the scenario uses (connected, scheduled and recorded variables), the
-connections, the start values as an inline ParameterBinding, each scheduled input as a
-system input connector `<instance>_<variable>` wired to it, and the experiment's start
+connections, the start values as an inline ParameterBinding, and the experiment's start
 and stop time (DefaultExperiment; the step goes in an annotation, SSP 1.0 has no field).
+A scenario's input schedule becomes one more component, `schedule`: a SignalTable FMU
+(`fmi.signal_table`) built from the schedule, with an output `<instance>_<variable>`
+per scheduled input, connected to it. So every connection runs between two components,
+which fmpy's and libcosim's SSP readers both take (libcosim takes no system connectors).
 
 `simulate_exported` runs the package with `fmpy.ssp.simulation.simulate_ssp`, which
-ignores ParameterBindings and the schedule file: start values go in as its
-`parameter_set` and the schedule as its `input` functions. What fmpy 0.3.32 does, and
-how it lines up with our Jacobi master, is in docs/scenarios.md ("SSP export").
+ignores ParameterBindings: the start values go in as its `parameter_set`. What fmpy
+0.3.32 does, and how it lines up with our Jacobi master, is in docs/scenarios.md ("SSP export").
 """
 
 from __future__ import annotations
 
+import tempfile
+import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
 
-import numpy as np
-
-from .scenario import Scenario, Variable
+from ..fmi.signal_table import build_signal_table
+from .schedule import InputSchedule
+from .system import Scenario, Variable
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 ANNOTATION = "org.obbcpg.experiment"
+SCHEDULE = "schedule"  #: the component that plays the input schedule
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+for _prefix, _uri in (("ssd", SSD), ("ssc", SSC), ("ssv", SSV)):
+    ET.register_namespace(_prefix, _uri)
+ET.register_namespace("obbcpg", "urn:obbcpg")
 
 
-def system_input(v: Variable) -> str:
-    """The name of the system input connector that carries a scheduled input."""
+def table_output(v: Variable) -> str:
+    """The name of the schedule component's output that carries a scheduled input."""
     return f"{v.instance}_{v.name}"
 
 
@@ -43,86 +50,80 @@ def _value_text(v: Variable, value) -> str:
     return str(value)
 
 
-def ssd_text(scenario: Scenario, sources: dict[str, str]) -> str:
-    """The SystemStructure.ssd of a scenario; `sources` maps instance -> path inside the .ssp."""
+def _sub(parent: ET.Element, ns: str, tag: str, **attributes) -> ET.Element:
+    return ET.SubElement(parent, f"{{{ns}}}{tag}", {k: v for k, v in attributes.items() if v is not None})
+
+
+def _connector(parent: ET.Element, name: str, kind: str, type_: str) -> None:
+    connector = _sub(parent, SSD, "Connector", name=name, kind=kind)
+    _sub(connector, SSC, type_)
+
+
+def ssd_element(scenario: Scenario, sources: dict[str, str]) -> ET.Element:
+    """The SystemStructure.ssd of a scenario; `sources` maps component -> path inside the .ssp
+    (the schedule component's too, when the scenario has a schedule)."""
     s = scenario
-    scheduled = {v.path: v for change in s.schedule for v, _ in change.values}
+    schedule = InputSchedule(s)
+    if schedule and SCHEDULE in s.instances:
+        raise ValueError(f"{s.path}: instances.{SCHEDULE}: the SSP export names the schedule's component "
+                         f"{SCHEDULE!r}; rename the instance")
+    names = [table_output(v) for v in schedule.variables]
+    if len(set(names)) != len(names):
+        raise ValueError(f"{s.path}: two scheduled inputs map to one schedule output name ({', '.join(names)})")
     used: dict[str, set[str]] = {name: set() for name in s.instances}
     for c in s.connections:
         used[c.source.instance].add(c.source.name)
         used[c.target.instance].add(c.target.name)
-    for v in list(scheduled.values()) + list(s.record):
+    for v in list(schedule.variables) + list(s.record):
         used[v.instance].add(v.name)
-    names = [system_input(v) for v in scheduled.values()]
-    if len(set(names)) != len(names):
-        raise ValueError(f"{s.path}: two scheduled inputs map to one system connector name ({', '.join(names)})")
-    q = quoteattr
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           f'<ssd:SystemStructureDescription xmlns:ssd="{SSD}" xmlns:ssc="{SSC}" xmlns:ssv="{SSV}" '
-           f'version="1.0" name={q(s.name)}>',
-           f'  <ssd:System name={q(s.name)} description={q(s.description)}>']
-    if scheduled:
-        out.append("    <ssd:Connectors>")
-        for v in scheduled.values():
-            out.append(f'      <ssd:Connector name={q(system_input(v))} kind="input"><ssc:{v.type}/></ssd:Connector>')
-        out.append("    </ssd:Connectors>")
-    out.append("    <ssd:Elements>")
+    root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name=s.name)
+    system = _sub(root, SSD, "System", name=s.name, description=s.description or None)
+    elements = _sub(system, SSD, "Elements")
     for name in s.order:
         inst = s.instances[name]
-        out.append(f'      <ssd:Component name={q(name)} type="application/x-fmu-sharedlibrary" source={q(sources[name])}>')
-        out.append("        <ssd:Connectors>")
+        component = _sub(elements, SSD, "Component", name=name, type=FMU_TYPE, source=sources[name])
+        connectors = _sub(component, SSD, "Connectors")
         for v in inst.variables.values():  # modelDescription order
             if v.name in used[name]:
-                out.append(f'          <ssd:Connector name={q(v.name)} kind="{v.causality}"><ssc:{v.type}/></ssd:Connector>')
-        out.append("        </ssd:Connectors>")
+                _connector(connectors, v.name, v.causality, v.type)
         if inst.parameters:
-            out += ["        <ssd:ParameterBindings>", "          <ssd:ParameterBinding>",
-                    "            <ssd:ParameterValues>",
-                    f'              <ssv:ParameterSet version="1.0" name={q(name + "_start_values")}>',
-                    "                <ssv:Parameters>"]
+            binding = _sub(_sub(component, SSD, "ParameterBindings"), SSD, "ParameterBinding")
+            values = _sub(binding, SSD, "ParameterValues")
+            parameters = _sub(_sub(values, SSV, "ParameterSet", version="1.0", name=f"{name}_start_values"),
+                              SSV, "Parameters")
             for v, value in inst.parameters:
-                out.append(f'                  <ssv:Parameter name={q(v.name)}><ssv:{v.type} value={q(_value_text(v, value))}/>'
-                           f'</ssv:Parameter>')
-            out += ["                </ssv:Parameters>", "              </ssv:ParameterSet>",
-                    "            </ssd:ParameterValues>", "          </ssd:ParameterBinding>",
-                    "        </ssd:ParameterBindings>"]
-        out.append("      </ssd:Component>")
-    out.append("    </ssd:Elements>")
-    if s.connections or scheduled:
-        out.append("    <ssd:Connections>")
+                _sub(_sub(parameters, SSV, "Parameter", name=v.name), SSV, v.type, value=_value_text(v, value))
+    if schedule:
+        component = _sub(elements, SSD, "Component", name=SCHEDULE, type=FMU_TYPE, source=sources[SCHEDULE])
+        connectors = _sub(component, SSD, "Connectors")
+        for v in schedule.variables:
+            _connector(connectors, table_output(v), "output", v.type)
+    if s.connections or schedule:
+        connections = _sub(system, SSD, "Connections")
         for c in s.connections:
-            out.append(f'      <ssd:Connection startElement={q(c.source.instance)} startConnector={q(c.source.name)} '
-                       f'endElement={q(c.target.instance)} endConnector={q(c.target.name)}/>')
-        for v in scheduled.values():
-            out.append(f'      <ssd:Connection startConnector={q(system_input(v))} endElement={q(v.instance)} '
-                       f'endConnector={q(v.name)}/>')
-        out.append("    </ssd:Connections>")
-    out.append("  </ssd:System>")
-    out += [f'  <ssd:DefaultExperiment startTime="{s.start!r}" stopTime="{s.stop!r}">',
-            "    <ssd:Annotations>",
-            f'      <ssc:Annotation type="{ANNOTATION}"><experiment xmlns="urn:obbcpg" stepSize="{s.step!r}" '
-            f'algorithm="{s.algorithm}"/></ssc:Annotation>',
-            "    </ssd:Annotations>",
-            "  </ssd:DefaultExperiment>",
-            "</ssd:SystemStructureDescription>", ""]
-    return "\n".join(out)
+            _sub(connections, SSD, "Connection", startElement=c.source.instance, startConnector=c.source.name,
+                 endElement=c.target.instance, endConnector=c.target.name)
+        for v in schedule.variables:
+            _sub(connections, SSD, "Connection", startElement=SCHEDULE, startConnector=table_output(v),
+                 endElement=v.instance, endConnector=v.name)
+    experiment = _sub(root, SSD, "DefaultExperiment", startTime=repr(s.start), stopTime=repr(s.stop))
+    annotation = _sub(_sub(experiment, SSD, "Annotations"), SSC, "Annotation", type=ANNOTATION)
+    ET.SubElement(annotation, "{urn:obbcpg}experiment", stepSize=repr(s.step), algorithm=s.algorithm)
+    ET.indent(root)
+    return root
 
 
-def schedule_csv(scenario: Scenario) -> str:
-    """The schedule as a Cross-Check style input table: time, then each system input; a row at
-    the start with the start values, then one per change (values in force from that time)."""
-    s = scenario
-    scheduled = list({v.path: v for change in s.schedule for v, _ in change.values}.values())
-    current = {v.path: s.instances[v.instance].start_value(v) for v in scheduled}
-    rows = [(s.start, dict(current))]
-    for change in s.schedule:
-        current.update({v.path: value for v, value in change.values})
-        rows.append((change.time, dict(current)))
-    lines = [",".join(["time"] + [system_input(v) for v in scheduled])]
-    for t, values in rows:
-        lines.append(",".join([f"{t:.12g}"] + [str(int(values[v.path])) if v.type != "Real" else repr(values[v.path])
-                                               for v in scheduled]))
-    return "\n".join(lines) + "\n"
+def ssd_text(scenario: Scenario, sources: dict[str, str]) -> str:
+    """The SystemStructure.ssd as text (UTF-8 XML with its declaration)."""
+    return ET.tostring(ssd_element(scenario, sources), encoding="unicode", xml_declaration=True) + "\n"
+
+
+def build_schedule_fmu(scenario: Scenario, dest: Path) -> Path:
+    """The scenario's input schedule as a SignalTable FMU at `dest`: output
+    `<instance>_<variable>` holds each value from the communication point it is set at."""
+    schedule = InputSchedule(scenario)
+    return build_signal_table([(table_output(v), v.type) for v in schedule.variables],
+                              [t for t, _, _ in schedule.rows], [list(row) for _, _, row in schedule.rows], dest)
 
 
 def export_ssp(scenario: Scenario, path: str | Path) -> Path:
@@ -138,12 +139,15 @@ def export_ssp(scenario: Scenario, path: str | Path) -> Path:
                 entry = f"resources/{name}_{fmu.name}"
             files[fmu] = entry
         sources[name] = files[fmu]
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.writestr("SystemStructure.ssd", ssd_text(scenario, sources))
-        for fmu, entry in files.items():
-            zf.write(fmu, entry)
-        if scenario.schedule:
-            zf.writestr(f"resources/{scenario.name}_in.csv", schedule_csv(scenario))
+    with tempfile.TemporaryDirectory(prefix="obbcpg_ssp_") as tmp:
+        if InputSchedule(scenario):
+            table = build_schedule_fmu(scenario, Path(tmp) / "SignalTable.fmu")
+            files[table] = sources[SCHEDULE] = "resources/SignalTable.fmu"
+        text = ssd_text(scenario, sources)
+        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
+            zf.writestr("SystemStructure.ssd", text)
+            for fmu, entry in files.items():
+                zf.write(fmu, entry)
     return path
 
 
@@ -169,38 +173,11 @@ def fmpy_parameter_set(scenario: Scenario):
     return out
 
 
-def fmpy_inputs(scenario: Scenario) -> dict:
-    """`simulate_ssp(input=...)` functions of time for the scheduled inputs.
-
-    fmpy evaluates a system input at the start of a step and passes it on only after the
-    step (it is wired through a connection), so the value it reads at t is the one our
-    master sets at t + step: each function returns the schedule's value at t + step.
-    """
-    s = scenario
-    out = {}
-    for v in {v.path: v for change in s.schedule for v, _ in change.values}.values():
-        times = [s.start] + [c.time for c in s.schedule if any(x is v for x, _ in c.values)]
-        values = [s.instances[v.instance].start_value(v)] + [val for c in s.schedule for x, val in c.values if x is v]
-        out[system_input(v)] = _StepFunction(np.array(times), values, s.step)
-    return out
-
-
-class _StepFunction:
-    """value(t) = the last value whose time is <= t + lead (within a relative 1e-9 of the step)."""
-
-    def __init__(self, times: np.ndarray, values: list, lead: float):
-        self.times, self.values, self.lead = times, values, lead
-
-    def __call__(self, t: float):
-        i = int(np.searchsorted(self.times, t + self.lead + 1e-9 * self.lead, side="right")) - 1
-        return self.values[max(i, 0)]
-
-
-def simulate_exported(scenario: Scenario, ssp: str | Path) -> np.ndarray:
+def simulate_exported(scenario: Scenario, ssp: str | Path):
     """Run an exported scenario with fmpy's `simulate_ssp` (fixed-step Jacobi) and return its
     structured result: column `time` (the start of each step) and one column per declared
-    connector, named `<instance>.<variable>` (system inputs: their connector name), holding the values after that step."""
+    connector, named `<component>.<connector>`, holding the values after that step."""
     from fmpy.ssp.simulation import simulate_ssp
 
     return simulate_ssp(str(ssp), start_time=scenario.start, stop_time=scenario.stop, step_size=scenario.step,
-                        parameter_set=fmpy_parameter_set(scenario), input=fmpy_inputs(scenario))
+                        parameter_set=fmpy_parameter_set(scenario))
