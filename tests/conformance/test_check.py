@@ -3,6 +3,7 @@ diagnosis naming the signal and the time; results of other tools (fmpy's command
 judged by the documented rules; bad input is one line and exit code 2."""
 
 import csv
+import re
 import shutil
 import subprocess
 import sys
@@ -166,6 +167,75 @@ def test_a_leg_parameter_off_by_5_percent_fails(fmus, tmp_path, capsys):
         assert "FAIL" in line and "outside the tube; worst deviation" in line and " at t = " in line, line
         assert "pass" in verdict(out, f"cpg.flexor_{leg}")  # the CPG is not touched by a leg parameter
     assert "FAIL" in verdict(out, "legs.body_position")
+    line = last_line(out)
+    assert "first failing signal legs.angle_" in line and "also tried the Jacobi reference" in line, line
+
+
+def last_line(out: str) -> str:
+    return out.strip().splitlines()[-1]
+
+
+# -- which semantics a run matches, and why one fails ----------------------------------------
+@pytest.mark.parametrize("initial_exchange, label", [(True, "the Jacobi reference with initial exchange"),
+                                                     (False, "the Jacobi reference without initial exchange")])
+def test_a_jacobi_run_matches_its_jacobi_reference(fmus, tmp_path, capsys, initial_exchange, label):
+    run = run_scenario(load_scenario(SCENARIOS / "hexapod_wave.toml"), algorithm="jacobi",
+                       initial_exchange=initial_exchange, log=None)
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", run.write_csv(tmp_path / "j.csv"))
+    assert code == 0, out
+    assert last_line(out) == f"hexapod_wave: PASS (28 of 28 signals pass): matches {label}"
+
+
+def test_our_gauss_seidel_run_matches_the_scenarios_own_reference(wave_csv, capsys):
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", wave_csv)
+    assert code == 0 and last_line(out).endswith("matches the Gauss-Seidel reference (the scenario's order)"), out
+
+
+def test_a_lone_fmu_has_one_reference_for_every_semantics(capsys):
+    assert not list(SCENARIOS.glob("paper_fig3_*jacobi*")) and list(SCENARIOS.glob("hexapod_wave_jacobi*"))
+    code, out, _ = check(capsys, SCENARIOS / "paper_fig3.toml", "--result", SCENARIOS / "paper_fig3_ref.csv")
+    assert code == 0 and "every coupling semantics gives the same traces" in last_line(out)
+
+
+def test_a_run_one_step_late_fails_and_is_recognised_as_shifted(wave_csv, tmp_path, capsys):
+    """Every value one communication step late (a master recording before the step, say)."""
+    names, rows = read_csv(wave_csv)
+    late = rows.copy()
+    late[1:, 1:] = rows[:-1, 1:]
+    path = write_csv(tmp_path / "late.csv", names, late)
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", path)
+    assert code == 1
+    verdict_line = last_line(out)
+    assert verdict_line.startswith("hexapod_wave: FAIL") and "; also tried " in verdict_line
+    signal, at = re.search(r"first failing signal (\S+) at t = (\S+) s", verdict_line).groups()
+    assert "FAIL" in verdict(out, signal) and float(at) > 0, out
+    assert verdict_line.endswith("the run is the Gauss-Seidel reference (the scenario's order) shifted one "
+                                 "communication step late (values passed or recorded one step off)")
+    # The unshifted run is no shifted reference: the diagnosis is not made up.
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", wave_csv)
+    assert "shifted" not in out
+
+
+def test_the_swap_and_the_weak_torque_name_the_first_failing_signal_despite_other_references(wave_csv, tmp_path,
+                                                                                              capsys):
+    names, rows = read_csv(wave_csv)
+    swap = {"legs.angle_L1": "legs.angle_R1", "legs.angle_R1": "legs.angle_L1"}
+    path = write_csv(tmp_path / "swapped.csv", [swap.get(n, n) for n in names], rows)
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", path)
+    assert code == 1 and "first failing signal legs.angle_" in last_line(out), out
+    assert "also tried the Jacobi reference with initial exchange: " in last_line(out)
+    assert "no reference shifted by one communication step" in last_line(out)
+
+
+def test_a_run_of_another_scenario_fails_against_every_semantics(capsys):
+    """The tripod's Jacobi reference, as a Jacobi run of the tripod, checked as the wave."""
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", SCENARIOS / "hexapod_tripod_jacobi_ref.csv")
+    assert code == 1
+    line = last_line(out)
+    assert line.startswith("hexapod_wave: FAIL") and "first failing signal cpg." in line and " at t = 0 s" in line, line
+    # ... and the tripod's run passes as the tripod.
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_tripod.toml", "--result", SCENARIOS / "hexapod_tripod_jacobi_ref.csv")
+    assert code == 0 and last_line(out).endswith("matches the Jacobi reference with initial exchange"), out
 
 
 # -- another tool's result: fmpy's command line --------------------------------------------

@@ -42,7 +42,8 @@ def test_committed_refs_equal_what_refs_regenerates(fmus, tmp_path, capsys):
             continue
         header, new = read(ours)
         old_header, old = read(theirs)
-        kinds = signal_kinds(COMMITTED_SCENARIOS / name.replace("_ref.csv", ".toml"))
+        scenario = max((n for n in NAMES if name.startswith(f"{n}_")), key=len)
+        kinds = signal_kinds(COMMITTED_SCENARIOS / f"{scenario}.toml")
         assert header == old_header and new.shape == old.shape, name
         assert np.array_equal(new[:, 0], old[:, 0]), name
         for c, signal in enumerate(header[1:], start=1):

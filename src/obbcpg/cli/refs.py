@@ -20,7 +20,7 @@ def _command(args: argparse.Namespace) -> int:
                 rows = len(written.read_text().splitlines()) - (written.suffix == ".csv")
                 print(f"wrote {written} ({written.stat().st_size} bytes, {rows} {'rows' if written.suffix == '.csv' else 'lines'})")
             else:
-                print(f"removed {written} (the scenario has no schedule)")
+                print(f"removed {written} (the scenario no longer needs it)")
     return 0
 
 
@@ -28,5 +28,5 @@ def register(subparsers) -> None:
     p = command(subparsers, "refs", "write a scenario's reference traces (exact core and leg model, no FMI)",
                 reference.__doc__, _command)
     p.add_argument("scenarios", type=Path, nargs="+", metavar="SCENARIO", help="scenario file(s) (.toml)")
-    p.add_argument("--update", action="store_true", help="write NAME_ref.csv, NAME_ref.opt, NAME_in.csv beside each scenario")
+    p.add_argument("--update", action="store_true", help="write NAME_ref.csv (and NAME_<semantics>_ref.csv), NAME_ref.opt, NAME_in.csv beside each scenario")
     p.add_argument("--out", type=Path, metavar="DIR", help="write them into DIR instead")

@@ -12,16 +12,23 @@ The rules, per reference signal (kinds and tolerances: conformance.crosscheck):
 - held and continuous signals must lie within the tube
   |result - reference| <= AbsTol + RangeTol * (max - min of the reference signal) at
   every reference sample.
+
+A scenario with connections has a reference per coupling semantics (crosscheck.SEMANTICS);
+the run is judged against each, and passes when it meets one: the report names it. When
+none is met, it shows the closest (fewest failing signals, then fewest failing samples),
+the first failing signal and time, and whether the run is one of the references shifted
+by one communication step.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from .crosscheck import Files, Options, Table, read_options, read_table, signal_kinds
+from .crosscheck import (SEMANTICS, Files, Options, Semantics, Table, read_options, read_table, scenario_semantics,
+                         signal_kinds)
 
 
 @dataclass(frozen=True)
@@ -33,13 +40,15 @@ class Reference:
     kinds: dict[str, str]  #: signal -> discrete, held or continuous
 
     @classmethod
-    def of(cls, scenario: str | Path) -> "Reference":
-        """The reference files beside scenario file `scenario`; ValueError naming a missing or bad one."""
+    def of(cls, scenario: str | Path, trace: Path | None = None) -> "Reference":
+        """The reference files beside scenario file `scenario` (the trace `trace`, default
+        NAME_ref.csv); ValueError naming a missing or bad one."""
         files = Files.beside(scenario)
-        if not files.ref.is_file():
-            raise ValueError(f"{files.ref}: no reference trace for {scenario}; run `obbcpg refs --update {scenario}`")
+        trace = trace or files.ref
+        if not trace.is_file():
+            raise ValueError(f"{trace}: no reference trace for {scenario}; run `obbcpg refs --update {scenario}`")
         options = read_options(files.opt)
-        table = read_table(files.ref)
+        table = read_table(trace)
         kinds = signal_kinds(scenario)
         unknown = [name for name in table.names if name not in kinds]
         if unknown:
@@ -61,6 +70,7 @@ class Verdict:
     failing: int  #: samples outside the rules
     samples: int  #: samples compared
     passed: bool
+    first_bad: float | None = None  #: time (s) of the first sample outside the rules
 
     def line(self) -> str:
         rule = "exact" if self.kind == "discrete" else f"tube {self.tolerance:.3g}"
@@ -141,8 +151,29 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
             worst = int(np.argmax(deviation))
         nothing = not deviation.any()
         verdicts.append(Verdict(name, kind, tolerance, float(deviation[worst]), None if nothing else float(at[worst]),
-                                float(have[worst]), float(want[worst]), int(bad.sum()), len(at), not bad.any()))
+                                float(have[worst]), float(want[worst]), int(bad.sum()), len(at), not bad.any(),
+                                float(at[bad][0]) if bad.any() else None))
     return verdicts
+
+
+def shifted_match(reference: Reference, result: Table, lag: float) -> bool:
+    """Whether result(t + lag) equals reference(t) by the rules at every reference sample t
+    for which t + lag lies in the reference span (a run `lag` s late; early when lag < 0)."""
+    ref, options = reference.table, reference.options
+    if any(name not in result.names for name in ref.names):
+        return False
+    tol = _tolerance(ref.time, options)
+    keep = (ref.time + lag >= options.start - tol) & (ref.time + lag <= options.stop + tol)
+    if keep.sum() < 2:
+        return False
+    for name in ref.names:
+        kind, expected = reference.kinds[name], ref.column(name)
+        have = (_linear if kind == "continuous" else _hold)(result.time, result.column(name), ref.time[keep] + lag,
+                                                             options)
+        tolerance = 0.0 if kind == "discrete" else options.abs_tol + options.range_tol * float(np.ptp(expected))
+        if not np.all(np.abs(have - expected[keep]) <= tolerance):
+            return False
+    return True
 
 
 def result_table(result) -> Table:
@@ -163,33 +194,114 @@ def column_mapping(pairs: list[str]) -> dict[str, str]:
 
 
 @dataclass(frozen=True)
+class Attempt:
+    """The run against the reference of one coupling semantics."""
+
+    semantics: Semantics
+    reference: Path
+    samples: int  #: reference samples
+    verdicts: tuple[Verdict, ...]
+    shift: int = 0  #: +1: the run is this reference one step late, -1 one step early (checked on failure)
+
+    @property
+    def passed(self) -> bool:
+        return all(v.passed for v in self.verdicts)
+
+    @property
+    def failed(self) -> int:
+        return sum(not v.passed for v in self.verdicts)
+
+    def first_failure(self) -> Verdict | None:
+        """The failing signal whose first bad sample comes first."""
+        failing = [v for v in self.verdicts if not v.passed]
+        return min(failing, key=lambda v: v.first_bad, default=None)
+
+
+@dataclass(frozen=True)
 class CheckReport:
-    """The outcome of checking one scenario's run."""
+    """The outcome of checking one scenario's run against its references."""
 
     scenario: Path
     what: str  #: the run that was checked
-    reference: Path  #: its reference trace
-    samples: int  #: reference samples
     span: tuple[float, float]  #: s
-    verdicts: tuple[Verdict, ...]
+    attempts: tuple[Attempt, ...]  #: the scenario's own semantics first
     error: str | None = None  #: the run stopped before it could be compared
 
     @property
     def passed(self) -> bool:
-        return self.error is None and all(v.passed for v in self.verdicts)
+        return self.error is None and any(a.passed for a in self.attempts)
+
+    @property
+    def matched(self) -> Attempt | None:
+        """The first reference the run meets."""
+        return next((a for a in self.attempts if a.passed), None) if self.error is None else None
+
+    @property
+    def closest(self) -> Attempt:
+        """The reference the run misses least: fewest failing signals, then fewest failing samples."""
+        return min(self.attempts, key=lambda a: (a.failed, sum(v.failing for v in a.verdicts)))
+
+    def _label(self, attempt: Attempt) -> str:
+        if len(self.attempts) == 1:
+            return "the reference (no connections: every coupling semantics gives the same traces)"
+        return attempt.semantics.label
 
     def text(self) -> str:
         """The report as `obbcpg check` prints it: a heading, one line per signal, the verdict."""
         name = self.scenario.stem
         if self.error is not None:
             return f"{name}: FAIL, the run through the FMUs stopped: {self.error}"
-        failed = sum(not v.passed for v in self.verdicts)
-        lines = [f"{name}: {self.what} against {self.reference} ({self.samples} samples, "
+        shown = self.matched or self.closest
+        lines = [f"{name}: {self.what} against {shown.reference} ({shown.samples} samples, "
                  f"{self.span[0]:g}..{self.span[1]:g} s)"]
-        lines += [f"  {verdict.line()}" for verdict in self.verdicts]
-        lines.append(f"{name}: {'PASS' if not failed else 'FAIL'} ({len(self.verdicts) - failed} of "
-                     f"{len(self.verdicts)} signals pass)")
+        lines += [f"  {verdict.line()}" for verdict in shown.verdicts]
+        count = f"{len(shown.verdicts) - shown.failed} of {len(shown.verdicts)} signals pass"
+        if self.matched is not None:
+            lines.append(f"{name}: PASS ({count}): matches {self._label(shown)}")
+            return "\n".join(lines)
+        first = shown.first_failure()
+        verdict = f"{name}: FAIL ({count} against the closest, {self._label(shown)})"
+        others = [f"{a.semantics.label}: {len(a.verdicts) - a.failed} of {len(a.verdicts)}"
+                  for a in self.attempts if a is not shown]
+        if others:
+            verdict += f"; also tried {'; '.join(others)}"
+        verdict += f"; first failing signal {first.signal} at t = {first.first_bad:g} s"
+        shifted = [a for a in self.attempts if a.shift]
+        if shifted:
+            late = "late" if shifted[0].shift > 0 else "early"
+            verdict += (f"; the run is {self._label(shifted[0])} shifted one communication step {late} "
+                        f"(values passed or recorded one step off)")
+        else:
+            verdict += "; it is no reference shifted by one communication step"
+        lines.append(verdict)
         return "\n".join(lines)
+
+
+def reference_traces(path: Path) -> list[tuple[Semantics, Path]]:
+    """(semantics, file) of the reference traces beside scenario file `path` that exist,
+    its own semantics' NAME_ref.csv first."""
+    files, own = Files.beside(path), scenario_semantics(path)
+    found = [(own, files.ref)]
+    found += [(s, files.ref_for(s, own)) for s in SEMANTICS if s != own and files.ref_for(s, own).is_file()]
+    return found
+
+
+def judge(path: Path, result: Table) -> tuple[Attempt, ...]:
+    """The run against every reference of scenario file `path`; on no match, each failed
+    attempt says whether the run is that reference shifted by one step."""
+    attempts = []
+    for semantics, trace in reference_traces(path):
+        reference = Reference.of(path, trace)
+        attempts.append((reference, Attempt(semantics, trace, len(reference.table.time),
+                                            tuple(compare(reference, result)))))
+    if any(a.passed for _, a in attempts):
+        return tuple(a for _, a in attempts)
+    out = []
+    for reference, attempt in attempts:
+        step = reference.options.step
+        shift = next((s for s in (1, -1) if shifted_match(reference, result, s * step)), 0)
+        out.append(replace(attempt, shift=shift))
+    return tuple(out)
 
 
 def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str, str] | None = None,
@@ -198,7 +310,6 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
     (its columns renamed by `rename`, bare names prefixed with `instance`)."""
     path = Path(path)
     reference = Reference.of(path)
-    files = Files.beside(path)
     span = (reference.options.start, reference.options.stop)
     if result_file is not None:
         result = read_table(result_file, rename or {}, instance)
@@ -211,9 +322,7 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
         try:
             run = run_scenario(scenario, log=None)
         except CoSimulationError as error:
-            return CheckReport(path, "the FMUs run by obbcpg", files.ref, len(reference.table.time), span, (),
-                               str(error))
+            return CheckReport(path, "the FMUs run by obbcpg", span, (), str(error))
         result = result_table(run)
         what = f"the FMUs run by obbcpg ({scenario.algorithm})"
-    verdicts = tuple(compare(reference, result))
-    return CheckReport(path, what, files.ref, len(reference.table.time), span, verdicts)
+    return CheckReport(path, what, span, judge(path, result))

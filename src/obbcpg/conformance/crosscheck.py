@@ -8,6 +8,10 @@ Beside a scenario `scenarios/NAME.toml`:
 - `NAME_ref.opt`: one `Key, value` line each, all numbers (fmpy's `read_ref_opt_file`
   reads it): `StartTime`, `StopTime`, `StepSize` (s, the communication step), `RelTol`
   (the Cross-Check field), and ours: `AbsTol`, `RangeTol`, `TimeTol`.
+- `NAME_jacobi_ref.csv`, `NAME_jacobi_noinit_ref.csv` (or `NAME_gauss_seidel_ref.csv` for a
+  Jacobi scenario), for scenarios with connections: the same signals under each other
+  coupling semantics a correct fixed-step master may use (SEMANTICS); `NAME_ref.csv` is
+  the scenario's own. They share `NAME_ref.opt`.
 - `NAME_in.csv` (when the scenario schedules inputs): the inputs as a time table, a
   repeated time making a step change; the second row of a pair is in force for the
   communication step that starts at that time.
@@ -52,16 +56,48 @@ REL_TOL = 1e-6
 OPT_FIELDS = ("StartTime", "StopTime", "StepSize", "RelTol", "AbsTol", "RangeTol", "TimeTol")
 
 
+@dataclass(frozen=True)
+class Semantics:
+    """A coupling semantics of a fixed-step master, as the reference path rebuilds it."""
+
+    tag: str  #: in the reference file's name: NAME_<tag>_ref.csv
+    algorithm: str  #: gauss-seidel or jacobi (as in a scenario's [experiment])
+    initial_exchange: bool  #: Jacobi: the first step gets the outputs of initialisation
+    label: str  #: what `obbcpg check` calls it
+
+
+SEMANTICS = (
+    Semantics("gauss_seidel", "gauss-seidel", True, "the Gauss-Seidel reference (the scenario's order)"),
+    Semantics("jacobi", "jacobi", True, "the Jacobi reference with initial exchange"),
+    Semantics("jacobi_noinit", "jacobi", False, "the Jacobi reference without initial exchange"),
+)
+
+
+def semantics_of(algorithm: str, initial_exchange: bool) -> Semantics:
+    """The semantics of a master (Gauss-Seidel has no initial exchange to choose)."""
+    return next(s for s in SEMANTICS if s.algorithm == algorithm and (algorithm != "jacobi"
+                                                                       or s.initial_exchange == initial_exchange))
+
+
+def _scenario_table(path: Path) -> dict:
+    try:
+        with open(path, "rb") as stream:
+            return tomllib.load(stream)
+    except (OSError, tomllib.TOMLDecodeError) as error:
+        raise ValueError(f"{path}: not a readable scenario file ({error})") from None
+
+
+def scenario_semantics(scenario: str | Path) -> Semantics:
+    """The semantics a scenario file's own master uses ([experiment] algorithm, initial_exchange)."""
+    experiment = _scenario_table(Path(scenario)).get("experiment", {})
+    return semantics_of(experiment.get("algorithm", "gauss-seidel"), experiment.get("initial_exchange", True))
+
+
 def signal_kinds(scenario: str | Path) -> dict[str, str]:
     """`instance.variable` -> kind of every output of a scenario file's instances, from the
     declarations of their FMUs (fmu_src/<Name>/fmu.toml, `check`). An instance is matched to
     its FMU by the file's name, which is the model name; the FMU need not be built."""
-    path = Path(scenario)
-    try:
-        with open(path, "rb") as stream:
-            instances = tomllib.load(stream).get("instances", {})
-    except (OSError, tomllib.TOMLDecodeError) as error:
-        raise ValueError(f"{path}: not a readable scenario file ({error})") from None
+    instances = _scenario_table(Path(scenario)).get("instances", {})
     kinds = {}
     for name, table in instances.items():
         fmu = table.get("fmu") if isinstance(table, dict) else None
@@ -86,6 +122,13 @@ class Files:
         where = Path(folder) if folder is not None else scenario.parent
         name = scenario.stem
         return cls(where / f"{name}_ref.csv", where / f"{name}_ref.opt", where / f"{name}_in.csv")
+
+    def ref_for(self, semantics: Semantics, own: Semantics) -> Path:
+        """The reference trace under `semantics`: NAME_ref.csv for the scenario's `own`, else
+        NAME_<tag>_ref.csv."""
+        if semantics == own:
+            return self.ref
+        return self.ref.with_name(self.ref.name.removesuffix("_ref.csv") + f"_{semantics.tag}_ref.csv")
 
 
 @dataclass(frozen=True)

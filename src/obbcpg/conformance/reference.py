@@ -14,7 +14,8 @@ contract (docs/design.md "Timing", docs/scenarios.md "The master"):
 - a schedule entry at t_p is in force for the step starting at t_p, so for the updates
   k with t_p < k * update_period; the updates of one step use the inputs in force at its
   start;
-- the CPG's outputs are held over each step: with Gauss-Seidel the legs' step from t_n
+- the CPG's outputs are held over each step (written for each semantics of
+  crosscheck.SEMANTICS when the scenario has connections): with Gauss-Seidel the legs' step from t_n
   gets the outputs at t_n+1 (update K(n+1)), with Jacobi those at t_n (update K(n)), or,
   without the initial exchange, the inputs' start values for the first step.
 """
@@ -22,6 +23,7 @@ contract (docs/design.md "Timing", docs/scenarios.md "The master"):
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -249,12 +251,21 @@ def input_table(scenario: Scenario) -> Table | None:
 
 
 def write_references(scenario: Scenario, folder: str | Path | None = None) -> list[Path]:
-    """Write NAME_ref.csv, NAME_ref.opt and (with a schedule) NAME_in.csv beside the scenario
-    or into `folder`; return the paths written."""
+    """Write NAME_ref.csv (the scenario's own semantics), with connections the references
+    of the other semantics (NAME_<tag>_ref.csv), NAME_ref.opt and (with a schedule)
+    NAME_in.csv beside the scenario or into `folder`; return the paths written or removed."""
     files = Files.beside(scenario.path, folder)
     kinds = crosscheck.signal_kinds(scenario.path)
-    table = decimate(reference_table(scenario), kinds)
-    written = [crosscheck.write_table(table, files.ref, kinds)]
+    own = crosscheck.semantics_of(scenario.algorithm, scenario.initial_exchange)
+    written = []
+    for semantics in crosscheck.SEMANTICS:
+        path = files.ref_for(semantics, own)
+        if semantics == own or scenario.connections:
+            coupled = replace(scenario, algorithm=semantics.algorithm, initial_exchange=semantics.initial_exchange)
+            written.append(crosscheck.write_table(decimate(reference_table(coupled), kinds), path, kinds))
+        elif path.exists():  # connections removed from the scenario
+            path.unlink()
+            written.append(path)
     options = Options(scenario.start, scenario.stop, scenario.step, crosscheck.REL_TOL, crosscheck.ABS_TOL,
                       crosscheck.RANGE_TOL, crosscheck.TIME_TOL)
     written.append(crosscheck.write_options(options, files.opt))
