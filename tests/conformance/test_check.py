@@ -263,11 +263,9 @@ def test_fmpy_simulate_on_the_command_line_passes_for_paper_fig2a(fmus, tmp_path
 
 
 def test_fmpy_with_the_input_file_passes_for_paper_fig3(fmus, tmp_path, capsys):
-    """docs/conformance.md's recipe: the _in.csv with bare names is fmpy's --input-file."""
-    lines = (SCENARIOS / "paper_fig3_in.csv").read_text().splitlines()
-    inputs = tmp_path / "in.csv"
-    inputs.write_text("\n".join([lines[0].replace("obb.", "")] + lines[1:]) + "\n")
-    result = fmpy_simulate(tmp_path, "fig3", "--input-file", str(inputs))
+    """docs/conformance.md's recipe: the _in.csv of a lone FMU has its bare names, fmpy's --input-file."""
+    assert (SCENARIOS / "paper_fig3_in.csv").read_text().startswith("time,dr_j,s_j\n")
+    result = fmpy_simulate(tmp_path, "fig3", "--input-file", str(SCENARIOS / "paper_fig3_in.csv"))
     code, out, _ = check(capsys, SCENARIOS / "paper_fig3.toml", "--result", result, "--instance", "obb")
     assert code == 0, out
 

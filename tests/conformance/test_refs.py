@@ -74,7 +74,7 @@ def test_paper_values_in_the_references():
     _, m_i = column(SCENARIOS / "paper_fig3_ref.csv", "obb.M_i")
     _, m_j = column(SCENARIOS / "paper_fig3_ref.csv", "obb.M_j")
     assert m_i[t == 42] == 0.24 and m_j[t == 42] == 0.76
-    assert (SCENARIOS / "paper_fig3_in.csv").read_text() == "time,obb.dr_j,obb.s_j\n0.0,0,0\n40.0,0,0\n40.0,-9,1\n120.0,-9,1\n"
+    assert (SCENARIOS / "paper_fig3_in.csv").read_text() == "time,dr_j,s_j\n0.0,0,0\n40.0,0,0\n40.0,-9,1\n120.0,-9,1\n"
     assert not (SCENARIOS / "paper_fig2a_in.csv").exists()  # no schedule, no input file
 
 

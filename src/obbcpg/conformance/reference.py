@@ -130,18 +130,14 @@ def _network_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclara
     return K, out
 
 
-def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
-                  cpgs: dict) -> list[dict[str, float]]:
-    """The leg model: its outputs at every communication point, stepped by hand with the
-    commands the master would pass (module docstring)."""
-    params = load_leg_params(REPO / declaration.leg_parameters)
-    overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
-    model = LegModel(params.replace(**overrides) if overrides else params)
+def _leg_commands(scenario: Scenario, inst: Instance, cpgs: dict) -> list[dict[str, float]]:
+    """The commands the leg model gets for each communication step, as the master passes
+    them (module docstring): connected ones from the CPG, the others as scheduled."""
     connected = {c.target.name: c.source for c in scenario.connections if c.target.instance == inst.name}
     starts = {v.name: inst.start_value(v) for v in inst.inputs()}
     schedule = InputSchedule(scenario)
     seidel = scenario.algorithm == "gauss-seidel"
-    out = [model.outputs()]
+    out = []
     for n in range(scenario.steps):
         held = schedule.inputs_of(inst.name, n)
         commands = {}
@@ -154,6 +150,19 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
                 commands[name] = float(values[source.name][K[n + 1] if seidel else K[n]])
             else:
                 commands[name] = float(starts[name])  # Jacobi without the initial exchange
+        out.append(commands)
+    return out
+
+
+def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
+                  cpgs: dict) -> list[dict[str, float]]:
+    """The leg model: its outputs at every communication point, stepped by hand with the
+    commands the master would pass."""
+    params = load_leg_params(REPO / declaration.leg_parameters)
+    overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
+    model = LegModel(params.replace(**overrides) if overrides else params)
+    out = [model.outputs()]
+    for n, commands in enumerate(_leg_commands(scenario, inst, cpgs)):
         model.step(scenario.time(n), scenario.step, commands)
         out.append(model.outputs())
     return out
@@ -182,17 +191,25 @@ def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
     return found
 
 
+def _cpg_outputs(scenario: Scenario, declarations: dict[str, FmuDeclaration]) -> dict:
+    """Instance -> (K per point, outputs per update) of every CPG instance."""
+    return {name: _CPGS[declarations[name].kind](scenario, inst, declarations[name])
+            for name, inst in scenario.instances.items() if declarations[name].kind in _CPGS}
+
+
+def leg_commands(scenario: Scenario, legs: str) -> list[dict[str, float]]:
+    """The commands (flexor_*, extensor_*) leg instance `legs` gets in each communication step
+    of the scenario, by the independent path and the scenario's master semantics."""
+    declarations = _declarations(scenario)
+    return _leg_commands(scenario, scenario.instances[legs], _cpg_outputs(scenario, declarations))
+
+
 def reference_table(scenario: Scenario) -> Table:
     """Every reference signal the scenario records, at every recorded point (start included)."""
     declarations = _declarations(scenario)
-    cpgs, legs = {}, {}
-    for name, inst in scenario.instances.items():
-        declaration = declarations[name]
-        if declaration.kind in _CPGS:
-            cpgs[name] = _CPGS[declaration.kind](scenario, inst, declaration)
-    for name, inst in scenario.instances.items():
-        if declarations[name].kind == "legs":
-            legs[name] = _legs_outputs(scenario, inst, declarations[name], cpgs)
+    cpgs = _cpg_outputs(scenario, declarations)
+    legs = {name: _legs_outputs(scenario, inst, declarations[name], cpgs)
+            for name, inst in scenario.instances.items() if declarations[name].kind == "legs"}
     recorded = {v.path for v in scenario.record}
     points = np.arange(scenario.rows) * scenario.record_every
     names, columns = [], []
@@ -271,7 +288,12 @@ def write_references(scenario: Scenario, folder: str | Path | None = None) -> li
     written.append(crosscheck.write_options(options, files.opt))
     inputs = input_table(scenario)
     if inputs is not None:
-        written.append(crosscheck.write_table(inputs, files.inputs, input_kinds(scenario)))
+        if len(scenario.instances) == 1:  # the file a tool feeds to the one FMU: its variables' names
+            inputs = Table(tuple(n.partition(".")[2] for n in inputs.names), inputs.time, inputs.values, inputs.source)
+            kinds_in = {n.partition(".")[2]: k for n, k in input_kinds(scenario).items()}
+        else:
+            kinds_in = input_kinds(scenario)
+        written.append(crosscheck.write_table(inputs, files.inputs, kinds_in))
     elif files.inputs.exists():
         files.inputs.unlink()  # a schedule removed from the scenario
         written.append(files.inputs)
