@@ -10,7 +10,8 @@ from fmpy import simulate_fmu
 from lxml import etree
 
 from obbcpg.cosim.scenario import load_scenario
-from obbcpg.cosim.ssp import SCHEDULE, export_ssp
+from obbcpg.cosim.master import run_scenario
+from obbcpg.cosim.ssp import SCHEDULE, export_ssp, simulate_exported
 from obbcpg.fmi.signal_table import build_signal_table
 
 from conftest import SCENARIOS  # noqa: E402
@@ -49,6 +50,16 @@ def test_the_schedule_is_a_component_wired_to_the_scheduled_inputs(fmus, tmp_pat
     assert wires == [(SCHEDULE, "obb_dr_j", "obb", "dr_j"), (SCHEDULE, "obb_s_j", "obb", "s_j")]
     with zipfile.ZipFile(ssp) as zf:
         assert sorted(zf.namelist()) == ["SystemStructure.ssd", "resources/ObbCpg.fmu", "resources/SignalTable.fmu"]
+
+
+def test_export_after_fmus_ran_in_this_process_runs_in_fmpy(fmus, tmp_path):
+    """pythonfmu's builder copies the pythonfmu it was imported from; after an FMU ran here that
+    is the FMU's extracted copy, so the table FMU is built in a fresh process."""
+    scenario = load_scenario(SCENARIOS / "paper_fig3.toml")
+    run_scenario(scenario, log=None)
+    out = simulate_exported(scenario, export_ssp(scenario, tmp_path / "fig3.ssp"))
+    # Row labelled t: after the step from t. The command of 40 s acts from update 14 (42 s): row 41.
+    assert list(out["obb.r_j_eff"][40:43]) == [12, 3, 3] and list(out["obb.s_j"][38:41]) == [False, False, True]
 
 
 def test_signal_table_outputs_each_value_from_its_time_on(tmp_path):

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -101,8 +102,8 @@ def run(scenario: Scenario, ssp: Path | None = None) -> tuple[list[str], np.ndar
                                f"expected 0..{scenario.steps}")
         columns.append(values)
     rows = np.arange(0, scenario.steps + 1, scenario.record_every)
-    time = np.array([scenario.time(int(n)) for n in rows])
-    return [v.path for v in record], time, np.column_stack(columns)[rows]
+    at = np.array([scenario.time(int(n)) for n in rows])
+    return [v.path for v in record], at, np.column_stack(columns)[rows]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -110,10 +111,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("scenario", type=Path)
     parser.add_argument("out", type=Path, help="the CSV to write (time, then instance.variable columns)")
     parser.add_argument("--ssp", type=Path, help="run this exported package instead of building from the scenario")
+    parser.add_argument("--seconds", action="store_true", help="print the wall time of the run (load, step, record)")
     args = parser.parse_args(argv)
     scenario = load_scenario(args.scenario)
-    names, time, values = run(scenario, args.ssp)
-    write_csv(args.out, names, time, values, [scenario.variable(n).type != "Real" for n in names])
+    started = time.perf_counter()
+    names, times, values = run(scenario, args.ssp)
+    if args.seconds:
+        print(f"libcosim run: {time.perf_counter() - started!r} s")
+    write_csv(args.out, names, times, values, [scenario.variable(n).type != "Real" for n in names])
     return 0
 
 
