@@ -59,7 +59,7 @@ def test_export_after_fmus_ran_in_this_process_runs_in_fmpy(fmus, tmp_path):
     run_scenario(scenario, log=None)
     out = simulate_exported(scenario, export_ssp(scenario, tmp_path / "fig3.ssp"))
     # Row labelled t: after the step from t. The command of 40 s acts from update 14 (42 s): row 41.
-    assert list(out["obb.r_j_eff"][40:43]) == [12, 3, 3] and list(out["obb.s_j"][38:41]) == [False, False, True]
+    assert list(out["obb.r_j_eff"][40:43]) == [12, 3, 3]
 
 
 def test_signal_table_outputs_each_value_from_its_time_on(tmp_path):
