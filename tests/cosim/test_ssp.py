@@ -10,11 +10,12 @@ from fmpy import simulate_fmu
 from lxml import etree
 
 from obbcpg.cosim.scenario import load_scenario
+from obbcpg.cli import main
 from obbcpg.cosim.master import run_scenario
 from obbcpg.cosim.ssp import SCHEDULE, export_ssp, simulate_exported
 from obbcpg.fmi.signal_table import build_signal_table
 
-from conftest import SCENARIOS  # noqa: E402
+from conftest import BUILT, SCENARIOS  # noqa: E402
 
 SCHEMA = Path(fmpy.__file__).parent / "ssp" / "schema" / "SystemStructureDescription.xsd"
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
@@ -75,3 +76,29 @@ def test_signal_table_outputs_each_value_from_its_time_on(tmp_path):
 def test_signal_table_refuses_a_name_that_is_no_identifier(tmp_path):
     with pytest.raises(ValueError, match="output 'obb.dr_j' of type 'Integer'"):
         build_signal_table([("obb.dr_j", "Integer")], [0.0], [[1]], tmp_path / "SignalTable.fmu")
+
+
+def simulate_ssp_csv(scenario, ssp: Path, out: Path) -> Path:
+    """fmpy's simulate_ssp result as a user writes it (fmpy.util.write_csv): rows as fmpy labels them."""
+    from fmpy.util import write_csv
+
+    result = simulate_exported(scenario, ssp)
+    write_csv(str(out), result[: scenario.steps])  # the running-sum time adds a row past the stop
+    return out
+
+
+def test_fmpy_simulate_ssp_matches_the_jacobi_reference_without_initial_exchange(fmus, tmp_path, capsys):
+    text = (SCENARIOS / "hexapod_transitions.toml").read_text().replace("../build/", f"{BUILT}/")
+    text = text.replace("stop = 60.0", "stop = 3.0").replace("time = 20.0", "time = 1.0").replace("time = 40.0", "time = 2.0")
+    path = tmp_path / "walk.toml"
+    path.write_text(text)
+    assert main(["refs", "--update", str(path)]) == 0
+    scenario = load_scenario(path)
+    csv = simulate_ssp_csv(scenario, export_ssp(scenario, tmp_path / "walk.ssp"), tmp_path / "fmpy.csv")
+    capsys.readouterr()
+    assert main(["check", str(path), "--result", str(csv), "--rows-after-step"]) == 0
+    assert capsys.readouterr().out.strip().endswith("matches the Jacobi reference without initial exchange")
+    # As fmpy labels its rows, the result lacks the stop; the message says what to do.
+    assert main(["check", str(path), "--result", str(csv)]) == 2
+    assert "covers t = 0..2.99 s; the reference spans 0..3 s; if each row labelled t holds the values after the " \
+           "step from t (fmpy's simulate_ssp), give --rows-after-step" in capsys.readouterr().err

@@ -16,12 +16,12 @@ def _command(args: argparse.Namespace) -> int:
         raise ValueError(f"{SCENARIOS}: no scenario files")
     if args.result is not None and len(scenarios) != 1:
         raise ValueError(f"--result {args.result}: give exactly one scenario to check it against")
-    if (args.map or args.instance) and args.result is None:
-        raise ValueError("--map and --instance rename the columns of a --result file; give --result FILE")
+    if (args.map or args.instance or args.rows_after_step) and args.result is None:
+        raise ValueError("--map, --instance and --rows-after-step describe a --result file; give --result FILE")
     rename = check.column_mapping(args.map or [])
     passed = []
     for scenario in scenarios:
-        report = check.check_scenario(Path(scenario), args.result, rename, args.instance)
+        report = check.check_scenario(Path(scenario), args.result, rename, args.instance, args.rows_after_step)
         print(report.text())
         passed.append(report.passed)
     if len(passed) > 1:
@@ -39,3 +39,6 @@ def register(subparsers) -> None:
     p.add_argument("--map", action="append", metavar="COLUMN=SIGNAL",
                    help="read the result's column COLUMN as reference signal SIGNAL (repeatable)")
     p.add_argument("--instance", metavar="NAME", help="prefix NAME. to the result's names that have no instance")
+    p.add_argument("--rows-after-step", action="store_true",
+                   help="the result's row labelled t holds the values after the step from t (fmpy's simulate_ssp): "
+                        "relabel each to t + step and judge from StartTime + StepSize")

@@ -117,8 +117,12 @@ def check_span(result: Table, options: Options) -> None:
         raise ValueError(f"{result.source}: data row {row + 1}: time {float(t[row])!r} s is outside the reference span "
                          f"{options.start:g}..{options.stop:g} s")
     if t[0] > options.start + start_tol or t[-1] < options.stop - stop_tol:
+        hint = ""
+        if abs(t[-1] - (options.stop - options.step)) <= stop_tol and abs(t[0] - options.start) <= start_tol:
+            hint = ("; if each row labelled t holds the values after the step from t (fmpy's simulate_ssp), "
+                    "give --rows-after-step")
         raise ValueError(f"{result.source}: covers t = {t[0]:g}..{t[-1]:g} s; the reference spans "
-                         f"{options.start:g}..{options.stop:g} s")
+                         f"{options.start:g}..{options.stop:g} s{hint}")
 
 
 def compare(reference: Reference, result: Table) -> list[Verdict]:
@@ -131,6 +135,8 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
                          f"rename with --map COLUMN={missing[0]} or prefix bare names with --instance")
     verdicts = []
     union = np.union1d(ref.time, result.time)
+    inside = ref.time >= options.start - options.same_time(options.start)  # all, unless the span starts later
+    union = union[union >= options.start - options.same_time(options.start)]
     for name in ref.names:
         kind = reference.kinds[name]
         expected, got = ref.column(name), result.column(name)
@@ -143,7 +149,7 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
             bad = deviation > 0
             worst = int(np.argmax(deviation))  # the first sample with the largest deviation
         else:
-            at, want = ref.time, expected
+            at, want = ref.time[inside], expected[inside]
             have = (_hold if kind == "held" else _linear)(result.time, got, at, options)
             tolerance = options.abs_tol + options.range_tol * float(expected.max() - expected.min())
             deviation = np.abs(have - want)
@@ -286,12 +292,26 @@ def reference_traces(path: Path) -> list[tuple[Semantics, Path]]:
     return found
 
 
-def judge(path: Path, result: Table) -> tuple[Attempt, ...]:
+def after_step(result: Table, options: Options) -> Table:
+    """A result whose row labelled t holds the values after the step from t (fmpy's
+    simulate_ssp), relabelled to the end of each step; rows past StopTime dropped."""
+    time = result.time + options.step
+    keep = time <= options.stop + options.same_time(options.stop)
+    return Table(result.names, time[keep], result.values[keep], result.source)
+
+
+def judge(path: Path, result: Table, rows_after_step: bool = False) -> tuple[Attempt, ...]:
     """The run against every reference of scenario file `path`; on no match, each failed
-    attempt says whether the run is that reference shifted by one step."""
+    attempt says whether the run is that reference shifted by one step. With
+    `rows_after_step`, the result is relabelled (after_step) and judged from StartTime +
+    StepSize on: it holds no values for StartTime."""
+    options = read_options(Files.beside(path).opt)  # one .opt for every semantics
+    if rows_after_step:
+        result = after_step(result, options)
+        options = replace(options, start=options.start + options.step)
     attempts = []
     for semantics, trace in reference_traces(path):
-        reference = Reference.of(path, trace)
+        reference = replace(Reference.of(path, trace), options=options)
         attempts.append((reference, Attempt(semantics, trace, len(reference.table.time),
                                             tuple(compare(reference, result)))))
     if any(a.passed for _, a in attempts):
@@ -305,15 +325,16 @@ def judge(path: Path, result: Table) -> tuple[Attempt, ...]:
 
 
 def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str, str] | None = None,
-                   instance: str | None = None) -> CheckReport:
+                   instance: str | None = None, rows_after_step: bool = False) -> CheckReport:
     """Check one scenario: a run through the FMUs by our master, or the CSV `result_file`
-    (its columns renamed by `rename`, bare names prefixed with `instance`)."""
+    (its columns renamed by `rename`, bare names prefixed with `instance`; `rows_after_step`:
+    see `judge`)."""
     path = Path(path)
     reference = Reference.of(path)
     span = (reference.options.start, reference.options.stop)
     if result_file is not None:
         result = read_table(result_file, rename or {}, instance)
-        what = str(result_file)
+        what = str(result_file) + (" (rows relabelled to the end of their step)" if rows_after_step else "")
     else:
         from ..cosim.master import CoSimulationError, run_scenario
         from ..cosim.scenario import load_scenario
@@ -325,4 +346,6 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
             return CheckReport(path, "the FMUs run by obbcpg", span, (), str(error))
         result = result_table(run)
         what = f"the FMUs run by obbcpg ({scenario.algorithm})"
-    return CheckReport(path, what, span, judge(path, result))
+    if rows_after_step:
+        span = (span[0] + reference.options.step, span[1])
+    return CheckReport(path, what, span, judge(path, result, rows_after_step))
