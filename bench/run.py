@@ -13,6 +13,9 @@ that the load of a shared machine falls on all of them alike):
    log-log least-squares growth exponent.
 4. one co-simulation step taken apart: each FMU's doStep, the get/set calls, the master's own
    work, the model cores' share (bench/stepprofile.py).
+5. libcosim (libcosimpy's C++ master) on the same .ssp and FMUs against our runner with the
+   same semantics (Jacobi with initial exchange), one run each (load, step, record); traces
+   checked identical.
 A failed trace check exits 1.
 """
 
@@ -116,6 +119,31 @@ def cosimulation(scenario, repeats: int, folder: Path) -> dict:
     return out
 
 
+# -- 5: libcosim --------------------------------------------------------------------------
+def libcosim_vs_ours(scenario, folder: Path) -> dict:
+    """One run each: libcosim from the exported .ssp (in a subprocess, timing its run() alone)
+    and our runner, Jacobi with initial exchange; traces checked identical."""
+    ssp = export_ssp(scenario, folder / f"{scenario.name}_libcosim.ssp")
+    out = folder / "libcosim.csv"
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cosim.libcosim", str(scenario.path), str(out), "--ssp",
+                           str(ssp), "--seconds"], capture_output=True, text=True)
+    if not out.is_file():
+        raise CheckFailed(f"libcosim: {done.stderr.strip()[-500:]}")
+    theirs = float(done.stdout.split("libcosim run:")[1].split()[0])
+    t0 = time.perf_counter()
+    with Master(scenario, "jacobi", True, log=None) as master:
+        result = master.run()
+    mine = time.perf_counter() - t0
+    lines = out.read_text().splitlines()
+    names = lines[0].split(",")[1:]
+    values = np.array([line.split(",")[1:] for line in lines[1:]], dtype=float)
+    outputs = [name for name in names if scenario.variable(name).causality == "output"]  # inputs: seen at other moments
+    for name in outputs:
+        if not np.array_equal(values[:, names.index(name)], result.column(name)):
+            raise CheckFailed(f"libcosim differs from our Jacobi runner in {name}")
+    return {"libcosim": theirs, "ours": mine, "ratio": theirs / mine, "signals": len(outputs)}
+
+
 # -- 3: network scaling ----------------------------------------------------------------------
 def per_update(legs: int, updates: int, repeats: int) -> tuple[float, float, float]:
     """Seconds per FastCpg.step() on the ring network of `legs` legs (median, min, max over repeats)."""
@@ -178,7 +206,7 @@ def us(seconds: float) -> str:
     return f"{seconds * 1e6:.2f} us"
 
 
-def report(args, info, cosim, scale, prof) -> str:
+def report(args, info, cosim, scale, prof, lc) -> str:
     c, g = cosim, GOALS
     ssp_ratio = c["fmpy"][0] / c["ours"][0]
     mono_ratio = c["ours"][0] / c["mono"][0]
@@ -249,6 +277,16 @@ def report(args, info, cosim, scale, prof) -> str:
               f"{p['mono']:.1f} us: co-simulation / monolithic cannot go below about "
               f"{(p['mono'] + floor) / p['mono']:.2f}x with these FMUs, and the values' own transfer, the FMU "
               f"wrappers and the master come on top."]
+    lines += ["", "## 5. libcosim, the same .ssp and FMUs, one run each", "",
+              "| master | whole run (load, step, record) |", "|---|---|",
+              f"| libcosim {version('libcosimpy')} (C++ fixed-step master, from the .ssp) | {fmt(lc['libcosim'])} |",
+              f"| our runner, Jacobi with initial exchange (libcosim's semantics) | {fmt(lc['ours'])} |",
+              f"| **libcosim / ours** (identical outputs, {lc['signals']} signals) | **{lc['ratio']:.2f}x** | ", "",
+              f"Goal: ours at least as fast as libcosim ({'met' if lc['ratio'] >= 1 else 'not met'}). Both masters "
+              f"call the same Python FMUs, whose doSteps take {shared:.1f} us of our "
+              f"{p['loop']:.1f} us per step: that shared cost bounds the ratio near 1 whichever master is "
+              f"faster at its own work; libcosim also loads one more FMU (the schedule's SignalTable) and "
+              f"steps the FMUs on its worker threads, which the GIL of the one embedded Python serialises."]
     return "\n".join(lines) + "\n"
 
 
@@ -278,10 +316,11 @@ def main(argv=None) -> int:
             scale = network_scaling([4, 6, 8] if args.smoke else [6, 60, 600], 20 if args.smoke else 2000,
                                     args.repeats)
             prof = step_profile(scenario, cosim)
+            lc = libcosim_vs_ours(scenario, Path(folder))
         except CheckFailed as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
             return 1
-    text = report(args, info, cosim, scale, prof)
+    text = report(args, info, cosim, scale, prof, lc)
     print(text, end="")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

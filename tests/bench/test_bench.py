@@ -28,7 +28,7 @@ def test_smoke_run_writes_the_table(fmus, tmp_path):
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     for row in ("simulate_ssp / ours", "ours / monolithic", "growth exponent", "legs doStep", "master's own work",
-                "numpy", "pythonfmu"):
+                "numpy", "pythonfmu", "libcosim / ours"):
         assert row in text, row
 
 
@@ -52,6 +52,15 @@ def test_fmpy_check_is_bit_exact(short, tmp_path):
     theirs["legs.body_position"][7] = np.nextafter(theirs["legs.body_position"][7], 1.0)  # one ulp off
     with pytest.raises(bench.CheckFailed, match="legs.body_position"):
         bench.check_same_as_fmpy(short, result, theirs)
+
+
+def test_libcosim_check_sees_another_semantics(short, tmp_path, monkeypatch):
+    """libcosim equals our Jacobi with initial exchange (the smoke run above); against our Jacobi
+    without it the check fails."""
+    real = bench.Master
+    monkeypatch.setattr(bench, "Master", lambda scenario, algorithm, initial, log: real(scenario, algorithm, False, log=log))
+    with pytest.raises(bench.CheckFailed, match="libcosim differs from our Jacobi runner in legs."):
+        bench.libcosim_vs_ours(short, tmp_path)
 
 
 @pytest.mark.parametrize("legs, r_flexor", [(4, 1), (6, 5), (10, 3)])
