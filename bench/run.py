@@ -277,16 +277,22 @@ def report(args, info, cosim, scale, prof, lc) -> str:
               f"{p['mono']:.1f} us: co-simulation / monolithic cannot go below about "
               f"{(p['mono'] + floor) / p['mono']:.2f}x with these FMUs, and the values' own transfer, the FMU "
               f"wrappers and the master come on top."]
+    steps = c["steps"]
     lines += ["", "## 5. libcosim, the same .ssp and FMUs, one run each", "",
               "| master | whole run (load, step, record) |", "|---|---|",
               f"| libcosim {version('libcosimpy')} (C++ fixed-step master, from the .ssp) | {fmt(lc['libcosim'])} |",
               f"| our runner, Jacobi with initial exchange (libcosim's semantics) | {fmt(lc['ours'])} |",
-              f"| **libcosim / ours** (identical outputs, {lc['signals']} signals) | **{lc['ratio']:.2f}x** | ", "",
-              f"Goal: ours at least as fast as libcosim ({'met' if lc['ratio'] >= 1 else 'not met'}). Both masters "
-              f"call the same Python FMUs, whose doSteps take {shared:.1f} us of our "
-              f"{p['loop']:.1f} us per step: that shared cost bounds the ratio near 1 whichever master is "
-              f"faster at its own work; libcosim also loads one more FMU (the schedule's SignalTable) and "
-              f"steps the FMUs on its worker threads, which the GIL of the one embedded Python serialises."]
+              f"| **libcosim / ours** (identical outputs, {lc['signals']} signals) | **{lc['ratio']:.2f}x** |", "",
+              f"Goal: ours at least as fast as libcosim: {'met' if lc['ratio'] >= 1 else 'not met'}.", "",
+              "What bounds it: per step (whole run / steps, loading included) libcosim takes "
+              f"{1e6 * lc['libcosim'] / steps:.0f} us, ours {1e6 * lc['ours'] / steps:.0f} us, and "
+              f"{shared:.1f} us of each are the same FMUs' doSteps. So libcosim's own work is about "
+              f"{1e6 * lc['libcosim'] / steps - shared:.0f} us per step, ours "
+              f"{1e6 * lc['ours'] / steps - shared:.0f} us. Not taken apart here: libcosim steps each FMU on "
+              f"a worker thread (every call into a Python FMU then takes the GIL from a thread without a "
+              f"Python thread state) and gets and sets values per FMU and per variable type (calls not "
+              f"counted here; ours: {ncalls} per step in all). With Python FMUs the doSteps bound any master's gain: "
+              f"none could run this scenario faster than {shared:.0f} us per step."]
     return "\n".join(lines) + "\n"
 
 

@@ -58,3 +58,10 @@ def test_libcosim_passes_from_the_scenario_and_from_the_ssp(fmus, tmp_path, caps
             other.unlink()
         assert cli.main(["check", str(path), "--result", str(runs["ssp"])]) == 1
         assert "first failing signal legs." in capsys.readouterr().out.strip().splitlines()[-1]
+
+
+def test_a_package_libcosim_cannot_load_is_one_line(fmus, tmp_path):
+    bad = tmp_path / "bad.ssp"
+    bad.write_text("not a zip")
+    with pytest.raises(RuntimeError, match=r"exit 1: libcosim: .*paper_fig3.toml: Unable to create execution"):
+        run_in_subprocess(SCENARIOS / "paper_fig3.toml", tmp_path / "out.csv", bad)

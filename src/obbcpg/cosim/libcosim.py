@@ -65,10 +65,9 @@ def run(scenario: Scenario, ssp: Path | None = None) -> tuple[list[str], np.ndar
     and Integer variables at the recorded points, the start included (libcosim's time-series
     observer records every step; it keeps no Booleans, and no reference signal is one)."""
     from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
-
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
     log_output_level(CosimLogLevel.WARNING)
     execution, index = build_execution(scenario, ssp)
@@ -113,9 +112,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ssp", type=Path, help="run this exported package instead of building from the scenario")
     parser.add_argument("--seconds", action="store_true", help="print the wall time of the run (load, step, record)")
     args = parser.parse_args(argv)
-    scenario = load_scenario(args.scenario)
+    try:
+        scenario = load_scenario(args.scenario)
+    except ValueError as error:
+        print(f"libcosim: {error}", file=sys.stderr)
+        return 2
     started = time.perf_counter()
-    names, times, values = run(scenario, args.ssp)
+    try:
+        names, times, values = run(scenario, args.ssp)
+    except (RuntimeError, AssertionError) as error:  # libcosimpy asserts on a package it cannot load
+        print(f"libcosim: {scenario.path}: {error or 'libcosim could not run it'}", file=sys.stderr)
+        return 1
     if args.seconds:
         print(f"libcosim run: {time.perf_counter() - started!r} s")
     write_csv(args.out, names, times, values, [scenario.variable(n).type != "Real" for n in names])
