@@ -5,10 +5,11 @@ Layers, each importing only those listed before it (docs/design.md):
   presets, SMER dynamics, the leg model, the update-time rule. Standard library and
   numpy only; this is what an FMU carries.
 - `fmi`: FMU variable declarations, the version-neutral slave, the FMI 2 binding to
-  pythonfmu, the generic network CPG, the FMU builder.
+  pythonfmu, the generic network CPG, the FMU builder, the SignalTable FMU builder.
 - `cosim`: scenarios, the co-simulation master, recording, input schedules, SSP export,
-  run reports.
-- `conformance`: Cross-Check files, the independent reference generator, the checker.
+  libcosim as a second master, run reports.
+- `conformance`: Cross-Check files, the independent reference generator (one trace per
+  coupling semantics), the per-FMU Cross-Check sets, the checker.
 - `analysis`: gait metrics, the SMER link, walking, the comparison with the paper.
 - `plot`: pictures (matplotlib, imported only when a picture is drawn).
 - `cli`: one module per command.
