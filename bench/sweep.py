@@ -80,17 +80,17 @@ def report_lines(m: dict) -> list[str]:
     speed_met = "yes" if m["speedup"] >= GOALS["speedup"] else "no"
     over_met = "yes" if m["overhead"] < GOALS["overhead"] else "no"
     return [
-        f"| 5. sweep: plain loop over {m['runs']} co-simulations (hexapod_wave, r_flexor x update_period) | "
+        f"| 6. sweep: plain loop over {m['runs']} co-simulations (hexapod_wave, r_flexor x update_period) | "
         f"{m['plain']:.2f} s = {m['runs'] / m['plain']:.2f} runs per second | | |",
-        f"| 5. sweep on 1 worker process (cluster start-up {m[1]['startup']:.1f} s not counted) | "
+        f"| 6. sweep on 1 worker process (cluster start-up {m[1]['startup']:.1f} s not counted) | "
         f"{m[1]['running']:.2f} s = {m['rate'][1]:.2f} runs per second | | |",
-        f"| 5. sweep on 2 worker processes (start-up {m[2]['startup']:.1f} s) | {m[2]['running']:.2f} s = "
+        f"| 6. sweep on 2 worker processes (start-up {m[2]['startup']:.1f} s) | {m[2]['running']:.2f} s = "
         f"{m['rate'][2]:.2f} runs per second | | |",
-        f"| 5. **runs per second, 2 workers / 1** (rows identical to the plain loop's) | **{m['speedup']:.2f}x** | "
+        f"| 6. **runs per second, 2 workers / 1** (rows identical to the plain loop's) | **{m['speedup']:.2f}x** | "
         f">= {GOALS['speedup']}x | {speed_met} |",
-        f"| 5. **overhead per run, 1 worker vs the plain loop** | **{100 * m['overhead']:+.1f} %** "
+        f"| 6. **overhead per run, 1 worker vs the plain loop** | **{100 * m['overhead']:+.1f} %** "
         f"({1000 * (m[1]['running'] - m['plain']) / m['runs']:+.1f} ms of {1000 * m['plain'] / m['runs']:.0f} ms) | "
         f"< {100 * GOALS['overhead']:.0f} % | {over_met} |",
-        f"| 5. Dask's own share, 1 worker (running time / the runs' own wall times on the worker - 1, same interval) | "
+        f"| 6. Dask's own share, 1 worker (running time / the runs' own wall times on the worker - 1, same interval) | "
         f"{100 * m['outside']:+.1f} % | | |",
     ]
