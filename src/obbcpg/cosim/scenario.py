@@ -135,21 +135,32 @@ def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
     return md.guid, md.coSimulation.modelIdentifier, md.modelName, variables
 
 
-def read_toml(path: Path) -> dict:
-    """The TOML table of a scenario file; ValueError (one line) when it is missing, a folder,
-    not UTF-8 text or not TOML."""
-    if not path.exists():
-        raise ValueError(f"{path}: no such scenario file")
-    if path.is_dir():
-        raise ValueError(f"{path}: a folder, not a scenario file")
+def read_toml(path: Path, kind: str, top_keys: set[str]) -> tuple[_Reader, dict, str]:
+    """(reader, table, description) of a TOML file of `kind` (scenario, sweep) whose top-level
+    keys must be among `top_keys`; ValueError of one line for a missing file, a folder, a
+    file that is not UTF-8 text, or bad TOML."""
     reader = _Reader(path)
+    if not path.exists():
+        raise ValueError(f"{path}: no such {kind} file")
+    if path.is_dir():
+        raise ValueError(f"{path}: a folder, not a {kind} file")
     try:
         with open(path, "rb") as stream:
-            return tomllib.loads(stream.read().decode("utf-8"))
+            data = tomllib.loads(stream.read().decode("utf-8"))
     except UnicodeDecodeError as error:
-        raise reader.fail(f"not a scenario file: not UTF-8 text (byte {error.start})") from None
+        raise reader.fail(f"not a {kind} file: not UTF-8 text (byte {error.start})") from None
     except tomllib.TOMLDecodeError as error:
         raise reader.fail(f"not valid TOML: {error}") from None
+    reader.check_keys(data, top_keys, "")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise reader.fail(f"description = {description!r}: must be a text")
+    return reader, data, description
+
+
+def read_scenario_file(path: Path) -> tuple[_Reader, dict, str]:
+    """`read_toml` of a scenario file."""
+    return read_toml(path, "scenario", _TOP_KEYS)
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -159,13 +170,7 @@ def load_scenario(path: str | Path) -> Scenario:
     about inputs that nothing drives.
     """
     path = Path(path)
-    reader = _Reader(path)
-    data = read_toml(path)
-    reader.check_keys(data, _TOP_KEYS, "")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise reader.fail(f"description = {description!r}: must be a text")
-
+    reader, data, description = read_scenario_file(path)
     start, stop, step, steps, algorithm, initial_exchange = _read_experiment(reader, data.get("experiment"))
     instances = _read_instances(reader, data.get("instances"))
     connections = _read_connections(reader, data.get("connections", []), instances)
