@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import signal
 import sys
 import warnings
 from pathlib import Path
@@ -37,10 +36,6 @@ def _warning_line(message, category, filename, lineno, file=None, line=None):
     print(f"warning: {message}", file=sys.stderr if file is None else file)
 
 
-def _terminated(signum, frame):
-    raise KeyboardInterrupt  # SIGTERM stops a command as Ctrl-C does: cleaned up, results so far kept
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="obbcpg", description="OBB central pattern generator: FMUs, co-simulation, checks.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -48,7 +43,6 @@ def main(argv: list[str] | None = None) -> int:
         importlib.import_module(f"{__name__}.{name}").register(sub)
     args = parser.parse_args(argv)
     warnings.showwarning = _warning_line
-    signal.signal(signal.SIGTERM, _terminated)
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # the reader (e.g. `| head`) stopped reading: not an error of ours

@@ -147,6 +147,11 @@ class Master:
 
     # -- set-up and clean-up -----------------------------------------------------------
     def __enter__(self) -> "Master":
+        # While the FMUs are loaded SIGTERM is Ctrl-C: noted during FMI calls, else raised as
+        # KeyboardInterrupt, so the instances are freed, their folder removed, rows kept.
+        self._sigterm = None
+        if threading.current_thread() is threading.main_thread():
+            self._sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
         previous = self._defer_interrupts()
         try:
             self._load()
@@ -226,6 +231,9 @@ class Master:
         if self.tmp is not None:
             shutil.rmtree(self.tmp, ignore_errors=True)
             self.tmp = None
+        if getattr(self, "_sigterm", None) is not None:
+            signal.signal(signal.SIGTERM, self._sigterm)
+            self._sigterm = None
 
     # -- the plan: buffers, value references and the calls of one step ------------------
     def _plan(self) -> None:
@@ -437,6 +445,10 @@ class Master:
             result = Result(s, (), (), np.zeros(0), np.zeros((0, 0)), messages=self.messages)
         result.error = message
         return CoSimulationError(message, result)
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def extraction_base() -> str:
