@@ -1,0 +1,264 @@
+/* instance.h -- what fmi2.c and fmi3.c share: one instance of a model, its FMI mode, value
+ * access by vr with type and causality checks, logging, and FMU state copies.
+ * Included once by each wrapper (static functions); knows no FMI type. Statuses use the
+ * numbering FMI 2 and FMI 3 have in common (OK 0, Warning 1, Discard 2, Error 3, Fatal 4). */
+#ifndef OBBCPG_INSTANCE_H
+#define OBBCPG_INSTANCE_H
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model.h"
+
+enum { ST_OK = 0, ST_WARNING = 1, ST_DISCARD = 2, ST_ERROR = 3, ST_FATAL = 4 };
+
+typedef enum {
+    MODE_INSTANTIATED = 1 << 0,
+    MODE_INITIALIZATION = 1 << 1,
+    MODE_STEP = 1 << 2,
+    MODE_TERMINATED = 1 << 3,
+    MODE_ERROR = 1 << 4 /* after an Error: only get, reset, terminate and free remain */
+} Mode;
+
+struct Instance;
+typedef void (*LogFunction)(struct Instance *instance, int status, const char *category, const char *message);
+
+typedef struct Instance {
+    char *name;                  /* instance name, owned */
+    LogFunction log;             /* the wrapper's: calls the importer's logger */
+    const void *callbacks;       /* the wrapper's callback data (fmi2CallbackFunctions copy or env) */
+    void *environment;           /* componentEnvironment / instanceEnvironment */
+    void *logger;                /* the importer's logger function pointer */
+    bool logging;                /* debug logging on: also OK-status messages */
+    Mode mode;
+    ModelState s;
+} Instance;
+
+/* An FMU state: a tagged copy. Its serialisation is exactly these bytes. */
+typedef struct {
+    ModelStateHeader header;
+    uint32_t mode;
+    uint32_t reserved;
+    ModelState s;
+} SavedState;
+
+static const char *mode_name(Mode mode) {
+    switch (mode) {
+    case MODE_INSTANTIATED: return "Instantiated";
+    case MODE_INITIALIZATION: return "Initialization Mode";
+    case MODE_STEP: return "Step Mode";
+    case MODE_TERMINATED: return "Terminated";
+    default: return "Error (after a refused call)";
+    }
+}
+
+static const char *type_name(ModelType type) {
+    static const char *names[] = {"Real", "Integer", "Boolean", "String"};
+    return names[type];
+}
+
+/* One line to the importer's logger: "<Model> '<instance>': <text>". Errors and discards
+ * are always passed on (the importer decides what to show); other messages only with
+ * debug logging on. */
+static void logf_(Instance *inst, int status, const char *format, ...) {
+    if (!inst->log || (status < ST_DISCARD && !inst->logging)) return;
+    char text[MODEL_MESSAGE_MAX], line[MODEL_MESSAGE_MAX + 192];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    snprintf(line, sizeof line, "%s '%s': %s", MODEL_IDENTIFIER_STR, inst->name ? inst->name : "?", text);
+    inst->log(inst, status, status >= ST_DISCARD ? "logStatusError" : "logEvents", line);
+}
+
+/* Is the call allowed in the current mode? Logs and returns false when not. */
+static bool allowed(Instance *inst, const char *function, unsigned modes) {
+    if (!inst) return false;
+    if (inst->mode & modes) return true;
+    logf_(inst, ST_ERROR, "%s is not allowed in %s", function, mode_name(inst->mode));
+    return false;
+}
+
+static Instance *instance_new(const char *name, LogFunction log, void *logger, void *environment,
+                              const void *callbacks, bool logging) {
+    Instance *inst = calloc(1, sizeof *inst);
+    if (!inst) return NULL;
+    inst->name = malloc(strlen(name ? name : "") + 1);
+    if (!inst->name) { free(inst); return NULL; }
+    strcpy(inst->name, name ? name : "");
+    inst->log = log;
+    inst->logger = logger;
+    inst->environment = environment;
+    inst->callbacks = callbacks;
+    inst->logging = logging;
+    inst->mode = MODE_INSTANTIATED;
+    model_reset(&inst->s);
+    inst->s.start_time = inst->s.time = 0.0;
+    inst->s.started = false;
+    return inst;
+}
+
+static void instance_free(Instance *inst) {
+    if (!inst) return;
+    free(inst->name);
+    free(inst);
+}
+
+static void instance_reset(Instance *inst) {
+    memset(&inst->s, 0, sizeof inst->s);
+    model_reset(&inst->s);
+    inst->s.start_time = inst->s.time = 0.0;
+    inst->s.started = false;
+    inst->mode = MODE_INSTANTIATED;
+}
+
+/* Check one vr for a get or set of `type`; logs and returns false when it is not one. */
+static bool check_vr(Instance *inst, const char *function, uint32_t vr, ModelType type) {
+    if (vr >= N_VARIABLES) {
+        logf_(inst, ST_ERROR, "%s: no variable has value reference %u (0..%d)", function, (unsigned)vr,
+              N_VARIABLES - 1);
+        return false;
+    }
+    if (MODEL_VARIABLES[vr].type != type) {
+        logf_(inst, ST_ERROR, "%s: %s (value reference %u) is a %s, not a %s", function,
+              MODEL_VARIABLES[vr].name, (unsigned)vr, type_name(MODEL_VARIABLES[vr].type), type_name(type));
+        return false;
+    }
+    return true;
+}
+
+/* May vr be set now? Parameters before initialisation ends, inputs until termination. */
+static bool check_settable(Instance *inst, const char *function, uint32_t vr) {
+    const ModelVariable *v = &MODEL_VARIABLES[vr];
+    if (v->causality == MODEL_OUTPUT) {
+        logf_(inst, ST_ERROR, "%s: %s is an output and cannot be set", function, v->name);
+        return false;
+    }
+    unsigned modes = v->causality == MODEL_PARAMETER ? (MODE_INSTANTIATED | MODE_INITIALIZATION)
+                                                     : (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP);
+    if (!(inst->mode & modes)) {
+        logf_(inst, ST_ERROR, "%s: %s (%s) cannot be set in %s", function, v->name,
+              v->causality == MODEL_PARAMETER ? "a fixed parameter" : "an input", mode_name(inst->mode));
+        return false;
+    }
+    return true;
+}
+
+#define GET_SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_TERMINATED | MODE_ERROR)
+#define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP)
+
+/* Checks every vr before touching any value: a refused get or set changes nothing. */
+static int check_access(Instance *inst, const char *function, const uint32_t vr[], size_t n, const void *values,
+                        ModelType type, bool set) {
+    if (!allowed(inst, function, set ? SET_MODES : GET_SET_MODES)) return ST_ERROR;
+    if (n == 0) return ST_OK;
+    if (!vr || !values) {
+        logf_(inst, ST_ERROR, "%s: %s is NULL", function, vr ? "values" : "valueReferences");
+        return ST_ERROR;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (!check_vr(inst, function, vr[i], type)) return ST_ERROR;
+        if (set && !check_settable(inst, function, vr[i])) return ST_ERROR;
+    }
+    return ST_OK;
+}
+
+static int set_string(Instance *inst, const char *function, uint32_t vr, const char *value) {
+    if (!value) {
+        logf_(inst, ST_ERROR, "%s: %s = NULL: a string is needed", function, MODEL_VARIABLES[vr].name);
+        return ST_ERROR;
+    }
+    if (strlen(value) >= MODEL_STRING_MAX) {
+        logf_(inst, ST_ERROR, "%s: %s: a value of %zu bytes is longer than %d", function, MODEL_VARIABLES[vr].name,
+              strlen(value), MODEL_STRING_MAX - 1);
+        return ST_ERROR;
+    }
+    strcpy(inst->s.values.string[vr], value);
+    return ST_OK;
+}
+
+/* -- the life cycle shared by both versions -------------------------------------------- */
+static int instance_exit_initialization(Instance *inst, const char *function) {
+    if (!allowed(inst, function, MODE_INITIALIZATION)) return ST_ERROR;
+    char msg[MODEL_MESSAGE_MAX] = "";
+    if (!model_start(&inst->s, msg)) {
+        inst->s.started = false;
+        inst->mode = MODE_ERROR;
+        logf_(inst, ST_ERROR, "%s; initialisation refused", msg);
+        return ST_ERROR;
+    }
+    inst->s.started = true;
+    inst->s.time = inst->s.start_time;
+    inst->mode = MODE_STEP;
+    return ST_OK;
+}
+
+static int instance_do_step(Instance *inst, const char *function, double t, double h) {
+    if (!allowed(inst, function, MODE_STEP)) return ST_ERROR;
+    char msg[MODEL_MESSAGE_MAX] = "";
+    ModelStatus status = model_step(&inst->s, t, h, msg);
+    if (status == MODEL_OK) {
+        inst->s.time = t + h;
+        return ST_OK;
+    }
+    if (status == MODEL_DISCARD) {
+        logf_(inst, ST_DISCARD, "%s; step from t = %g s refused, state kept", msg, t);
+        return ST_DISCARD;
+    }
+    inst->mode = MODE_ERROR;
+    logf_(inst, ST_ERROR, "%s; step from t = %g s failed", msg, t);
+    return ST_ERROR;
+}
+
+static void saved_header(ModelStateHeader *h) {
+    memset(h, 0, sizeof *h);
+    memcpy(h->magic, MODEL_STATE_MAGIC, sizeof h->magic);
+    strncpy(h->identifier, MODEL_IDENTIFIER_STR, sizeof h->identifier - 1);
+    strncpy(h->token, INSTANTIATION_TOKEN, sizeof h->token - 1);
+    h->version = 1;
+    h->size = (uint32_t)sizeof(ModelState);
+}
+
+/* Is `saved` a state of this model (same identifier, build token and size)? Logs why not. */
+static bool saved_valid(Instance *inst, const char *function, const SavedState *saved) {
+    ModelStateHeader expected;
+    saved_header(&expected);
+    const ModelStateHeader *h = &saved->header;
+    if (memcmp(h->magic, expected.magic, sizeof h->magic) != 0) {
+        logf_(inst, ST_ERROR, "%s: not an FMU state of an obbcpg FMU", function);
+        return false;
+    }
+    if (memcmp(h->identifier, expected.identifier, sizeof h->identifier) != 0 ||
+        memcmp(h->token, expected.token, sizeof h->token) != 0 || h->version != expected.version ||
+        h->size != expected.size) {
+        char other[sizeof h->identifier + 1];
+        memcpy(other, h->identifier, sizeof h->identifier);
+        other[sizeof h->identifier] = '\0';
+        logf_(inst, ST_ERROR, "%s: a state of %s (%u bytes), not of this %s build; refused", function, other,
+              (unsigned)h->size, MODEL_IDENTIFIER_STR);
+        return false;
+    }
+    if (saved->mode != MODE_INSTANTIATED && saved->mode != MODE_INITIALIZATION && saved->mode != MODE_STEP &&
+        saved->mode != MODE_TERMINATED && saved->mode != MODE_ERROR) {
+        logf_(inst, ST_ERROR, "%s: corrupt FMU state (mode %u)", function, (unsigned)saved->mode);
+        return false;
+    }
+    return true;
+}
+
+static void saved_take(const Instance *inst, SavedState *saved) {
+    saved_header(&saved->header);
+    saved->mode = (uint32_t)inst->mode;
+    saved->reserved = 0;
+    memcpy(&saved->s, &inst->s, sizeof saved->s);
+}
+
+static void saved_restore(Instance *inst, const SavedState *saved) {
+    memcpy(&inst->s, &saved->s, sizeof inst->s);
+    inst->mode = (Mode)saved->mode;
+}
+
+#endif
