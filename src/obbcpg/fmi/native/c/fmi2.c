@@ -6,7 +6,7 @@
 
 #define INST ((Instance *)c)
 
-static void log2(Instance *inst, int status, const char *category, const char *message) {
+static void log_fmi2(Instance *inst, int status, const char *category, const char *message) {
     fmi2CallbackLogger logger = (fmi2CallbackLogger)inst->logger;
     if (!logger) return;
     /* the message is a format string for the logger: escape every '%' */
@@ -49,7 +49,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         REFUSE(MODEL_IDENTIFIER_STR " '%s': fmi2Instantiate: GUID %s is not this FMU's %s", name,
                fmuGUID ? fmuGUID : "NULL", INSTANTIATION_TOKEN);
 #undef REFUSE
-    return instance_new(instanceName, log2, (void *)logger, environment, functions, loggingOn != fmi2False);
+    return instance_new(instanceName, log_fmi2, (void *)logger, environment, functions, loggingOn != fmi2False);
 }
 
 void fmi2FreeInstance(fmi2Component c) { instance_free(INST); }

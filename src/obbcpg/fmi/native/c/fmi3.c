@@ -2,11 +2,14 @@
  * The model behind it is reached only through model.h. Reals are Float64, Integers
  * Int32, Booleans and Strings as such; no clocks, no event mode, no early return. */
 #include "fmi3Functions.h"
+/* The independent variable time (modelDescription.xml) has the value reference after the last
+ * declared variable. */
+#define MODEL_TIME_VR N_VARIABLES
 #include "instance.h"
 
 #define INST ((Instance *)instance)
 
-static void log3(Instance *inst, int status, const char *category, const char *message) {
+static void log_fmi3(Instance *inst, int status, const char *category, const char *message) {
     fmi3LogMessageCallback logger = (fmi3LogMessageCallback)inst->logger;
     if (logger) logger(inst->environment, (fmi3Status)status, category, message);
 }
@@ -44,7 +47,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (nRequiredIntermediateVariables > 0)
         REFUSE(MODEL_IDENTIFIER_STR " '%s': fmi3InstantiateCoSimulation: no intermediate variables are provided", name);
 #undef REFUSE
-    return instance_new(instanceName, log3, (void *)logMessage, instanceEnvironment, NULL, loggingOn);
+    return instance_new(instanceName, log_fmi3, (void *)logMessage, instanceEnvironment, NULL, loggingOn);
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -122,7 +125,8 @@ static bool check_count(Instance *inst, const char *function, size_t nValueRefer
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
     ACCESS("fmi3GetFloat64", MODEL_REAL, false)
-    for (size_t i = 0; i < nValueReferences; i++) values[i] = INST->s.values.real[valueReferences[i]];
+    for (size_t i = 0; i < nValueReferences; i++)
+        values[i] = valueReferences[i] == MODEL_TIME_VR ? INST->s.time : INST->s.values.real[valueReferences[i]];
     return fmi3OK;
 }
 

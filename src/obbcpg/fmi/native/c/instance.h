@@ -160,6 +160,14 @@ static int check_access(Instance *inst, const char *function, const uint32_t vr[
         return ST_ERROR;
     }
     for (size_t i = 0; i < n; i++) {
+#ifdef MODEL_TIME_VR /* FMI 3: the independent variable time, after the declared ones; read only */
+        if (vr[i] == MODEL_TIME_VR && type == MODEL_REAL && !set) continue;
+        if (vr[i] == MODEL_TIME_VR) {
+            logf_(inst, ST_ERROR, "%s: time (value reference %u) is the independent variable: a Float64, not set",
+                  function, (unsigned)vr[i]);
+            return ST_ERROR;
+        }
+#endif
         if (!check_vr(inst, function, vr[i], type)) return ST_ERROR;
         if (set && !check_settable(inst, function, vr[i])) return ST_ERROR;
     }

@@ -18,9 +18,12 @@
  *   VR_<name>                   the value reference of each variable (declaration order)
  *   MODEL_VARIABLES             static const ModelVariable[N_VARIABLES]: name, type, causality,
  *                               variability, in vr order
+ *   CPG_MAX_NEURONS, CPG_MAX_EDGES  (CPG FMUs) the network's size, before cpg_core.h is seen
+ * model_data.h (generated too; included by model.c only, after model.h) defines:
  *   model_config_start(ModelValues *)   static function: writes every start value
  *   and the model data compiled in (network topology, presets with their derived
- *   potentials, leg parameters), documented in the generated file itself.
+ *   potentials, the vrs of the leg model's parameters, commands and outputs),
+ *   documented in the generated file itself.
  */
 #ifndef OBBCPG_MODEL_H
 #define OBBCPG_MODEL_H

@@ -1,0 +1,69 @@
+/* ObbCpg: one oscillatory building block, two coupled neurons i, j (paper Sections II.B,
+ * III.A-B); the semantics of fmu_src/ObbCpg/ObbCpg.py. Knows nothing of FMI (model.h). */
+#include <stdio.h>
+#include <string.h>
+
+#include "model.h"
+#include "model_data.h"
+
+/* The OBB: neurons i and j, the edge i-j (topology.OBB). */
+static const CpgTopology OBB = {2, 1, {"i", "j"}, {{0, 1}}};
+
+static void publish(ModelState *s) {
+    const CpgState *c = &s->model.cpg;
+    ModelValues *v = &s->values;
+    v->real[VR_v_i] = c->v[0] ? 1.0 : 0.0;
+    v->real[VR_v_j] = c->v[1] ? 1.0 : 0.0;
+    v->real[VR_M_i] = c->M[0][0];
+    v->real[VR_M_j] = c->M[0][1];
+    v->integer[VR_r_i_eff] = (int32_t)c->r[0];
+    v->integer[VR_r_j_eff] = (int32_t)c->r[1];
+    CpgEdgeParams p;
+    if (cpg_edge_params(c->r[0], c->r[1], &p, NULL, 0) == 0) {
+        v->real[VR_theta_i] = p.theta_a;
+        v->real[VR_theta_j] = p.theta_b;
+        v->real[VR_w_ij] = p.w_ab;
+        v->real[VR_w_ji] = p.w_ba;
+    }
+}
+
+static bool start_model(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+    const ModelValues *v = &s->values;
+    if (cpg_check_update_period("update_period", v->real[VR_update_period], msg, MODEL_MESSAGE_MAX)) return false;
+    const long long r[2] = {v->integer[VR_r_i], v->integer[VR_r_j]};
+    const double M[1][2] = {{v->real[VR_M_i_start], v->real[VR_M_j_start]}};
+    if (cpg_init(&s->model.cpg, &OBB, r, M, msg, MODEL_MESSAGE_MAX)) return false;
+    s->model.period = v->real[VR_update_period];
+    publish(s);
+    return true;
+}
+
+void model_reset(ModelState *s) {
+    memset(&s->values, 0, sizeof s->values);
+    memset(&s->model, 0, sizeof s->model);
+    model_config_start(&s->values);
+    char msg[MODEL_MESSAGE_MAX];
+    if (!start_model(s, msg)) memset(&s->model, 0, sizeof s->model);
+}
+
+bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) { return start_model(s, msg); }
+
+ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+    CpgState *c = &s->model.cpg;
+    const ModelValues *v = &s->values;
+    long long due = cpg_updates_due(c, s->start_time, s->model.period, t, h, msg, MODEL_MESSAGE_MAX);
+    if (due < 0) return MODEL_DISCARD;
+    if (due == 0) return MODEL_OK;
+    const long long r[2] = {(long long)v->integer[VR_r_i] + (v->boolean[VR_s_i] ? v->integer[VR_dr_i] : 0),
+                            (long long)v->integer[VR_r_j] + (v->boolean[VR_s_j] ? v->integer[VR_dr_j] : 0)};
+    for (int n = 0; n < 2; n++)
+        if (r[n] < 1) {
+            snprintf(msg, MODEL_MESSAGE_MAX, "effective r_%c = %lld at t = %g s; a reversibility must be >= 1",
+                     "ij"[n], r[n], cpg_next_update_time(c, s->start_time, s->model.period));
+            return MODEL_DISCARD;
+        }
+    if (cpg_do_step(c, &OBB, s->start_time, s->model.period, t, h, r, msg, MODEL_MESSAGE_MAX) < 0)
+        return MODEL_DISCARD;
+    publish(s);
+    return MODEL_OK;
+}

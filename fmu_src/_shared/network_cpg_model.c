@@ -1,0 +1,86 @@
+/* The native model of every network CPG FMU (HexapodCpg, QuadrupedCpg): one flexor/extensor
+ * OBB per leg of the network compiled in from its file (model_data.h); the semantics of
+ * obbcpg.fmi.network_cpg.NetworkCpg. All flexors share r_flexor, all extensors r_extensor;
+ * a transition adds dr while s is true (eq. 3). Knows nothing of FMI (model.h). */
+#include <stdio.h>
+#include <string.h>
+
+#include "model.h"
+#include "model_data.h"
+
+static void publish(ModelState *s) {
+    const CpgState *c = &s->model.cpg;
+    for (int leg = 0; leg < NET_N_LEGS; leg++) {
+        s->values.real[NET_VR_FLEXOR[leg]] = c->v[NET_LEG_FLEXOR[leg]] ? 1.0 : 0.0;
+        s->values.real[NET_VR_EXTENSOR[leg]] = c->v[NET_LEG_EXTENSOR[leg]] ? 1.0 : 0.0;
+    }
+    s->values.integer[VR_r_flexor_eff] = (int32_t)c->r[NET_LEG_FLEXOR[0]];
+    s->values.integer[VR_r_extensor_eff] = (int32_t)c->r[NET_LEG_EXTENSOR[0]];
+}
+
+/* Per-neuron reversibilities from one per group. */
+static void per_neuron(long long r_flexor, long long r_extensor, long long r[NET_N_NEURONS]) {
+    for (int n = 0; n < NET_N_NEURONS; n++) r[n] = NET_GROUP_OF[n] == 0 ? r_flexor : r_extensor;
+}
+
+static bool start_model(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+    const ModelValues *v = &s->values;
+    if (cpg_check_update_period("update_period", v->real[VR_update_period], msg, MODEL_MESSAGE_MAX)) return false;
+    const char *gait = v->string[VR_gait];
+    const NetPreset *preset = NULL;
+    for (int i = 0; i < NET_N_PRESETS; i++)
+        if (strcmp(NET_PRESETS[i].name, gait) == 0) preset = &NET_PRESETS[i];
+    if (!preset) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "%s: no preset '%s'; valid presets: %s", NET_FILE, gait, NET_PRESET_NAMES);
+        return false;
+    }
+    long long r_flexor = v->integer[VR_r_flexor], r_extensor = v->integer[VR_r_extensor];
+    /* NetworkModel.reversibilities -> _check_groups(values, "reversibility") */
+    if (cpg_check_reversibility("reversibility.flexor", r_flexor, msg, MODEL_MESSAGE_MAX)) return false;
+    if (cpg_check_reversibility("reversibility.extensor", r_extensor, msg, MODEL_MESSAGE_MAX)) return false;
+    long long r[NET_N_NEURONS];
+    per_neuron(r_flexor, r_extensor, r);
+    if (preset->r_flexor != r_flexor || preset->r_extensor != r_extensor) {
+        char what[MODEL_MESSAGE_MAX];
+        snprintf(what, sizeof what, "%s: preset '%s' with r_flexor = %lld, r_extensor = %lld", NET_FILE, gait,
+                 r_flexor, r_extensor);
+        if (cpg_check_start(&NET_TOPOLOGY, r, preset->exact, what, NULL, msg, MODEL_MESSAGE_MAX)) return false;
+    }
+    if (cpg_init(&s->model.cpg, &NET_TOPOLOGY, r, preset->M, msg, MODEL_MESSAGE_MAX)) return false;
+    s->model.period = v->real[VR_update_period];
+    publish(s);
+    return true;
+}
+
+void model_reset(ModelState *s) {
+    memset(&s->values, 0, sizeof s->values);
+    memset(&s->model, 0, sizeof s->model);
+    model_config_start(&s->values);
+    char msg[MODEL_MESSAGE_MAX];
+    if (!start_model(s, msg)) memset(&s->model, 0, sizeof s->model); /* the defaults always start */
+}
+
+bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) { return start_model(s, msg); }
+
+ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+    CpgState *c = &s->model.cpg;
+    const ModelValues *v = &s->values;
+    long long due = cpg_updates_due(c, s->start_time, s->model.period, t, h, msg, MODEL_MESSAGE_MAX);
+    if (due < 0) return MODEL_DISCARD;
+    if (due == 0) return MODEL_OK; /* no update inside the step: the outputs stay */
+    long long r_flexor = (long long)v->integer[VR_r_flexor] + (v->boolean[VR_s_flexor] ? v->integer[VR_dr_flexor] : 0);
+    long long r_extensor =
+        (long long)v->integer[VR_r_extensor] + (v->boolean[VR_s_extensor] ? v->integer[VR_dr_extensor] : 0);
+    double at = cpg_next_update_time(c, s->start_time, s->model.period);
+    if (r_flexor < 1 || r_extensor < 1) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "effective r_%s = %lld at t = %g s; a reversibility must be >= 1",
+                 r_flexor < 1 ? "flexor" : "extensor", r_flexor < 1 ? r_flexor : r_extensor, at);
+        return MODEL_DISCARD;
+    }
+    long long r[NET_N_NEURONS];
+    per_neuron(r_flexor, r_extensor, r);
+    if (cpg_do_step(c, &NET_TOPOLOGY, s->start_time, s->model.period, t, h, r, msg, MODEL_MESSAGE_MAX) < 0)
+        return MODEL_DISCARD;
+    publish(s);
+    return MODEL_OK;
+}

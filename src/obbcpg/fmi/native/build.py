@@ -1,0 +1,164 @@
+"""Building the native flavour: C FMUs for FMI 2.0 and FMI 3.0 co-simulation.
+
+For each FMU folder `fmu_src/<Name>/` with a `model.c`, `codegen` writes the generated
+headers and both modelDescription.xml files from the folder's `fmu.toml`; the system C
+compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`c/fmi2.c` or
+`c/fmi3.c`), the FMU's `model.c` and the core it needs (`c/cpg_core.c` or
+`c/legs_core.c`) into one shared library, zipped as
+
+    build/native/fmi2/<Name>.fmu   binaries/linux64/<Name>.so
+    build/native/fmi3/<Name>.fmu   binaries/x86_64-linux/<Name>.so
+
+The binaries need libc and libm only (no Python). An FMU whose inputs (sources, generated
+files, compiler command) are unchanged is left as it is unless `force`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from ...paths import BUILD, REPO
+from ..declarations import FmuDeclaration, load_declaration
+from . import codegen
+
+HERE = Path(__file__).resolve().parent
+C_DIR = HERE / "c"
+NATIVE_BUILD = BUILD / "native"
+VERSIONS = (2, 3)
+PLATFORM = {2: "linux64", 3: "x86_64-linux"}
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off", "-Wall", "-Wextra",
+          "-Wno-unused-parameter", "-Wno-unused-function", "-D_POSIX_C_SOURCE=200809L")
+
+
+class NoCompiler(RuntimeError):
+    """No C compiler on this machine."""
+
+
+def fmi_headers() -> Path:
+    """The FMI 2.0 and 3.0 headers fmpy ships (fmpy/c-code)."""
+    import fmpy
+
+    return Path(fmpy.__file__).resolve().parent / "c-code"
+
+
+def compiler() -> str | None:
+    """The C compiler to use: $CC, else the first of cc, gcc, clang on PATH."""
+    if os.environ.get("CC"):
+        return shutil.which(os.environ["CC"]) or None
+    for name in ("cc", "gcc", "clang"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def native_folders(root: Path = REPO) -> list[Path]:
+    """The FMU folders that have a native model (fmu.toml and model.c), by name."""
+    return sorted(p.parent for p in (root / "fmu_src").glob("*/model.c") if (p.parent / "fmu.toml").exists())
+
+
+@dataclass(frozen=True)
+class NativeBuild:
+    name: str
+    version: int
+    path: Path
+    rebuilt: bool
+
+
+def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
+    core = "legs_core.c" if declaration.leg_parameters else "cpg_core.c"
+    return [C_DIR / f"fmi{version}.c", declaration.folder / "model.c", C_DIR / core]
+
+
+def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
+    """Every file whose content goes into the binary or the modelDescription."""
+    files = sorted(C_DIR.glob("*.[ch]")) + sorted(declaration.folder.glob("*.[ch]"))
+    files += sorted((root / "fmu_src" / "_shared").glob("*.[ch]")) + [declaration.folder / "fmu.toml"]
+    files += [root / name for name in declaration.data] + [Path(codegen.__file__), Path(__file__)]
+    return files
+
+
+def generate(declaration: FmuDeclaration, out: Path, root: Path = REPO) -> dict[str, Path]:
+    """Write the generated headers and both modelDescription.xml files into `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    token = codegen.instantiation_token(declaration, _dependencies(declaration, root))
+    size = codegen.cpg_size(declaration, root)
+    files = {
+        "model_config.h": codegen.config_header(declaration, token, size).encode(),
+        "model_data.h": codegen.data_header(declaration, root).encode(),
+        "fmi2/modelDescription.xml": codegen.model_description_fmi2(declaration, token),
+        "fmi3/modelDescription.xml": codegen.model_description_fmi3(declaration, token),
+    }
+    written = {}
+    for name, content in files.items():
+        path = out / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not path.exists() or path.read_bytes() != content:
+            path.write_bytes(content)
+        written[name] = path
+    return written
+
+
+def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output: Path, cc: str,
+                    root: Path = REPO) -> list[str]:
+    size = codegen.cpg_size(declaration, root)
+    defines = [f"-DCPG_MAX_NEURONS={size[0]}", f"-DCPG_MAX_EDGES={size[1]}"] if size else []
+    includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_DIR}", f"-I{fmi_headers()}"]
+    return [cc, *CFLAGS, *defines, *includes, *map(str, _sources(declaration, version)), "-o", str(output), "-lm"]
+
+
+def build_one(folder: Path, version: int, force: bool = False, out_root: Path = NATIVE_BUILD,
+              root: Path = REPO) -> NativeBuild:
+    """Build one native FMU for FMI `version` (2 or 3); NoCompiler if there is none."""
+    cc = compiler()
+    if cc is None:
+        raise NoCompiler("no C compiler (cc, gcc or clang; or set CC): the native FMUs are not built")
+    declaration = load_declaration(folder)
+    name = declaration.model_name
+    gen = out_root / "gen" / name
+    generated = generate(declaration, gen, root)
+    fmu = out_root / f"fmi{version}" / f"{name}.fmu"
+    library = gen / f"fmi{version}" / f"{name}.so"
+    command = compile_command(declaration, version, gen, library, cc, root)
+    digest = hashlib.sha256(" ".join(command).encode())
+    for path in _dependencies(declaration, root) + list(generated.values()):
+        digest.update(path.read_bytes())
+    fingerprint = digest.hexdigest()
+    stamp = out_root / f"fmi{version}" / f"{name}.fingerprint"
+    if not force and fmu.exists() and stamp.exists() and stamp.read_text() == fingerprint:
+        return NativeBuild(name, version, fmu, False)
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"{name} (FMI {version}.0): the C compiler failed:\n{result.stderr.strip()}")
+    fmu.parent.mkdir(parents=True, exist_ok=True)
+    partial = fmu.with_suffix(".fmu.part")
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.write(generated[f"fmi{version}/modelDescription.xml"], "modelDescription.xml")
+        archive.write(library, f"binaries/{PLATFORM[version]}/{name}.so")
+    partial.replace(fmu)
+    stamp.write_text(fingerprint)
+    return NativeBuild(name, version, fmu, True)
+
+
+def build_native(names: list[str] | None = None, force: bool = False, versions=VERSIONS,
+                 out_root: Path = NATIVE_BUILD, root: Path = REPO) -> list[NativeBuild]:
+    """Build every native FMU (or those named) for FMI 2.0 and 3.0."""
+    folders = native_folders(root)
+    if names:
+        known = {f.name: f for f in folders}
+        unknown = [n for n in names if n not in known]
+        if unknown:
+            raise ValueError(f"no native FMU {unknown[0]!r} (native: {', '.join(known)})")
+        folders = [known[n] for n in names]
+    return [build_one(folder, version, force, out_root, root) for folder in folders for version in versions]
+
+
+def native_fmu(name: str, version: int, out_root: Path = NATIVE_BUILD) -> Path:
+    """Where the native FMU `name` for FMI `version` is built."""
+    return out_root / f"fmi{version}" / f"{name}.fmu"
