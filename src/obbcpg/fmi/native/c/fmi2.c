@@ -222,6 +222,13 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
                                    fmi2FMUstate *FMUstate) {
     if (!allowed(INST, "fmi2DeSerializeFMUstate", GET_SET_MODES)) return fmi2Error;
     if (!serializedState || !FMUstate) { logf_(INST, ST_ERROR, "fmi2DeSerializeFMUstate: NULL argument"); return fmi2Error; }
+    if (size >= sizeof(ModelStateHeader)) { /* whose state is it? (names another FMU's) */
+        SavedState head;
+        memset(&head, 0, sizeof head);
+        memcpy(&head.header, serializedState, sizeof head.header);
+        head.mode = MODE_INSTANTIATED;
+        if (!saved_valid(INST, "fmi2DeSerializeFMUstate", &head)) return fmi2Error;
+    }
     if (size != sizeof(SavedState)) {
         logf_(INST, ST_ERROR, "fmi2DeSerializeFMUstate: %zu bytes; a state of this %s build has %zu; refused", size,
               MODEL_IDENTIFIER_STR, sizeof(SavedState));

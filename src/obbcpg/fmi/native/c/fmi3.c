@@ -293,6 +293,13 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte seriali
                                    fmi3FMUState *FMUState) {
     if (!allowed(INST, "fmi3DeserializeFMUState", GET_SET_MODES)) return fmi3Error;
     if (!serializedState || !FMUState) { logf_(INST, ST_ERROR, "fmi3DeserializeFMUState: NULL argument"); return fmi3Error; }
+    if (size >= sizeof(ModelStateHeader)) { /* whose state is it? (names another FMU's) */
+        SavedState head;
+        memset(&head, 0, sizeof head);
+        memcpy(&head.header, serializedState, sizeof head.header);
+        head.mode = MODE_INSTANTIATED;
+        if (!saved_valid(INST, "fmi3DeserializeFMUState", &head)) return fmi3Error;
+    }
     if (size != sizeof(SavedState)) {
         logf_(INST, ST_ERROR, "fmi3DeserializeFMUState: %zu bytes; a state of this %s build has %zu; refused", size,
               MODEL_IDENTIFIER_STR, sizeof(SavedState));
