@@ -39,9 +39,10 @@ int cpg_check_reversibilities(const CpgTopology *t, const long long *r, char *ms
     char name[128];
     int n;
     for (n = 0; n < t->n_neurons; n++) {
+        if (r[n] >= 1 && r[n] <= CPG_MAX_REVERSIBILITY)
+            continue; /* the usual case: no name to write */
         snprintf(name, sizeof name, "r_%s", t->neurons[n]);
-        if (cpg_check_reversibility(name, r[n], msg, size))
-            return -1;
+        return cpg_check_reversibility(name, r[n], msg, size);
     }
     return 0;
 }
