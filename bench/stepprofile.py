@@ -15,8 +15,9 @@ from collections import defaultdict
 from obbcpg.cosim.master import Master
 from obbcpg.cosim.system import Scenario
 
-_KIND = {"fmi2GetReal": "getReal", "fmi2GetInteger": "getInteger", "fmi2GetBoolean": "getBoolean",
-         "fmi2SetReal": "setReal", "fmi2SetInteger": "setInteger", "fmi2SetBoolean": "setBoolean"}
+_KIND = {f"fmi{v}{d}{t}": f"{d.lower()}{k}" for v, types in ((2, ("Real", "Integer", "Boolean")),
+                                                             (3, ("Float64", "Int32", "Boolean")))
+         for d in ("Get", "Set") for t, k in zip(types, ("Real", "Integer", "Boolean"))}
 
 
 def timed_calls(scenario: Scenario) -> dict[str, float]:
@@ -26,7 +27,7 @@ def timed_calls(scenario: Scenario) -> dict[str, float]:
     clock = time.perf_counter
     with Master(scenario, "jacobi", False, log=None) as master:
         master._plan()
-        sets = [(f"{slave.name} {_KIND[x[0].__name__]}", slave.component, x)
+        sets = [(f"{slave.name} {_KIND[x[0].__name__]}", x)
                 for slave in master.slaves.values() for x in slave.sets]
         slaves = [(slave, f"{slave.name} doStep", [(f"{slave.name} {_KIND[x[0].__name__]}", x) for x in slave.gets])
                   for slave in master.slaves.values()]
@@ -37,24 +38,24 @@ def timed_calls(scenario: Scenario) -> dict[str, float]:
                 master._apply(changes[n])
             t = start + n * h
             if n > 0:  # no initial exchange: the first step runs on the start values
-                for key, component, (fn, vr, count, buffer, gather, _, last) in sets:
+                for key, (fn, args, buffer, gather, _, last) in sets:
                     t0 = clock()
                     if gather is not None:
                         gather[2][:] = gather[0][gather[1]]
                     values = bytes(buffer)
                     if values != last[0]:  # as the master does: set only a change
-                        status = fn(component, vr, count, buffer)
+                        status = fn(*args)
                         assert status <= 1, (key, status)
                         last[0] = values
                     totals[key] += clock() - t0
             for slave, key, gets in slaves:
                 t0 = clock()
-                status = slave.do_step(slave.component, t, h, 1)
+                status = slave.do_step(slave.component, t, h, 1, *slave.step_tail)
                 totals[key] += clock() - t0
                 assert status <= 1, (key, status)
-                for key, (fn, vr, count, view, _) in gets:
+                for key, (fn, args, _) in gets:
                     t0 = clock()
-                    status = fn(slave.component, vr, count, view)
+                    status = fn(*args)
                     totals[key] += clock() - t0
                     assert status <= 1, (key, status)
     # What the timing itself adds to each call (two clock reads and a sum), taken off.
@@ -82,20 +83,20 @@ def _empty_loop(rounds: int) -> float:
 
 
 def empty_call(scenario: Scenario, instance: str, calls: int) -> float:
-    """Seconds per fmi2GetReal of no variable on `instance`: what any FMI call costs before it
-    moves a value (ctypes, then pythonfmu's C++ and Python layers), median of 5 batches."""
+    """Seconds per fmi2GetReal (fmi3GetFloat64) of no variable on `instance`: what any FMI call
+    costs before it moves a value (ctypes, then for the Python flavour pythonfmu's C++ and Python
+    layers), median of 5 batches."""
     import ctypes
     import statistics
 
     clock = time.perf_counter
     with Master(scenario, "jacobi", False, log=None) as master:
         slave = master.slaves[instance]
-        get = slave.fmu.getter("Real")
-        vr, buffer, component = (ctypes.c_uint * 1)(), (ctypes.c_double * 1)(), slave.component
+        get, args = slave.fmu.value_call("get", "Real", (ctypes.c_uint * 1)(), 0, (ctypes.c_double * 1)())
         batches = []
         for _ in range(5):
             t0 = clock()
             for _ in range(calls):
-                get(component, vr, 0, buffer)
+                get(*args)
             batches.append((clock() - t0) / calls)
     return statistics.median(batches)

@@ -1,7 +1,9 @@
 """Shared test set-up.
 
 The FMUs are built once per session, by `obbcpg build` in a separate process, into a
-temporary folder (never the checkout's build/): the `fmus` fixture. Beside that folder
+temporary folder (never the checkout's build/): the `fmus` fixture (Python flavour), and
+in the same build the native flavour under its native/ (`native_build`; skipped without a
+C compiler). Beside that folder
 sits a copy of scenarios/ -- scenario files and reference traces -- so that a scenario's
 `fmu = "../build/X.fmu"` names the session's FMU. Tests read scenarios from SCENARIOS.
 The whole folder is removed when the session ends.
@@ -11,6 +13,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -19,11 +22,14 @@ from obbcpg.paths import REPO
 from obbcpg.paths import SCENARIOS as COMMITTED_SCENARIOS
 
 WORK = Path(tempfile.mkdtemp(prefix="obbcpg-tests-"))
-BUILT = WORK / "build"  #: the session's FMUs
+BUILT = WORK / "build"  #: the session's FMUs (native flavour: BUILT / "native" / "fmi2" | "fmi3")
 SCENARIOS = WORK / "scenarios"  #: copies of scenarios/, whose ../build/ is BUILT
 shutil.copytree(COMMITTED_SCENARIOS, SCENARIOS)
 
-__all__ = ["REPO", "BUILT", "SCENARIOS", "COMMITTED_SCENARIOS"]
+NATIVE_NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics")  #: the FMUs with a native model
+HOST = Path(__file__).parent / "native" / "host.c"  #: our C importer, for the native FMUs
+
+__all__ = ["REPO", "BUILT", "SCENARIOS", "COMMITTED_SCENARIOS", "NATIVE_NAMES"]
 
 
 def pytest_sessionfinish(session, exitstatus):
@@ -37,3 +43,55 @@ def fmus() -> dict[str, Path]:
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return {p.stem: p for p in sorted(BUILT.glob("*.fmu"))}
+
+
+# -- the native flavour -------------------------------------------------------------------
+@pytest.fixture(scope="session")
+def native_build(fmus) -> Path:
+    """BUILT / "native": the native FMUs (fmi2/, fmi3/, gen/) the `fmus` build made too."""
+    from obbcpg.fmi.native.build import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler: the native FMUs are not built")
+    return BUILT / "native"
+
+
+@dataclass(frozen=True)
+class NativeFmu:
+    name: str
+    version: int
+    path: Path       #: the .fmu
+    library: Path    #: its binary, as built (the same bytes as inside the .fmu)
+    token: str       #: GUID / instantiationToken
+    vr: dict         #: variable name -> value reference
+
+    def variable(self, name: str):
+        return self.vr[name]
+
+
+@pytest.fixture(scope="session")
+def native(native_build) -> dict[tuple[str, int], NativeFmu]:
+    """(name, FMI version) -> the session's native FMU."""
+    from fmpy import read_model_description
+
+    out = {}
+    for name in NATIVE_NAMES:
+        for version in (2, 3):
+            path = native_build / f"fmi{version}" / f"{name}.fmu"
+            md = read_model_description(str(path))
+            out[name, version] = NativeFmu(
+                name, version, path, native_build / "gen" / name / f"fmi{version}" / f"{name}.so",
+                md.guid if version == 2 else md.instantiationToken,
+                {v.name: v.valueReference for v in md.modelVariables})
+    return out
+
+
+@pytest.fixture(scope="session")
+def host(native_build, tmp_path_factory) -> Path:
+    """Our C importer (tests/native/host.c), compiled without Python."""
+    from obbcpg.fmi.native.build import compiler, fmi_headers
+
+    out = tmp_path_factory.mktemp("host") / "host"
+    subprocess.run([compiler(), "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-O1", "-g", f"-I{fmi_headers()}",
+                    str(HOST), "-o", str(out), "-ldl"], check=True, capture_output=True)
+    return out

@@ -20,8 +20,9 @@ ALLOWED = {
     "plot": {"core", "analysis", "cosim"},
     "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot"},
 }
-#: Outside packages a layer may import; the standard library is always allowed.
-EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu"}, "cosim": {"numpy", "fmpy"},
+#: Outside packages a layer may import; the standard library is always allowed. fmi takes
+#: fmpy only for the FMI headers it ships (fmi/native/build.py compiles against them).
+EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
             "cli": set()}
 

@@ -98,6 +98,8 @@ BAD = {
                                          r"schedule\[0\].set.cpg.s_flexor = 1: cpg.s_flexor is Boolean, give true or false"),
     "missing FMU": (("ObbCpg.fmu", "NoSuch.fmu"),
                     r"instances.obb.fmu = '.*NoSuch.fmu': no such file .*; run `obbcpg build` first"),
+    "unknown flavour": (("connections = []", 'connections = []\nfmus = "rust"'),
+                        r"fmus = 'rust': must be one of python, native, native-fmi2, native-fmi3"),
     "zero step": (("step = 0.01", "step = 0"), r"experiment.step = 0: the communication step must be > 0 s"),
     "negative step": (("step = 0.01", "step = -0.01"), r"experiment.step = -0.01: the communication step must be > 0"),
     "step not dividing the run": (("step = 0.01", "step = 0.3"), r"stop - start = 2.0 s is not a whole number of steps"),

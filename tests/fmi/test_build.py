@@ -1,19 +1,23 @@
 """`obbcpg build`: every folder of fmu_src/ is an FMU, rebuilt only when what it is built from changed."""
 
+import os
 import shutil
 import subprocess
 import sys
 import zipfile
 
+import pytest
+
 from obbcpg.fmi import build as fmubuild
 from obbcpg.fmi.catalog import discover
+from obbcpg.fmi.native import build as fmubuild_native
 from obbcpg.fmi.declarations import load_declaration
 from obbcpg.paths import FMU_SRC, REPO
 
 
-def build(dest, *extra):
-    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(dest), *extra],
-                          capture_output=True, text=True)
+def build(dest, *extra, flavour="python"):
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(dest),
+                           "--flavour", flavour, *extra], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return done.stdout.strip()
 
@@ -61,3 +65,30 @@ def test_an_unknown_fmu_name_is_bad_input(tmp_path):
     assert done.returncode == 2
     assert done.stderr.strip() == ("obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, ObbCpg, "
                                    "QuadrupedCpg")
+
+
+def test_both_flavours_are_built_and_an_unchanged_native_fmu_is_not_rebuilt(tmp_path):
+    if fmubuild_native.compiler() is None:
+        pytest.skip("no C compiler")
+    native = [tmp_path / "native" / f"fmi{v}" / "ObbCpg.fmu" for v in (2, 3)]
+    assert build(tmp_path, flavour="all").splitlines() == [f"built {tmp_path / 'ObbCpg.fmu'}"] + \
+        [f"built {p}" for p in native]
+    assert build(tmp_path, flavour="native").splitlines() == [f"up to date {p}" for p in native]
+    assert build(tmp_path, "--force", flavour="native").splitlines() == [f"built {p}" for p in native]
+
+
+def test_without_a_c_compiler_the_python_flavour_still_builds(tmp_path):
+    """One line on stderr, exit 0, the Python FMU built and no native one."""
+    env = {**os.environ, "PATH": str(tmp_path / "nothing"), "CC": ""}
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(tmp_path)],
+                          capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"built {tmp_path / 'ObbCpg.fmu'}"
+    assert done.stderr == ("obbcpg build: no C compiler (cc, gcc or clang; or set CC): "
+                           "the native FMUs are not built\n")
+    assert not (tmp_path / "native").exists()
+    env["CC"] = "no-such-cc"
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(tmp_path),
+                           "--flavour", "native"], capture_output=True, text=True, env=env)
+    assert done.returncode == 1 and done.stdout == ""
+    assert done.stderr == "obbcpg build: CC = 'no-such-cc' is not on PATH: the native FMUs are not built\n"

@@ -20,7 +20,8 @@ import pytest
 from obbcpg.fmi.declarations import load_declaration
 from obbcpg.paths import FMU_SRC, SCENARIOS
 
-from .conftest import NAMES, run_host, valgrind
+from conftest import NATIVE_NAMES as NAMES  # noqa: E402
+from nativehelp import run_host, valgrind  # noqa: E402
 
 KEYS = [(n, v) for n in NAMES for v in (2, 3)]
 IDS = [f"{n}-fmi{v}" for n, v in KEYS]

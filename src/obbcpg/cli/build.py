@@ -1,24 +1,55 @@
-"""`obbcpg build [FMU ...] [--force]`: build the FMUs of fmu_src/ into build/."""
+"""`obbcpg build [FMU ...] [--flavour python|native|all] [--force]`: build the FMUs of fmu_src/.
+
+Both flavours by default: the Python flavour (pythonfmu) into build/<Name>.fmu, the native
+flavour (C, with the system C compiler: $CC, else cc, gcc or clang) into
+build/native/fmi2/<Name>.fmu and build/native/fmi3/<Name>.fmu. Without a C compiler the
+native flavour is skipped with one line on stderr and the Python flavour still builds.
+Each FMU is rebuilt only when what it is built from changed (`--force`: always).
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from ..fmi import build
 from ..fmi.catalog import discover
+from ..fmi.native import build as native
 from ..paths import BUILD
 from . import command
 
+FLAVOURS = ("python", "native", "all")
+
 
 def _command(args: argparse.Namespace) -> int:
-    for path, built in build.build(args.fmus, Path(args.dest), args.force):
-        print(f"{'built' if built else 'up to date'} {path}")
+    dest = Path(args.dest)
+    if args.flavour in ("python", "all"):
+        for path, built in build.build(args.fmus, dest, args.force):
+            print(f"{'built' if built else 'up to date'} {path}")
+    if args.flavour in ("native", "all"):
+        with_model = {f.name for f in native.native_folders()}
+        names = [n for n in args.fmus if n in with_model] if args.fmus else None
+        if args.fmus and not names:
+            return 0
+        try:
+            for made in native.build_native(names, args.force, out_root=dest / "native"):
+                print(f"{'built' if made.rebuilt else 'up to date'} {made.path}")
+        except native.NoCompiler as error:
+            print(f"obbcpg build: {error}", file=sys.stderr)
+            return 0 if args.flavour == "all" else 1
+        except native.CompileError as error:
+            print(f"obbcpg build: {error}", file=sys.stderr)
+            return 1
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = command(sub, "build", "build the FMUs into build/", build.__doc__, _command)
+    p = command(sub, "build", "build the FMUs into build/ (Python flavour) and build/native/ (C)",
+                __doc__, _command)
     p.add_argument("fmus", nargs="*", metavar="FMU", help=f"which ({', '.join(discover())}); default all")
-    p.add_argument("--dest", default=str(BUILD), help="output folder (default: build/ of the repository)")
+    p.add_argument("--flavour", choices=FLAVOURS, default="all",
+                   help="python (pythonfmu), native (C, FMI 2 and FMI 3) or all (default)")
+    p.add_argument("--dest", default=str(BUILD), help="output folder (default: build/ of the repository; "
+                   "the native flavour goes to its native/)")
     p.add_argument("--force", action="store_true", help="rebuild even the FMUs that are up to date")

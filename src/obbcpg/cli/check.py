@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..conformance import check
+from ..cosim.scenario import FLAVOURS
 from ..paths import SCENARIOS
 from . import command
 
@@ -21,7 +22,7 @@ def _command(args: argparse.Namespace) -> int:
     rename = check.column_mapping(args.map or [])
     passed = []
     for scenario in scenarios:
-        report = check.check_scenario(Path(scenario), args.result, rename, args.instance)
+        report = check.check_scenario(Path(scenario), args.result, rename, args.instance, fmus=args.fmus)
         print(report.text())
         passed.append(report.passed)
     if len(passed) > 1:
@@ -38,4 +39,6 @@ def register(subparsers) -> None:
                    help="a CSV another tool wrote (time first, a header of names) instead of running the FMUs")
     p.add_argument("--map", action="append", metavar="COLUMN=SIGNAL",
                    help="read the result's column COLUMN as reference signal SIGNAL (repeatable)")
+    p.add_argument("--fmus", choices=FLAVOURS, help="run the FMUs of this flavour (python, native, native-fmi2, "
+                   "native-fmi3; default: the scenario's fmus, else python)")
     p.add_argument("--instance", metavar="NAME", help="prefix NAME. to the result's names that have no instance")

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
-from ..cosim.scenario import ALGORITHMS, load_scenario
+from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
 from . import command
 
 
@@ -36,7 +36,7 @@ class ProgressBar:
 
 
 def _command(args: argparse.Namespace) -> int:
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, fmus=args.fmus)
     out = args.out or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
     failure = None
@@ -81,5 +81,7 @@ def register(subparsers) -> None:
     p = command(subparsers, "run", "co-simulate a scenario (FMUs, connections, schedule); CSV, picture, summary",
                 __doc__, _command)
     p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario file (.toml), e.g. scenarios/hexapod_transitions.toml")
+    p.add_argument("--fmus", choices=FLAVOURS, help="which flavour of the FMUs: python (pythonfmu, build/), native "
+                   "(C, FMI 2, build/native/fmi2/), native-fmi2, native-fmi3 (default: the scenario's fmus, else python)")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="master algorithm (default: the scenario's)")
     p.add_argument("--out", type=Path, help="results folder (default results/<scenario>)")

@@ -193,7 +193,7 @@ class CheckReport:
 
 
 def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str, str] | None = None,
-                   instance: str | None = None) -> CheckReport:
+                   instance: str | None = None, fmus: str | None = None) -> CheckReport:
     """Check one scenario: a run through the FMUs by our master, or the CSV `result_file`
     (its columns renamed by `rename`, bare names prefixed with `instance`)."""
     path = Path(path)
@@ -207,7 +207,7 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
         from ..cosim.master import CoSimulationError, run_scenario
         from ..cosim.scenario import load_scenario
 
-        scenario = load_scenario(path)
+        scenario = load_scenario(path, fmus=fmus)
         try:
             run = run_scenario(scenario, log=None)
         except CoSimulationError as error:

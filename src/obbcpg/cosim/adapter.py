@@ -4,7 +4,9 @@ fmpy loads the binary and serves the set-up calls (instantiate, setupExperiment,
 start values, initialisation, terminate, free). The hot path -- doStep and the batched
 get and set of one value type -- goes straight to the binary's own FMI functions, which
 the adapter looks up by their standard names in the loaded library, so the master
-needs nothing of fmpy's internals.
+needs nothing of fmpy's internals. Both adapters hand the master the same shapes:
+`value_call` gives (function, arguments) that the master calls as function(*arguments),
+`step_call` gives (fmiXDoStep, the arguments after noSetFMUStatePriorToCurrentPoint).
 """
 
 from __future__ import annotations
@@ -13,13 +15,50 @@ import ctypes
 from pathlib import Path
 from typing import Any, Callable
 
-#: C type of one value of each FMI 2 type the master moves.
+#: C type of one value of each FMI 2 type the master moves (its stores hold these).
 C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
 
 
-class Fmi2Adapter:
+class _Adapter:
+    """What both FMI versions share: the binary's functions, terminate, free."""
+
+    PREFIX = ""
+    GET: dict[str, str] = {}
+    SET: dict[str, str] = {}
+
+    def function(self, name: str) -> Callable[..., int]:
+        """The binary's FMI function `name` (fmpy has set its argument and result types)."""
+        return getattr(self.fmu.dll, name)
+
+    def terminate(self) -> None:
+        self.function(f"{self.PREFIX}Terminate")(self.component)
+
+    def free(self) -> None:
+        """Free the instance (if any) and unload the binary; never raises."""
+        free = self.function(f"{self.PREFIX}FreeInstance")
+        for call in ((lambda: free(self.component)) if self.component else None, self.fmu.freeLibrary):
+            if call is None:
+                continue
+            try:
+                call()
+            except Exception:  # noqa: BLE001 -- tear-down goes on
+                pass
+        self.component = None
+
+    def set_start(self, kind: str, value_reference: int, value: Any) -> None:
+        """Set one start value of type Real, Integer, Enumeration, Boolean or String."""
+        name = {"Real": self.REAL, "Integer": self.INTEGER, "Enumeration": self.INTEGER,
+                "Boolean": "setBoolean"}.get(kind, "setString")
+        getattr(self.fmu, name)([value_reference], [value])
+
+    def exit_initialization(self) -> None:
+        self.fmu.exitInitializationMode()
+
+
+class Fmi2Adapter(_Adapter):
     """One FMI 2.0 co-simulation instance of an extracted FMU."""
 
+    PREFIX, REAL, INTEGER = "fmi2", "setReal", "setInteger"
     GET = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"}
     SET = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean"}
 
@@ -31,24 +70,15 @@ class Fmi2Adapter:
                              instanceName=instance_name)
         self.component = None  #: the fmi2Component, once instantiated
 
-    def function(self, name: str) -> Callable[..., int]:
-        """The binary's FMI function `name` (fmpy has set its argument and result types)."""
-        return getattr(self.fmu.dll, name)
+    def value_call(self, direction: str, kind: str, vr, count: int, buffer) -> tuple[Callable[..., int], tuple]:
+        """fmi2GetX or fmi2SetX (direction "get" or "set") of value type `kind` on `count`
+        values of `buffer` (a ctypes array of C_TYPES[kind]), with its arguments."""
+        return self.function((self.GET if direction == "get" else self.SET)[kind]), (self.component, vr, count, buffer)
 
-    def getter(self, kind: str) -> Callable[..., int]:
-        """fmi2GetX(component, vr[], n, values[]) of value type `kind`."""
-        return self.function(self.GET[kind])
+    def step_call(self) -> tuple[Callable[..., int], tuple]:
+        """fmi2DoStep(component, t, h, noSetFMUStatePriorToCurrentPoint): nothing follows."""
+        return self.function("fmi2DoStep"), ()
 
-    def setter(self, kind: str) -> Callable[..., int]:
-        """fmi2SetX(component, vr[], n, values[]) of value type `kind`."""
-        return self.function(self.SET[kind])
-
-    @property
-    def do_step(self) -> Callable[..., int]:
-        """fmi2DoStep(component, t, h, noSetFMUStatePriorToCurrentPoint)."""
-        return self.function("fmi2DoStep")
-
-    # -- set-up and tear-down (fmpy raises on a failing status) ----------------------------
     def instantiate(self, callbacks) -> None:
         self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
         self.component = self.fmu.component
@@ -56,35 +86,79 @@ class Fmi2Adapter:
     def setup_experiment(self, start: float, stop: float) -> None:
         self.fmu.setupExperiment(startTime=start, stopTime=stop)
 
-    def set_start(self, kind: str, value_reference: int, value: Any) -> None:
-        """Set one start value of type Real, Integer, Enumeration, Boolean or String."""
-        vr = [value_reference]
-        if kind == "Real":
-            self.fmu.setReal(vr, [value])
-        elif kind in ("Integer", "Enumeration"):
-            self.fmu.setInteger(vr, [value])
-        elif kind == "Boolean":
-            self.fmu.setBoolean(vr, [value])
-        else:
-            self.fmu.setString(vr, [value])
-
     def enter_initialization(self) -> None:
         self.fmu.enterInitializationMode()
 
-    def exit_initialization(self) -> None:
-        self.fmu.exitInitializationMode()
 
-    def terminate(self) -> None:
-        self.function("fmi2Terminate")(self.component)
+class Fmi3Adapter(_Adapter):
+    """One FMI 3.0 co-simulation instance of an extracted FMU.
 
-    def free(self) -> None:
-        """Free the instance (if any) and unload the binary; never raises."""
-        for call in ((lambda: self.function("fmi2FreeInstance")(self.component)) if self.component else None,
-                     self.fmu.freeLibrary):
-            if call is None:
-                continue
-            try:
-                call()
-            except Exception:  # noqa: BLE001 -- tear-down goes on
-                pass
-        self.component = None
+    FMI 3 adds nValues to the value calls and four results to doStep: `value_call` and
+    `step_call` put them into the arguments, so Float64 and Int32 go to the binary with
+    no Python in between. An FMI 3 Boolean is one byte, the master's stores hold FMI 2's
+    int: a Boolean call converts through a one-byte buffer (inputs only in our FMUs, set
+    when they change). FMI 3 has no setupExperiment: start and stop go to
+    EnterInitializationMode."""
+
+    PREFIX, REAL, INTEGER = "fmi3", "setFloat64", "setInt32"
+    GET = {"Real": "fmi3GetFloat64", "Integer": "fmi3GetInt32", "Boolean": "fmi3GetBoolean"}
+    SET = {"Real": "fmi3SetFloat64", "Integer": "fmi3SetInt32", "Boolean": "fmi3SetBoolean"}
+
+    def __init__(self, folder: Path, guid: str, model_identifier: str, instance_name: str,
+                 sink: Callable[[str, int, str, str], None] | None = None):
+        from fmpy.fmi3 import FMU3Slave
+
+        self.name = instance_name
+        self.sink = sink  #: sink(instance, status, category, message) of the FMU's log
+        self.fmu = FMU3Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
+                             instanceName=instance_name)
+        self.component = None  #: the fmi3Instance, once instantiated
+        self.start, self.stop = 0.0, None
+        #: eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime of doStep
+        self._results = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
+
+    def value_call(self, direction: str, kind: str, vr, count: int, buffer) -> tuple[Callable[..., int], tuple]:
+        """fmi3GetX or fmi3SetX (direction "get" or "set") of value type `kind` on `count`
+        scalar values of `buffer` (a ctypes array of C_TYPES[kind]), with its arguments."""
+        name = (self.GET if direction == "get" else self.SET)[kind]
+        call = self.function(name)
+        if kind == "Boolean":
+            call = _boolean_get(call) if direction == "get" else _boolean_set(call)
+            call.__name__ = name
+        return call, (self.component, vr, count, buffer, count)
+
+    def step_call(self) -> tuple[Callable[..., int], tuple]:
+        """fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, then four results)."""
+        return self.function("fmi3DoStep"), tuple(ctypes.byref(x) for x in self._results)
+
+    def instantiate(self, callbacks=None) -> None:
+        """Instantiate, the FMU's messages going to the sink (`callbacks` is FMI 2's)."""
+        sink, name = self.sink, self.name
+
+        def log(environment, status, category, message):
+            if sink is not None:
+                sink(name, status, (category or b"").decode("utf-8", "replace"),
+                     (message or b"").decode("utf-8", "replace"))
+        self.fmu.instantiate(loggingOn=True, logMessage=log)
+        self.component = self.fmu.component
+
+    def setup_experiment(self, start: float, stop: float) -> None:
+        self.start, self.stop = start, stop
+
+    def enter_initialization(self) -> None:
+        self.fmu.enterInitializationMode(startTime=self.start, stopTime=self.stop)
+
+
+def _boolean_get(get: Callable[..., int]) -> Callable[..., int]:
+    def get_boolean(instance, vr, n, values, n_values):
+        raw = (ctypes.c_bool * n)()
+        status = get(instance, vr, n, raw, n_values)
+        values[:n] = [int(x) for x in raw]
+        return status
+    return get_boolean
+
+
+def _boolean_set(put: Callable[..., int]) -> Callable[..., int]:
+    def set_boolean(instance, vr, n, values, n_values):
+        return put(instance, vr, n, (ctypes.c_bool * n)(*[bool(x) for x in values[:n]]), n_values)
+    return set_boolean

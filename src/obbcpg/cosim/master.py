@@ -1,5 +1,5 @@
-"""The co-simulation master: runs a `Scenario` through FMI 2.0 (the FMUs reached through
-`adapter.Fmi2Adapter`).
+"""The co-simulation master: runs a `Scenario` through FMI 2.0 or FMI 3.0 (the FMUs reached
+through `adapter.Fmi2Adapter` or `adapter.Fmi3Adapter`, as each instance's FMU declares).
 
 Fixed communication step h; communication point n is at t_n = start + n * h.
 - Gauss-Seidel: instances step one after the other in connection-graph order; each
@@ -32,11 +32,11 @@ from typing import Callable
 
 import numpy as np
 
-from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter
+from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter, Fmi3Adapter
 from .recorder import Result
 from .system import Scenario, Variable
 
-#: FMI 2.0 status codes, by value.
+#: FMI 2.0 (and 3.0, which has no pending) status codes, by value.
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 
 #: Communication steps between two looks at a pending Ctrl-C.
@@ -105,14 +105,16 @@ class _Store:
 class _Slave:
     """One running FMU instance and its precomputed calls."""
 
-    def __init__(self, name: str, fmu: Fmi2Adapter):
+    def __init__(self, name: str, fmu: Fmi2Adapter | Fmi3Adapter):
         self.name = name
         self.fmu = fmu
-        self.component = None  #: the fmi2Component, once instantiated
-        self.do_step = fmu.do_step
-        #: (set function, vr array, count, buffer, gather indices or None, name, [bytes last set or None])
+        self.component = None  #: the fmi2Component / fmi3Instance, once instantiated
+        #: doStep and what follows noSetFMUStatePriorToCurrentPoint (FMI 3: its four results)
+        self.do_step, self.step_tail = fmu.step_call()
+        self.step_name = f"{fmu.PREFIX}DoStep"
+        #: (set function, its arguments, buffer, gather indices or None, name, [bytes last set or None])
         self.sets: list[tuple] = []
-        self.gets: list[tuple] = []  #: (get function, vr array, count, store view, name)
+        self.gets: list[tuple] = []  #: (get function, its arguments (into a store view), name)
         self.state = "instantiated"
 
 
@@ -169,7 +171,8 @@ class Master:
             inst = s.instances[name]
             folder = self.tmp / name
             extract(str(inst.fmu), unzipdir=str(folder))
-            fmu = Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+            fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._sink) if inst.fmi_version == 3 \
+                else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
             slave = _Slave(name, fmu)
             self.slaves[name] = slave
             self._call(slave, "instantiate", lambda: fmu.instantiate(self.callbacks))
@@ -236,8 +239,8 @@ class Master:
             for kind, variables in outputs[name].items():
                 if variables:
                     first = store.index[kind][variables[0].path]
-                    slave.gets.append((slave.fmu.getter(kind), _vrs(variables), len(variables),
-                                       store.view(kind, first, len(variables)), name))
+                    slave.gets.append((*slave.fmu.value_call("get", kind, _vrs(variables), len(variables),
+                                                             store.view(kind, first, len(variables))), name))
             inputs: dict[str, list[Variable]] = {t: [] for t in _C_TYPES}
             for v in s.instances[name].inputs():
                 if v.path in connected:
@@ -251,8 +254,8 @@ class Master:
                 else:
                     buffer = (_C_TYPES[kind] * len(index))()
                     gather = (store.np[kind], index, np.ctypeslib.as_array(buffer))
-                slave.sets.append((slave.fmu.setter(kind), _vrs(variables), len(variables), buffer, gather, name,
-                                   [None]))
+                slave.sets.append((*slave.fmu.value_call("set", kind, _vrs(variables), len(variables), buffer),
+                                   buffer, gather, name, [None]))
         # Scheduled inputs: one batched set per instance and type at each change.
         self.changes = []
         for change in s.schedule:
@@ -262,10 +265,10 @@ class Master:
                 by_key.setdefault((v.instance, v.type), []).append((v, value))
             for (name, kind), items in by_key.items():
                 values = (_C_TYPES[kind] * len(items))(*[int(x) if kind != "Real" else x for _, x in items])
-                fn = self.slaves[name].fmu.setter(kind)
+                fn, args = self.slaves[name].fmu.value_call("set", kind, _vrs([v for v, _ in items]), len(items),
+                                                            values)
                 slots_ = [(kind, store.index[kind][v.path], value) for v, value in items]
-                calls.append((fn, self.slaves[name].component, _vrs([v for v, _ in items]), len(items), values,
-                              name, slots_))
+                calls.append((fn, args, name, slots_))
             self.changes.append((change.point, calls))
         # Recorded columns: (store, its slots, the result columns they go to), per type.
         self.columns = []
@@ -275,11 +278,9 @@ class Master:
                 slots = np.array([store.index[kind][s.record[c].path] for c in columns], dtype=np.intp)
                 self.columns.append((store.np[kind], slots, np.array(columns, dtype=np.intp)))
         if self.algorithm == "gauss-seidel":
-            self.phases = [([(self.slaves[n].component, *x) for x in self.slaves[n].sets],
-                            [self.slaves[n]]) for n in s.order]
+            self.phases = [(self.slaves[n].sets, [self.slaves[n]]) for n in s.order]
         else:
-            self.phases = [([(self.slaves[n].component, *x) for n in s.order for x in self.slaves[n].sets],
-                            [self.slaves[n] for n in s.order])]
+            self.phases = [([x for n in s.order for x in self.slaves[n].sets], [self.slaves[n] for n in s.order])]
 
     # -- running -------------------------------------------------------------------------
     def run(self) -> Result:
@@ -300,8 +301,8 @@ class Master:
         previous = self._defer_interrupts()
         try:
             for slave in self.slaves.values():
-                for fn, vr, count, view, name in slave.gets:
-                    _check(fn(slave.component, vr, count, view), name, fn)
+                for fn, args, name in slave.gets:
+                    _check(fn(*args), name, fn)
             self._record(0)
             if self.algorithm == "jacobi" and not self.initial_exchange:
                 # No exchange at the start: the first step runs on the inputs' start values.
@@ -354,8 +355,8 @@ class Master:
     def _apply(self, calls) -> None:
         """Set the scheduled inputs of one change (one batched call per instance and type)."""
         store = self.store.np
-        for fn, component, vr, count, values, name, slots in calls:
-            _check(fn(component, vr, count, values), name, fn)
+        for fn, args, name, slots in calls:
+            _check(fn(*args), name, fn)
             for kind, index, value in slots:
                 store[kind][index] = value
 
@@ -380,22 +381,21 @@ class Master:
             for n in range(n0, n1):
                 t = start + n * h
                 for sets, slaves in phases:
-                    for component, fn, vr, count, buffer, gather, name, last in sets:
+                    for fn, args, buffer, gather, name, last in sets:
                         if gather is not None:
                             take(gather[0], gather[1], out=gather[2])
                         values = bytes(buffer)
                         if values != last[0]:  # an input keeps its value until set: set only a change
-                            status = fn(component, vr, count, buffer)
+                            status = fn(*args)
                             if status > 1:
                                 raise _Stepped(name, fn.__name__, status)
                             last[0] = values
                     for slave in slaves:
-                        component = slave.component
-                        status = slave.do_step(component, t, h, 1)
+                        status = slave.do_step(slave.component, t, h, 1, *slave.step_tail)
                         if status > 1:
-                            raise _Stepped(slave.name, "fmi2DoStep", status)
-                        for fn, vr, count, view, name in slave.gets:
-                            status = fn(component, vr, count, view)
+                            raise _Stepped(slave.name, slave.step_name, status)
+                        for fn, args, name in slave.gets:
+                            status = fn(*args)
                             if status > 1:
                                 raise _Stepped(name, fn.__name__, status)
                 if (n + 1) % every == 0:

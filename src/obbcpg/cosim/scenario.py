@@ -31,7 +31,11 @@ CONNECTABLE = ("Real", "Integer", "Boolean")
 GRID_TOLERANCE = 1e-9
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-_TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record"}
+_TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record", "fmus"}
+#: Which flavour of the FMUs a scenario runs (`fmus = ...` in the file, `--fmus` on the command line):
+#: the file's own paths (python), or the native build of the same FMUs beside them,
+#: <folder>/native/fmi2/<Name>.fmu (native, native-fmi2) or <folder>/native/fmi3/<Name>.fmu.
+FLAVOURS = ("python", "native", "native-fmi2", "native-fmi3")
 _EXPERIMENT_KEYS = {"start", "stop", "step", "algorithm", "initial_exchange"}
 _INSTANCE_KEYS = {"fmu", "parameters"}
 _SCHEDULE_KEYS = {"time", "set", "label"}
@@ -104,27 +108,46 @@ def coerce(variable: Variable, value: Any, where: str) -> Any:
     return value
 
 
+#: FMI 3 value types as the runner names them (FMI 2 names).
+_FMI3_TYPES = {"Float64": "Real", "Int32": "Integer"}
+
+
+def flavour_fmu(fmu: Path, flavour: str) -> Path:
+    """The FMU file a scenario's `fmu` path means in a flavour (FLAVOURS)."""
+    if flavour == "python":
+        return fmu
+    return fmu.parent / "native" / ("fmi3" if flavour == "native-fmi3" else "fmi2") / fmu.name
+
+
 def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
-    """(guid, modelIdentifier, modelName, {name: Variable}) from an FMU's modelDescription.xml."""
+    """(guid or instantiationToken, modelIdentifier, modelName, {name: Variable}, FMI version 2 or 3)
+    from an FMU's modelDescription.xml (FMI 3 types named as FMI 2's: Float64 Real, Int32 Integer)."""
     from fmpy import read_model_description
 
     try:
         md = read_model_description(str(fmu), validate=False)
     except Exception as error:  # fmpy raises bare Exceptions for a bad zip or XML
         raise reader.fail(f"{where} = {str(fmu)!r}: not a readable FMU ({error})") from None
-    if md.fmiVersion != "2.0":
-        raise reader.fail(f"{where} = {str(fmu)!r}: FMI version {md.fmiVersion}, the runner needs FMI 2.0")
+    if md.fmiVersion not in ("2.0", "3.0"):
+        raise reader.fail(f"{where} = {str(fmu)!r}: FMI version {md.fmiVersion}, the runner needs FMI 2.0 or 3.0")
     if md.coSimulation is None:
         raise reader.fail(f"{where} = {str(fmu)!r}: not a co-simulation FMU")
     variables = {}
     for v in md.modelVariables:
-        variables[v.name] = Variable(instance, v.name, v.type, v.causality, v.variability,
-                                     v.valueReference, _typed_start(v.type, v.start))
-    return md.guid, md.coSimulation.modelIdentifier, md.modelName, variables
+        if v.causality == "independent":  # FMI 3 time
+            continue
+        kind = _FMI3_TYPES.get(v.type, v.type)
+        variables[v.name] = Variable(instance, v.name, kind, v.causality, v.variability,
+                                     v.valueReference, _typed_start(kind, v.start))
+    token = md.guid if md.fmiVersion == "2.0" else md.instantiationToken
+    return token, md.coSimulation.modelIdentifier, md.modelName, variables, int(md.fmiVersion[0])
 
 
-def load_scenario(path: str | Path) -> Scenario:
+def load_scenario(path: str | Path, fmus: str | None = None) -> Scenario:
     """Read and check a scenario file (format: docs/scenarios.md). No FMU is instantiated.
+
+    `fmus` (python, native, native-fmi2, native-fmi3) overrides the file's `fmus` (default
+    python): which flavour of its FMUs to run (FLAVOURS).
 
     Raises ValueError (one line: file, entry, value) on any problem; warns (UserWarning)
     about inputs that nothing drives.
@@ -144,7 +167,10 @@ def load_scenario(path: str | Path) -> Scenario:
         raise reader.fail(f"description = {description!r}: must be a text")
 
     start, stop, step, steps, algorithm, initial_exchange = _read_experiment(reader, data.get("experiment"))
-    instances = _read_instances(reader, data.get("instances"))
+    flavour = data.get("fmus", "python") if fmus is None else fmus
+    if flavour not in FLAVOURS:
+        raise reader.fail(f"fmus = {flavour!r}: must be one of {', '.join(FLAVOURS)}")
+    instances = _read_instances(reader, data.get("instances"), flavour)
     connections = _read_connections(reader, data.get("connections", []), instances)
     schedule = _read_schedule(reader, data.get("schedule", []), instances, connections, start, stop, step)
     record, every = _read_record(reader, data.get("record", {}), instances, schedule, step, steps)
@@ -184,7 +210,7 @@ def _read_experiment(reader: _Reader, table: Any):
     return start, stop, step, steps, algorithm, initial_exchange
 
 
-def _read_instances(reader: _Reader, table: Any) -> dict[str, Instance]:
+def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dict[str, Instance]:
     if not isinstance(table, dict) or not table:
         raise reader.fail("[instances] is missing: give each FMU instance a table [instances.NAME] with fmu = PATH")
     out = {}
@@ -198,10 +224,11 @@ def _read_instances(reader: _Reader, table: Any) -> dict[str, Instance]:
         fmu_text = spec.get("fmu")
         if not isinstance(fmu_text, str):
             raise reader.fail(f"{where}.fmu = {fmu_text!r}: give the FMU file (relative to the scenario's folder)")
-        fmu = (reader.path.parent / fmu_text).resolve()
+        fmu = flavour_fmu((reader.path.parent / fmu_text).resolve(), flavour)
         if not fmu.is_file():
-            raise reader.fail(f"{where}.fmu = {fmu_text!r}: no such file ({fmu}); run `obbcpg build` first")
-        guid, identifier, model_name, variables = read_variables(name, fmu, reader, f"{where}.fmu")
+            flavoured = "" if flavour == "python" else f", its {flavour} flavour"
+            raise reader.fail(f"{where}.fmu = {fmu_text!r}: no such file ({fmu}{flavoured}); run `obbcpg build` first")
+        guid, identifier, model_name, variables, fmi_version = read_variables(name, fmu, reader, f"{where}.fmu")
         parameters = spec.get("parameters", {})
         if not isinstance(parameters, dict):
             raise reader.fail(f"{where}.parameters = {parameters!r}: must be a table of variable = value")
@@ -218,7 +245,7 @@ def _read_instances(reader: _Reader, table: Any) -> dict[str, Instance]:
                 starts.append((v, coerce(v, value, entry)))
             except ValueError as error:
                 raise reader.fail(str(error)) from None
-        out[name] = Instance(name, fmu, guid, identifier, model_name, variables, tuple(starts))
+        out[name] = Instance(name, fmu, guid, identifier, model_name, variables, tuple(starts), fmi_version)
     return out
 
 

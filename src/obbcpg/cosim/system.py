@@ -37,6 +37,7 @@ class Instance:
     model_name: str
     variables: dict[str, Variable]
     parameters: tuple[tuple[Variable, Any], ...]  #: start values set before initialisation
+    fmi_version: int = 2  #: 2 or 3 (the native flavour builds both)
 
     def outputs(self) -> list[Variable]:
         return [v for v in self.variables.values() if v.causality == "output"]

@@ -40,6 +40,10 @@ class NoCompiler(RuntimeError):
     """No C compiler on this machine."""
 
 
+class CompileError(RuntimeError):
+    """The C compiler refused a native FMU's sources."""
+
+
 def fmi_headers() -> Path:
     """The FMI 2.0 and 3.0 headers fmpy ships (fmpy/c-code)."""
     import fmpy
@@ -118,7 +122,9 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
     """Build one native FMU for FMI `version` (2 or 3); NoCompiler if there is none."""
     cc = compiler()
     if cc is None:
-        raise NoCompiler("no C compiler (cc, gcc or clang; or set CC): the native FMUs are not built")
+        wanted = f"CC = {os.environ['CC']!r} is not on PATH" if os.environ.get("CC") else \
+            "no C compiler (cc, gcc or clang; or set CC)"
+        raise NoCompiler(f"{wanted}: the native FMUs are not built")
     declaration = load_declaration(folder)
     name = declaration.model_name
     gen = out_root / "gen" / name
@@ -135,7 +141,7 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
         return NativeBuild(name, version, fmu, False)
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
-        raise RuntimeError(f"{name} (FMI {version}.0): the C compiler failed:\n{result.stderr.strip()}")
+        raise CompileError(f"{name} (FMI {version}.0): the C compiler failed:\n{result.stderr.strip()}")
     fmu.parent.mkdir(parents=True, exist_ok=True)
     partial = fmu.with_suffix(".fmu.part")
     with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
