@@ -13,6 +13,10 @@ that the load of a shared machine falls on all of them alike):
    log-log least-squares growth exponent.
 4. one co-simulation step taken apart: each FMU's doStep, the get/set calls, the master's own
    work, the model cores' share (bench/stepprofile.py).
+5. the native flavour (bench/native.py): each FMU's doStep native (FMI 2, FMI 3) against
+   Python; hexapod_transitions with our master on native FMI 2 and FMI 3 FMUs (interleaved
+   with benchmark 1's runs on the Python FMUs) and with simulate_ssp on the same native FMI 2
+   FMUs (traces checked identical); the native step taken apart as in 4.
 A failed trace check exits 1.
 """
 
@@ -37,6 +41,7 @@ REPO = BENCH.parent
 sys.path.insert(0, str(BENCH))
 
 import monolithic  # noqa: E402
+import native  # noqa: E402
 import scaling  # noqa: E402
 import stepprofile  # noqa: E402
 from obbcpg.core.fast import FastCpg  # noqa: E402
@@ -45,23 +50,23 @@ from obbcpg.cosim.scenario import load_scenario  # noqa: E402
 from obbcpg.cosim.ssp import export_ssp, simulate_exported  # noqa: E402
 
 SCENARIO = REPO / "scenarios" / "hexapod_transitions.toml"
-GOALS = {"ssp": 5.0, "mono": 1.3, "exponent": 1.1}
+GOALS = {"ssp": 5.0, "mono": 1.3, "exponent": 1.1, "native": 10.0, "native_ssp": 10.0}
 
 
 class CheckFailed(Exception):
     """A traces-identical check did not hold."""
 
 
-def scenario_for(stop: float | None, folder: Path, fmus: Path = REPO / "build"):
-    """hexapod_transitions with the FMUs of folder `fmus`, or the same three gaits compressed
-    to `stop` s (a third each)."""
+def scenario_for(stop: float | None, folder: Path, fmus: Path = REPO / "build", flavour: str = "python"):
+    """hexapod_transitions with the FMUs of folder `fmus` in a flavour (python, native-fmi2,
+    native-fmi3), or the same three gaits compressed to `stop` s (a third each)."""
     text = SCENARIO.read_text()
     if stop is not None:
         text = text.replace("stop = 60.0", f"stop = {stop!r}")
         text = text.replace("time = 20.0", f"time = {stop / 3!r}").replace("time = 40.0", f"time = {2 * stop / 3!r}")
     path = folder / "hexapod_transitions_bench.toml"
     path.write_text(text.replace("../build/", f"{fmus}/"))
-    return load_scenario(path)
+    return load_scenario(path, fmus=flavour)
 
 
 def spread(values: list[float]) -> tuple[float, float, float]:
@@ -89,10 +94,15 @@ def check_same_as_fmpy(scenario, result, theirs) -> None:
             raise CheckFailed(f"simulate_ssp differs from our runner in {name}")
 
 
-def cosimulation(scenario, repeats: int, folder: Path) -> dict:
+def cosimulation(scenario, repeats: int, folder: Path, natives: dict | None = None) -> dict:
+    """Benchmarks 1 and 2, and with `natives` (flavour -> the scenario on native FMUs) the whole
+    native runs of benchmark 5 in the same repeats."""
     ssp = export_ssp(scenario, folder / f"{scenario.name}.ssp")
     times = {"ours": [], "ours_setup": [], "ours_loop": [], "fmpy": [], "mono": []}
+    native_ssp = export_ssp(natives["native-fmi2"], folder / "native.ssp") if natives else None
     for _ in range(repeats):
+        if natives:
+            native_whole_runs(natives, native_ssp, times)
         result, setup, loop, total = ours(scenario)
         times["ours"].append(total)
         times["ours_setup"].append(setup)
@@ -112,8 +122,28 @@ def cosimulation(scenario, repeats: int, folder: Path) -> dict:
     out["ssp_ratios"] = spread([f / o for f, o in zip(times["fmpy"], times["ours"])])
     out["mono_ratios"] = spread([o / m for o, m in zip(times["ours"], times["mono"])])
     out["mono_loop_ratios"] = spread([o / m for o, m in zip(times["ours_loop"], times["mono_loop"])])
+    if natives:
+        for flavour in natives:
+            out[f"{flavour}_ratios"] = spread([p / n for p, n in zip(times["ours"], times[flavour])])
+        out["native_ssp_ratios"] = spread([f / n for f, n in zip(times["native_ssp"], times["native-fmi2"])])
     out["steps"] = scenario.steps
     return out
+
+
+def native_whole_runs(natives: dict, ssp: Path, times: dict) -> None:
+    """One repeat of the native whole runs: our master (Jacobi, no initial exchange) on each
+    flavour, simulate_ssp on FMI 2; FMI 2 and FMI 3 runs equal, simulate_ssp's equal ours."""
+    results = {}
+    for flavour, scenario in natives.items():
+        results[flavour], _, loop, total = ours(scenario)
+        times.setdefault(flavour, []).append(total)
+        times.setdefault(f"{flavour}_loop", []).append(loop)
+    t0 = time.perf_counter()
+    theirs = simulate_exported(natives["native-fmi2"], ssp)
+    times.setdefault("native_ssp", []).append(time.perf_counter() - t0)
+    check_same_as_fmpy(natives["native-fmi2"], results["native-fmi2"], theirs)
+    if not np.array_equal(results["native-fmi2"].values, results["native-fmi3"].values):
+        raise CheckFailed("the native FMI 3 run differs from the native FMI 2 run")
 
 
 # -- 3: network scaling ----------------------------------------------------------------------
@@ -140,17 +170,23 @@ def network_scaling(sizes: list[int], updates: int, repeats: int) -> dict:
 
 
 # -- 4: one step taken apart -----------------------------------------------------------------
-def step_profile(scenario, cosim: dict) -> dict:
+def call_profile(scenario, loop_seconds: float, empty_calls: int) -> dict:
+    """us per step: each FMI call (timed), all of them, the untimed loop, the master's own work
+    (the difference), and one FMI call that moves no value."""
     calls = stepprofile.timed_calls(scenario)
-    mono = monolithic.run(scenario, timers=True)
     _, legs = monolithic.instances(scenario)
-    empty = stepprofile.empty_call(scenario, legs, 200 if scenario.steps < 1000 else 5000)
-    steps = scenario.steps
-    us = {name: 1e6 * total / steps for name, total in calls.items()}
-    loop = 1e6 * cosim["ours_loop"][0] / steps
+    empty = stepprofile.empty_call(scenario, legs, empty_calls)
+    us = {name: 1e6 * total / scenario.steps for name, total in calls.items()}
+    loop = 1e6 * loop_seconds / scenario.steps
     fmi = sum(us.values())
-    return {"calls": us, "loop": loop, "master": loop - fmi, "fmi": fmi, "empty": 1e6 * empty,
-            "core": {name: 1e6 * s / steps for name, s in mono.core_seconds.items()},
+    return {"calls": us, "loop": loop, "master": loop - fmi, "fmi": fmi, "empty": 1e6 * empty}
+
+
+def step_profile(scenario, cosim: dict) -> dict:
+    profile = call_profile(scenario, cosim["ours_loop"][0], 200 if scenario.steps < 1000 else 5000)
+    mono = monolithic.run(scenario, timers=True)
+    steps = scenario.steps
+    return {**profile, "core": {name: 1e6 * s / steps for name, s in mono.core_seconds.items()},
             "fmpy": 1e6 * cosim["fmpy"][0] / steps, "mono": 1e6 * cosim["mono_loop"][0] / steps}
 
 
@@ -178,7 +214,66 @@ def us(seconds: float) -> str:
     return f"{seconds * 1e6:.2f} us"
 
 
-def report(args, info, cosim, scale, prof) -> str:
+def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
+    """Section 5: the native flavour against the Python flavour."""
+    lines = ["", "## 5. The native flavour (C; FMI 2 and FMI 3) against the Python flavour", ""]
+    if nat is None:
+        return lines + ["Not measured: the native FMUs are not built (no C compiler; `obbcpg build` says so)."]
+    c, g = cosim, GOALS
+    lines += [f"Each FMU's doStep alone (the binary's doStep through ctypes, h = {native.H} s), us per call, "
+              f"median [min - max] of {repeats}:", "",
+              "| FMU | Python | native FMI 2 | native FMI 3 | Python / native FMI 2 |", "|---|---|---|---|---|"]
+    for name, flavours in nat["do_step"].items():
+        py, n2, n3 = (spread(flavours[f]) for f in ("python", *native.FLAVOURS))
+        lines.append(f"| {name} | {py[0]:.1f} [{py[1]:.1f} - {py[2]:.1f}] | {n2[0]:.3f} [{n2[1]:.3f} - {n2[2]:.3f}] "
+                     f"| {n3[0]:.3f} [{n3[1]:.3f} - {n3[2]:.3f}] | {py[0] / n2[0]:.0f}x |")
+
+    def met(ratio, goal):
+        return "yes" if ratio >= goal else f"no: short by a factor {goal / ratio:.2f}"
+
+    python = c["ours"][0]
+    lines += ["", f"hexapod_transitions, whole runs (load, run, free) in the repeats of benchmark 1, interleaved:", "",
+              "| run | median [min - max] | ratio | goal | met |", "|---|---|---|---|---|",
+              f"| our master, Python FMUs (benchmark 1) | {fmt(python)} [{fmt(c['ours'][1])} - {fmt(c['ours'][2])}] "
+              f"| 1 | | |"]
+    for flavour in native.FLAVOURS:
+        ratio = python / c[flavour][0]
+        lines.append(f"| our master, native {flavour[-4:].upper()} | {fmt(c[flavour][0])} [{fmt(c[flavour][1])} - "
+                     f"{fmt(c[flavour][2])}] | **{ratio:.1f}x** faster (per repeat {c[f'{flavour}_ratios'][1]:.1f} - "
+                     f"{c[f'{flavour}_ratios'][2]:.1f}) | >= {g['native']}x | {met(ratio, g['native'])} |")
+    ssp = c["native_ssp"][0] / c["native-fmi2"][0]
+    lines.append(f"| fmpy simulate_ssp, native FMI 2 (traces identical to ours) | {fmt(c['native_ssp'][0])} "
+                 f"[{fmt(c['native_ssp'][1])} - {fmt(c['native_ssp'][2])}] | ours **{ssp:.1f}x** faster (per repeat "
+                 f"{c['native_ssp_ratios'][1]:.1f} - {c['native_ssp_ratios'][2]:.1f}) | >= {g['native_ssp']}x | "
+                 f"{met(ssp, g['native_ssp'])} |")
+    p2, p3 = (nat["profile"][f] for f in native.FLAVOURS)
+    lines += ["", "One native communication step taken apart (us per step; as in 4):", "",
+              "| where | FMI 2 | FMI 3 |", "|---|---|---|"]
+    for name in sorted(p2["calls"]):
+        lines.append(f"| {name} (FMI call, timed) | {p2['calls'][name]:.2f} | {p3['calls'][name]:.2f} |")
+    lines += [f"| all FMI calls | {p2['fmi']:.2f} | {p3['fmi']:.2f} |",
+              f"| master's own work (untimed loop - FMI calls) | {p2['master']:.2f} | {p3['master']:.2f} |",
+              f"| our stepping loop, untimed | {p2['loop']:.2f} | {p3['loop']:.2f} |",
+              f"| one FMI call that moves no value (get of zero Reals on the legs) | {p2['empty']:.2f} | "
+              f"{p3['empty']:.2f} |"]
+    steps = sum(v for k, v in p2["calls"].items() if k.endswith("doStep"))
+    ncalls = len(p2["calls"])
+    fmpy_step = 1e6 * c["native_ssp"][0] / c["steps"]
+    lines += ["", "What bounds them:", "",
+              f"- With native FMUs the models are no longer the cost: the doSteps take {steps:.2f} us of our "
+              f"{p2['loop']:.2f} us per step. The rest is Python: {ncalls} ctypes calls at about {p2['empty']:.2f} us "
+              f"each before they move a value ({ncalls * p2['empty']:.2f} us), the values' transfer, and the master's "
+              f"own loop ({p2['master']:.2f} us: the input comparison, the record copy, the loop itself). Against the "
+              f"Python FMUs the whole run gains what their doSteps and pythonfmu's per-call layers cost; a master "
+              f"without Python's per-call cost (C) would be needed to go much further.",
+              f"- simulate_ssp pays the same doSteps but makes one fmpy-wrapped Python call per connector and value "
+              f"and step: {fmpy_step:.1f} us per step against our {p2['loop']:.2f} us; that is the ratio's bound.",
+              f"- FMI 3 adds nothing to the Float64 and Int32 calls (nValues and doStep's four results are fixed "
+              f"arguments made once); its whole run differs from FMI 2's by the load and set-up through fmpy."]
+    return lines
+
+
+def report(args, info, cosim, scale, prof, nat=None) -> str:
     c, g = cosim, GOALS
     ssp_ratio = c["fmpy"][0] / c["ours"][0]
     mono_ratio = c["ours"][0] / c["mono"][0]
@@ -249,6 +344,7 @@ def report(args, info, cosim, scale, prof) -> str:
               f"{p['mono']:.1f} us: co-simulation / monolithic cannot go below about "
               f"{(p['mono'] + floor) / p['mono']:.2f}x with these FMUs, and the values' own transfer, the FMU "
               f"wrappers and the master come on top."]
+    lines += native_report(cosim, nat, args.repeats)
     return "\n".join(lines) + "\n"
 
 
@@ -273,15 +369,22 @@ def main(argv=None) -> int:
     info = machine()
     with tempfile.TemporaryDirectory(prefix="obbcpg-bench-") as folder:
         try:
-            scenario = args.scenario = scenario_for(0.6 if args.smoke else None, Path(folder), args.fmus)
-            cosim = cosimulation(scenario, args.repeats, Path(folder))
+            stop = 0.6 if args.smoke else None
+            scenario = args.scenario = scenario_for(stop, Path(folder), args.fmus)
+            natives = {f: scenario_for(stop, Path(folder), args.fmus, f) for f in native.FLAVOURS} \
+                if native.built(args.fmus) else None
+            cosim = cosimulation(scenario, args.repeats, Path(folder), natives)
             scale = network_scaling([4, 6, 8] if args.smoke else [6, 60, 600], 20 if args.smoke else 2000,
                                     args.repeats)
             prof = step_profile(scenario, cosim)
+            nat = None if natives is None else {
+                "do_step": native.do_step_costs(args.fmus, 200 if args.smoke else 20000, args.repeats),
+                "profile": {f: call_profile(s, cosim[f"{f}_loop"][0], 200 if args.smoke else 20000)
+                            for f, s in natives.items()}}
         except CheckFailed as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
             return 1
-    text = report(args, info, cosim, scale, prof)
+    text = report(args, info, cosim, scale, prof, nat)
     print(text, end="")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

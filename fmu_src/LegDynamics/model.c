@@ -11,7 +11,7 @@ static void publish(ModelState *s) {
     for (int i = 0; i < LEGS_N_OUTPUTS; i++) s->values.real[LEG_VR_OUTPUTS[i]] = out[i];
 }
 
-static bool start_model(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     double values[LEGS_N_PARAMS];
     for (int i = 0; i < LEGS_N_PARAMS; i++) values[i] = s->values.real[LEG_VR_PARAMS[i]];
     LegParams p;
@@ -22,16 +22,6 @@ static bool start_model(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     publish(s);
     return true;
 }
-
-void model_reset(ModelState *s) {
-    memset(&s->values, 0, sizeof s->values);
-    memset(&s->model, 0, sizeof s->model);
-    model_config_start(&s->values);
-    char msg[MODEL_MESSAGE_MAX];
-    if (!start_model(s, msg)) memset(&s->model, 0, sizeof s->model);
-}
-
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) { return start_model(s, msg); }
 
 ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
     double commands[LEGS_N_COMMANDS];

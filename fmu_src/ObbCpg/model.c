@@ -3,8 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "model.h"
-#include "model_data.h"
+#include "../_shared/cpg_model.h"
 
 /* The OBB: neurons i and j, the edge i-j (topology.OBB). */
 static const CpgTopology OBB = {2, 1, {"i", "j"}, {{0, 1}}};
@@ -27,43 +26,25 @@ static void publish(ModelState *s) {
     }
 }
 
-static bool start_model(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     const ModelValues *v = &s->values;
     if (cpg_check_update_period("update_period", v->real[VR_update_period], msg, MODEL_MESSAGE_MAX)) return false;
     const long long r[2] = {v->integer[VR_r_i], v->integer[VR_r_j]};
     const double M[1][2] = {{v->real[VR_M_i_start], v->real[VR_M_j_start]}};
-    if (cpg_init(&s->model.cpg, &OBB, r, M, msg, MODEL_MESSAGE_MAX)) return false;
-    s->model.period = v->real[VR_update_period];
-    publish(s);
-    return true;
+    return cpg_model_start(s, &OBB, r, M, msg);
 }
-
-void model_reset(ModelState *s) {
-    memset(&s->values, 0, sizeof s->values);
-    memset(&s->model, 0, sizeof s->model);
-    model_config_start(&s->values);
-    char msg[MODEL_MESSAGE_MAX];
-    if (!start_model(s, msg)) memset(&s->model, 0, sizeof s->model);
-}
-
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) { return start_model(s, msg); }
 
 ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
-    CpgState *c = &s->model.cpg;
     const ModelValues *v = &s->values;
-    long long due = cpg_updates_due(c, s->start_time, s->model.period, t, h, msg, MODEL_MESSAGE_MAX);
-    if (due < 0) return MODEL_DISCARD;
-    if (due == 0) return MODEL_OK;
+    long long due = cpg_model_due(s, t, h, msg);
+    if (due <= 0) return due < 0 ? MODEL_DISCARD : MODEL_OK; /* none: the outputs stay */
     const long long r[2] = {(long long)v->integer[VR_r_i] + (v->boolean[VR_s_i] ? v->integer[VR_dr_i] : 0),
                             (long long)v->integer[VR_r_j] + (v->boolean[VR_s_j] ? v->integer[VR_dr_j] : 0)};
     for (int n = 0; n < 2; n++)
         if (r[n] < 1) {
             snprintf(msg, MODEL_MESSAGE_MAX, "effective r_%c = %lld at t = %g s; a reversibility must be >= 1",
-                     "ij"[n], r[n], cpg_next_update_time(c, s->start_time, s->model.period));
+                     "ij"[n], r[n], cpg_next_update_time(&s->model.cpg, s->start_time, s->model.period));
             return MODEL_DISCARD;
         }
-    if (cpg_do_step(c, &OBB, s->start_time, s->model.period, t, h, r, msg, MODEL_MESSAGE_MAX) < 0)
-        return MODEL_DISCARD;
-    publish(s);
-    return MODEL_OK;
+    return cpg_model_step(s, &OBB, t, h, r, msg);
 }

@@ -5,8 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "model.h"
-#include "model_data.h"
+#include "cpg_model.h"
 
 static void publish(ModelState *s) {
     const CpgState *c = &s->model.cpg;
@@ -23,7 +22,7 @@ static void per_neuron(long long r_flexor, long long r_extensor, long long r[NET
     for (int n = 0; n < NET_N_NEURONS; n++) r[n] = NET_GROUP_OF[n] == 0 ? r_flexor : r_extensor;
 }
 
-static bool start_model(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     const ModelValues *v = &s->values;
     if (cpg_check_update_period("update_period", v->real[VR_update_period], msg, MODEL_MESSAGE_MAX)) return false;
     const char *gait = v->string[VR_gait];
@@ -46,32 +45,17 @@ static bool start_model(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
                  r_flexor, r_extensor);
         if (cpg_check_start(&NET_TOPOLOGY, r, preset->exact, what, NULL, msg, MODEL_MESSAGE_MAX)) return false;
     }
-    if (cpg_init(&s->model.cpg, &NET_TOPOLOGY, r, preset->M, msg, MODEL_MESSAGE_MAX)) return false;
-    s->model.period = v->real[VR_update_period];
-    publish(s);
-    return true;
+    return cpg_model_start(s, &NET_TOPOLOGY, r, preset->M, msg);
 }
-
-void model_reset(ModelState *s) {
-    memset(&s->values, 0, sizeof s->values);
-    memset(&s->model, 0, sizeof s->model);
-    model_config_start(&s->values);
-    char msg[MODEL_MESSAGE_MAX];
-    if (!start_model(s, msg)) memset(&s->model, 0, sizeof s->model); /* the defaults always start */
-}
-
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) { return start_model(s, msg); }
 
 ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
-    CpgState *c = &s->model.cpg;
     const ModelValues *v = &s->values;
-    long long due = cpg_updates_due(c, s->start_time, s->model.period, t, h, msg, MODEL_MESSAGE_MAX);
-    if (due < 0) return MODEL_DISCARD;
-    if (due == 0) return MODEL_OK; /* no update inside the step: the outputs stay */
+    long long due = cpg_model_due(s, t, h, msg);
+    if (due <= 0) return due < 0 ? MODEL_DISCARD : MODEL_OK; /* none: the outputs stay */
     long long r_flexor = (long long)v->integer[VR_r_flexor] + (v->boolean[VR_s_flexor] ? v->integer[VR_dr_flexor] : 0);
     long long r_extensor =
         (long long)v->integer[VR_r_extensor] + (v->boolean[VR_s_extensor] ? v->integer[VR_dr_extensor] : 0);
-    double at = cpg_next_update_time(c, s->start_time, s->model.period);
+    double at = cpg_next_update_time(&s->model.cpg, s->start_time, s->model.period);
     if (r_flexor < 1 || r_extensor < 1) {
         snprintf(msg, MODEL_MESSAGE_MAX, "effective r_%s = %lld at t = %g s; a reversibility must be >= 1",
                  r_flexor < 1 ? "flexor" : "extensor", r_flexor < 1 ? r_flexor : r_extensor, at);
@@ -79,8 +63,5 @@ ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE
     }
     long long r[NET_N_NEURONS];
     per_neuron(r_flexor, r_extensor, r);
-    if (cpg_do_step(c, &NET_TOPOLOGY, s->start_time, s->model.period, t, h, r, msg, MODEL_MESSAGE_MAX) < 0)
-        return MODEL_DISCARD;
-    publish(s);
-    return MODEL_OK;
+    return cpg_model_step(s, &NET_TOPOLOGY, t, h, r, msg);
 }

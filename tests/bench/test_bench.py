@@ -28,7 +28,7 @@ def test_smoke_run_writes_the_table(fmus, tmp_path):
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     for row in ("simulate_ssp / ours", "ours / monolithic", "growth exponent", "legs doStep", "master's own work",
-                "numpy", "pythonfmu"):
+                "numpy", "pythonfmu", "| LegDynamics |", "our master, native FMI3", "simulate_ssp, native FMI 2"):
         assert row in text, row
 
 

@@ -33,7 +33,8 @@ NATIVE_BUILD = BUILD / "native"
 VERSIONS = (2, 3)
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off", "-Wall", "-Wextra",
-          "-Wno-unused-parameter", "-Wno-unused-function", "-D_POSIX_C_SOURCE=200809L")
+          "-Wno-unused-parameter", "-Wno-unused-function", "-Werror=implicit-function-declaration",
+          "-D_POSIX_C_SOURCE=200809L")
 
 
 class NoCompiler(RuntimeError):

@@ -94,7 +94,7 @@ def config_header(declaration: FmuDeclaration, token: str, cpg_size: tuple[int, 
 # -- model_data.h --------------------------------------------------------------------------
 def _start_function(declaration: FmuDeclaration) -> list[str]:
     lines = ["/* Every variable's start value (fmu.toml). */",
-             "static void model_config_start(ModelValues *v) {"]
+             "void model_config_start(ModelValues *v) {"]
     for var in declaration.variables:
         if var.type == "Real":
             lines.append(f"    v->real[{var.vr}] = {c_double(var.start)}; /* {var.name} */")

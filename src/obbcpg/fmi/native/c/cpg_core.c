@@ -2,27 +2,16 @@
 #include "cpg_core.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "fail.h"
 #include "numfmt.h"
 
 /* no fused multiply-add: each operation rounds once, as numpy's do (gcc: -ffp-contract=off) */
 #ifdef __clang__
 #pragma STDC FP_CONTRACT OFF
 #endif
-
-static int fail(char *msg, size_t size, const char *format, ...)
-{
-    va_list args;
-    if (msg && size) {
-        va_start(args, format);
-        vsnprintf(msg, size, format, args);
-        va_end(args);
-    }
-    return -1;
-}
 
 int cpg_check_reversibility(const char *name, long long value, char *msg, size_t size)
 {

@@ -90,61 +90,23 @@ fmi2Status fmi2Reset(fmi2Component c) {
 }
 
 /* -- values ------------------------------------------------------------------------------ */
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    if (!c) return fmi2Error;
-    int status = check_access(INST, "fmi2GetReal", vr, nvr, value, MODEL_REAL, false);
-    if (status != ST_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nvr; i++) value[i] = INST->s.values.real[vr[i]];
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-    if (!c) return fmi2Error;
-    int status = check_access(INST, "fmi2GetInteger", vr, nvr, value, MODEL_INTEGER, false);
-    if (status != ST_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nvr; i++) value[i] = INST->s.values.integer[vr[i]];
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-    if (!c) return fmi2Error;
-    int status = check_access(INST, "fmi2GetBoolean", vr, nvr, value, MODEL_BOOLEAN, false);
-    if (status != ST_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nvr; i++) value[i] = INST->s.values.boolean[vr[i]] ? fmi2True : fmi2False;
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    if (!c) return fmi2Error;
-    int status = check_access(INST, "fmi2GetString", vr, nvr, value, MODEL_STRING, false);
-    if (status != ST_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nvr; i++) value[i] = INST->s.values.string[vr[i]];
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    if (!c) return fmi2Error;
-    int status = check_access(INST, "fmi2SetReal", vr, nvr, value, MODEL_REAL, true);
-    if (status != ST_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nvr; i++) INST->s.values.real[vr[i]] = value[i];
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    if (!c) return fmi2Error;
-    int status = check_access(INST, "fmi2SetInteger", vr, nvr, value, MODEL_INTEGER, true);
-    if (status != ST_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nvr; i++) INST->s.values.integer[vr[i]] = value[i];
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-    if (!c) return fmi2Error;
-    int status = check_access(INST, "fmi2SetBoolean", vr, nvr, value, MODEL_BOOLEAN, true);
-    if (status != ST_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nvr; i++) INST->s.values.boolean[vr[i]] = value[i] != fmi2False;
-    return fmi2OK;
-}
+/* The calls that move values between value[] and the model's arrays one to one
+ * (TARGET = SOURCE for each i; a Boolean crosses as 0 or 1 either way). */
+#define ACCESSOR(NAME, CT, TYPE, SET, TARGET, SOURCE) \
+    fmi2Status NAME(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, CT value[]) { \
+        if (!c) return fmi2Error; \
+        int status = check_access(INST, #NAME, vr, nvr, value, TYPE, SET); \
+        if (status != ST_OK) return (fmi2Status)status; \
+        for (size_t i = 0; i < nvr; i++) TARGET = SOURCE; \
+        return fmi2OK; \
+    }
+ACCESSOR(fmi2GetReal, fmi2Real, MODEL_REAL, false, value[i], INST->s.values.real[vr[i]])
+ACCESSOR(fmi2GetInteger, fmi2Integer, MODEL_INTEGER, false, value[i], INST->s.values.integer[vr[i]])
+ACCESSOR(fmi2GetBoolean, fmi2Boolean, MODEL_BOOLEAN, false, value[i], INST->s.values.boolean[vr[i]] ? fmi2True : fmi2False)
+ACCESSOR(fmi2GetString, fmi2String, MODEL_STRING, false, value[i], INST->s.values.string[vr[i]])
+ACCESSOR(fmi2SetReal, const fmi2Real, MODEL_REAL, true, INST->s.values.real[vr[i]], value[i])
+ACCESSOR(fmi2SetInteger, const fmi2Integer, MODEL_INTEGER, true, INST->s.values.integer[vr[i]], value[i])
+ACCESSOR(fmi2SetBoolean, const fmi2Boolean, MODEL_BOOLEAN, true, INST->s.values.boolean[vr[i]], value[i] != fmi2False)
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
     if (!c) return fmi2Error;
@@ -207,36 +169,14 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
-    if (!allowed(INST, "fmi2SerializeFMUstate", GET_SET_MODES)) return fmi2Error;
-    if (!FMUstate || !serializedState) { logf_(INST, ST_ERROR, "fmi2SerializeFMUstate: NULL argument"); return fmi2Error; }
-    if (size != sizeof(SavedState)) {
-        logf_(INST, ST_ERROR, "fmi2SerializeFMUstate: size = %zu, the state takes %zu bytes", size, sizeof(SavedState));
-        return fmi2Error;
-    }
-    if (!saved_valid(INST, "fmi2SerializeFMUstate", FMUstate)) return fmi2Error;
-    memcpy(serializedState, FMUstate, sizeof(SavedState));
-    return fmi2OK;
+    return (fmi2Status)saved_serialize(INST, "fmi2SerializeFMUstate", FMUstate, serializedState, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate) {
-    if (!allowed(INST, "fmi2DeSerializeFMUstate", GET_SET_MODES)) return fmi2Error;
-    if (!serializedState || !FMUstate) { logf_(INST, ST_ERROR, "fmi2DeSerializeFMUstate: NULL argument"); return fmi2Error; }
-    if (size >= sizeof(ModelStateHeader)) { /* whose state is it? (names another FMU's) */
-        SavedState head;
-        memset(&head, 0, sizeof head);
-        memcpy(&head.header, serializedState, sizeof head.header);
-        head.mode = MODE_INSTANTIATED;
-        if (!saved_valid(INST, "fmi2DeSerializeFMUstate", &head)) return fmi2Error;
-    }
-    if (size != sizeof(SavedState)) {
-        logf_(INST, ST_ERROR, "fmi2DeSerializeFMUstate: %zu bytes; a state of this %s build has %zu; refused", size,
-              MODEL_IDENTIFIER_STR, sizeof(SavedState));
-        return fmi2Error;
-    }
     SavedState probe;
-    memcpy(&probe, serializedState, sizeof probe);
-    if (!saved_valid(INST, "fmi2DeSerializeFMUstate", &probe)) return fmi2Error;
+    if (saved_deserialize(INST, "fmi2DeSerializeFMUstate", serializedState, size, FMUstate, &probe) != ST_OK)
+        return fmi2Error;
     SavedState *saved = *FMUstate ? *FMUstate : alloc2(INST, sizeof *saved);
     if (!saved) { logf_(INST, ST_ERROR, "fmi2DeSerializeFMUstate: out of memory"); return fmi2Error; }
     memcpy(saved, &probe, sizeof probe);

@@ -130,47 +130,27 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     return fmi3OK;
 }
 
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        fmi3Int32 values[], size_t nValues) {
-    ACCESS("fmi3GetInt32", MODEL_INTEGER, false)
-    for (size_t i = 0; i < nValueReferences; i++) values[i] = INST->s.values.integer[valueReferences[i]];
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          fmi3Boolean values[], size_t nValues) {
-    ACCESS("fmi3GetBoolean", MODEL_BOOLEAN, false)
-    for (size_t i = 0; i < nValueReferences; i++) values[i] = INST->s.values.boolean[valueReferences[i]];
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         fmi3String values[], size_t nValues) {
-    ACCESS("fmi3GetString", MODEL_STRING, false)
-    for (size_t i = 0; i < nValueReferences; i++) values[i] = INST->s.values.string[valueReferences[i]];
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          const fmi3Float64 values[], size_t nValues) {
-    ACCESS("fmi3SetFloat64", MODEL_REAL, true)
-    for (size_t i = 0; i < nValueReferences; i++) INST->s.values.real[valueReferences[i]] = values[i];
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        const fmi3Int32 values[], size_t nValues) {
-    ACCESS("fmi3SetInt32", MODEL_INTEGER, true)
-    for (size_t i = 0; i < nValueReferences; i++) INST->s.values.integer[valueReferences[i]] = values[i];
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          const fmi3Boolean values[], size_t nValues) {
-    ACCESS("fmi3SetBoolean", MODEL_BOOLEAN, true)
-    for (size_t i = 0; i < nValueReferences; i++) INST->s.values.boolean[valueReferences[i]] = values[i];
-    return fmi3OK;
-}
+/* The calls that move values between values[] and the model's arrays one to one. */
+#define GETTER(NAME, CT, TYPE, FIELD) \
+    fmi3Status NAME(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, \
+                    CT values[], size_t nValues) { \
+        ACCESS(#NAME, TYPE, false) \
+        for (size_t i = 0; i < nValueReferences; i++) values[i] = INST->s.values.FIELD[valueReferences[i]]; \
+        return fmi3OK; \
+    }
+#define SETTER(NAME, CT, TYPE, FIELD) \
+    fmi3Status NAME(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, \
+                    const CT values[], size_t nValues) { \
+        ACCESS(#NAME, TYPE, true) \
+        for (size_t i = 0; i < nValueReferences; i++) INST->s.values.FIELD[valueReferences[i]] = values[i]; \
+        return fmi3OK; \
+    }
+GETTER(fmi3GetInt32, fmi3Int32, MODEL_INTEGER, integer)
+GETTER(fmi3GetBoolean, fmi3Boolean, MODEL_BOOLEAN, boolean)
+GETTER(fmi3GetString, fmi3String, MODEL_STRING, string)
+SETTER(fmi3SetFloat64, fmi3Float64, MODEL_REAL, real)
+SETTER(fmi3SetInt32, fmi3Int32, MODEL_INTEGER, integer)
+SETTER(fmi3SetBoolean, fmi3Boolean, MODEL_BOOLEAN, boolean)
 
 fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                          const fmi3String values[], size_t nValues) {
@@ -278,36 +258,14 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],
                                  size_t size) {
-    if (!allowed(INST, "fmi3SerializeFMUState", GET_SET_MODES)) return fmi3Error;
-    if (!FMUState || !serializedState) { logf_(INST, ST_ERROR, "fmi3SerializeFMUState: NULL argument"); return fmi3Error; }
-    if (size != sizeof(SavedState)) {
-        logf_(INST, ST_ERROR, "fmi3SerializeFMUState: size = %zu, the state takes %zu bytes", size, sizeof(SavedState));
-        return fmi3Error;
-    }
-    if (!saved_valid(INST, "fmi3SerializeFMUState", FMUState)) return fmi3Error;
-    memcpy(serializedState, FMUState, sizeof(SavedState));
-    return fmi3OK;
+    return (fmi3Status)saved_serialize(INST, "fmi3SerializeFMUState", FMUState, serializedState, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *FMUState) {
-    if (!allowed(INST, "fmi3DeserializeFMUState", GET_SET_MODES)) return fmi3Error;
-    if (!serializedState || !FMUState) { logf_(INST, ST_ERROR, "fmi3DeserializeFMUState: NULL argument"); return fmi3Error; }
-    if (size >= sizeof(ModelStateHeader)) { /* whose state is it? (names another FMU's) */
-        SavedState head;
-        memset(&head, 0, sizeof head);
-        memcpy(&head.header, serializedState, sizeof head.header);
-        head.mode = MODE_INSTANTIATED;
-        if (!saved_valid(INST, "fmi3DeserializeFMUState", &head)) return fmi3Error;
-    }
-    if (size != sizeof(SavedState)) {
-        logf_(INST, ST_ERROR, "fmi3DeserializeFMUState: %zu bytes; a state of this %s build has %zu; refused", size,
-              MODEL_IDENTIFIER_STR, sizeof(SavedState));
-        return fmi3Error;
-    }
     SavedState probe;
-    memcpy(&probe, serializedState, sizeof probe);
-    if (!saved_valid(INST, "fmi3DeserializeFMUState", &probe)) return fmi3Error;
+    if (saved_deserialize(INST, "fmi3DeserializeFMUState", serializedState, size, FMUState, &probe) != ST_OK)
+        return fmi3Error;
     SavedState *saved = *FMUState ? *FMUState : calloc(1, sizeof *saved);
     if (!saved) { logf_(INST, ST_ERROR, "fmi3DeserializeFMUState: out of memory"); return fmi3Error; }
     memcpy(saved, &probe, sizeof probe);

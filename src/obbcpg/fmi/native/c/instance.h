@@ -82,6 +82,18 @@ static bool allowed(Instance *inst, const char *function, unsigned modes) {
     return false;
 }
 
+
+/* Start values into s->values (model_config_start), s->model zeroed, outputs as the model
+ * shows them before initialisation (the start values always start; same as the Python
+ * flavour's published start). */
+static void model_reset(ModelState *s) {
+    memset(&s->values, 0, sizeof s->values);
+    memset(&s->model, 0, sizeof s->model);
+    model_config_start(&s->values);
+    char msg[MODEL_MESSAGE_MAX];
+    if (!model_start(s, msg)) memset(&s->model, 0, sizeof s->model);
+}
+
 static Instance *instance_new(const char *name, LogFunction log, void *logger, void *environment,
                               const void *callbacks, bool logging) {
     Instance *inst = calloc(1, sizeof *inst);
@@ -267,6 +279,40 @@ static void saved_take(const Instance *inst, SavedState *saved) {
 static void saved_restore(Instance *inst, const SavedState *saved) {
     memcpy(&inst->s, &saved->s, sizeof inst->s);
     inst->mode = (Mode)saved->mode;
+}
+
+/* Serialisation of `saved` into bytes[size] (size must be sizeof(SavedState)); ST_OK or ST_ERROR, logged. */
+static int saved_serialize(Instance *inst, const char *function, const SavedState *saved, void *bytes, size_t size) {
+    if (!allowed(inst, function, GET_SET_MODES)) return ST_ERROR;
+    if (!saved || !bytes) { logf_(inst, ST_ERROR, "%s: NULL argument", function); return ST_ERROR; }
+    if (size != sizeof(SavedState)) {
+        logf_(inst, ST_ERROR, "%s: size = %zu, the state takes %zu bytes", function, size, sizeof(SavedState));
+        return ST_ERROR;
+    }
+    if (!saved_valid(inst, function, saved)) return ST_ERROR;
+    memcpy(bytes, saved, sizeof(SavedState));
+    return ST_OK;
+}
+
+/* A serialised state bytes[size] read into *probe once it is one of this build's (another
+ * FMU's is named); `out` is the caller's FMUstate pointer (must not be NULL). ST_OK or ST_ERROR. */
+static int saved_deserialize(Instance *inst, const char *function, const void *bytes, size_t size, const void *out,
+                             SavedState *probe) {
+    if (!allowed(inst, function, GET_SET_MODES)) return ST_ERROR;
+    if (!bytes || !out) { logf_(inst, ST_ERROR, "%s: NULL argument", function); return ST_ERROR; }
+    if (size >= sizeof(ModelStateHeader)) { /* whose state is it? (names another FMU's) */
+        memset(probe, 0, sizeof *probe);
+        memcpy(&probe->header, bytes, sizeof probe->header);
+        probe->mode = MODE_INSTANTIATED;
+        if (!saved_valid(inst, function, probe)) return ST_ERROR;
+    }
+    if (size != sizeof(SavedState)) {
+        logf_(inst, ST_ERROR, "%s: %zu bytes; a state of this %s build has %zu; refused", function, size,
+              MODEL_IDENTIFIER_STR, sizeof(SavedState));
+        return ST_ERROR;
+    }
+    memcpy(probe, bytes, sizeof *probe);
+    return saved_valid(inst, function, probe) ? ST_OK : ST_ERROR;
 }
 
 #endif

@@ -2,10 +2,10 @@
 #include "legs_core.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "fail.h"
 #include "numfmt.h"
 
 /* no fused multiply-add: each operation rounds once, as numpy's do (gcc: -ffp-contract=off) */
@@ -30,47 +30,24 @@ const char *const LEGS_OUTPUT_NAMES[LEGS_N_OUTPUTS] = {
 static const int POSITIVE[LEGS_N_PARAMS] = {1, 1, 1, 1, 0, 0, 0, 1, 1, 1, 0, 1};
 enum { COMMAND_THRESHOLD = 10 };
 
-static int fail(char *msg, size_t size, const char *format, ...)
-{
-    va_list args;
-    if (msg && size) {
-        va_start(args, format);
-        vsnprintf(msg, size, format, args);
-        va_end(args);
-    }
-    return -1;
-}
+/* Where each parameter sits in LegParams, in LEGS_PARAM_NAMES order. */
+static const size_t PARAM_OFFSET[LEGS_N_PARAMS] = {
+    offsetof(LegParams, leg_length), offsetof(LegParams, inertia), offsetof(LegParams, damping),
+    offsetof(LegParams, stiffness), offsetof(LegParams, neutral_angle), offsetof(LegParams, angle_min),
+    offsetof(LegParams, angle_max), offsetof(LegParams, protractor_torque), offsetof(LegParams, retractor_torque),
+    offsetof(LegParams, activation_time_constant), offsetof(LegParams, command_threshold),
+    offsetof(LegParams, internal_step)};
 
 void legs_params_from_array(LegParams *p, const double v[LEGS_N_PARAMS])
 {
-    p->leg_length = v[0];
-    p->inertia = v[1];
-    p->damping = v[2];
-    p->stiffness = v[3];
-    p->neutral_angle = v[4];
-    p->angle_min = v[5];
-    p->angle_max = v[6];
-    p->protractor_torque = v[7];
-    p->retractor_torque = v[8];
-    p->activation_time_constant = v[9];
-    p->command_threshold = v[10];
-    p->internal_step = v[11];
+    for (int i = 0; i < LEGS_N_PARAMS; i++)
+        *(double *)((char *)p + PARAM_OFFSET[i]) = v[i];
 }
 
 void legs_params_to_array(const LegParams *p, double v[LEGS_N_PARAMS])
 {
-    v[0] = p->leg_length;
-    v[1] = p->inertia;
-    v[2] = p->damping;
-    v[3] = p->stiffness;
-    v[4] = p->neutral_angle;
-    v[5] = p->angle_min;
-    v[6] = p->angle_max;
-    v[7] = p->protractor_torque;
-    v[8] = p->retractor_torque;
-    v[9] = p->activation_time_constant;
-    v[10] = p->command_threshold;
-    v[11] = p->internal_step;
+    for (int i = 0; i < LEGS_N_PARAMS; i++)
+        v[i] = *(const double *)((const char *)p + PARAM_OFFSET[i]);
 }
 
 int legs_check_parameter(int index, double value, char *msg, size_t size)

@@ -20,7 +20,7 @@
  *                               variability, in vr order
  *   CPG_MAX_NEURONS, CPG_MAX_EDGES  (CPG FMUs) the network's size, before cpg_core.h is seen
  * model_data.h (generated too; included by model.c only, after model.h) defines:
- *   model_config_start(ModelValues *)   static function: writes every start value
+ *   model_config_start(ModelValues *)   writes every start value (declared below)
  *   and the model data compiled in (network topology, presets with their derived
  *   potentials, the vrs of the leg model's parameters, commands and outputs),
  *   documented in the generated file itself.
@@ -79,9 +79,8 @@ typedef enum {
 
 /* Provided by fmu_src/<Name>/model.c ------------------------------------------------------- */
 
-/* Start values into s->values (model_config_start), s->model zeroed, outputs as the model
- * shows them before initialisation (same as the Python flavour's published start). */
-void model_reset(ModelState *s);
+/* Every variable's start value into v (generated into model_data.h from fmu.toml). */
+void model_config_start(ModelValues *v);
 
 /* Check the parameters in s->values, build s->model from them, publish the outputs.
  * On failure returns false, writes one line (no model or instance name, no trailing
