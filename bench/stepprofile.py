@@ -50,7 +50,7 @@ def timed_calls(scenario: Scenario) -> dict[str, float]:
                     totals[key] += clock() - t0
             for slave, key, gets in slaves:
                 t0 = clock()
-                status = slave.do_step(slave.component, t, h, 1, *slave.step_tail)
+                status = slave.do_step(t, h)
                 totals[key] += clock() - t0
                 assert status <= 1, (key, status)
                 for key, (fn, args, _) in gets:

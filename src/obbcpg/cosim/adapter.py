@@ -6,7 +6,13 @@ get and set of one value type -- goes straight to the binary's own FMI functions
 the adapter looks up by their standard names in the loaded library, so the master
 needs nothing of fmpy's internals. Both adapters hand the master the same shapes:
 `value_call` gives (function, arguments) that the master calls as function(*arguments),
-`step_call` gives (fmiXDoStep, the arguments after noSetFMUStatePriorToCurrentPoint).
+`step_call` gives step(t, h) -> status.
+
+The hot-path functions are fresh ctypes function pointers without argument types, called
+with arguments that are ctypes objects already (the instance as c_void_p, counts as
+c_size_t, made once): ctypes then converts nothing, which halves the cost of a call
+(about 0.6 us instead of 1.2 - 2 us for a get of seven Reals; fmpy's own function objects
+check every argument against their declared types).
 """
 
 from __future__ import annotations
@@ -29,6 +35,17 @@ class _Adapter:
     def function(self, name: str) -> Callable[..., int]:
         """The binary's FMI function `name` (fmpy has set its argument and result types)."""
         return getattr(self.fmu.dll, name)
+
+    def raw(self, name: str) -> Callable[..., int]:
+        """The binary's FMI function `name` without argument types (result: the int status):
+        every argument must be a ctypes object of the C parameter's type."""
+        dll = self.fmu.dll
+        function = dll._FuncPtr((name, dll))
+        function.__name__ = name  # for the messages that name a refused call
+        return function
+
+    def instance(self) -> ctypes.c_void_p:
+        return ctypes.c_void_p(self.component)
 
     def terminate(self) -> None:
         self.function(f"{self.PREFIX}Terminate")(self.component)
@@ -73,11 +90,12 @@ class Fmi2Adapter(_Adapter):
     def value_call(self, direction: str, kind: str, vr, count: int, buffer) -> tuple[Callable[..., int], tuple]:
         """fmi2GetX or fmi2SetX (direction "get" or "set") of value type `kind` on `count`
         values of `buffer` (a ctypes array of C_TYPES[kind]), with its arguments."""
-        return self.function((self.GET if direction == "get" else self.SET)[kind]), (self.component, vr, count, buffer)
+        name = (self.GET if direction == "get" else self.SET)[kind]
+        return self.raw(name), (self.instance(), vr, ctypes.c_size_t(count), buffer)
 
-    def step_call(self) -> tuple[Callable[..., int], tuple]:
-        """fmi2DoStep(component, t, h, noSetFMUStatePriorToCurrentPoint): nothing follows."""
-        return self.function("fmi2DoStep"), ()
+    def step_call(self) -> Callable[[float, float], int]:
+        """step(t, h): fmi2DoStep(component, t, h, noSetFMUStatePriorToCurrentPoint = true)."""
+        return _stepper(self.raw("fmi2DoStep"), self.instance(), ctypes.c_int(1), ())
 
     def instantiate(self, callbacks) -> None:
         self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
@@ -121,15 +139,19 @@ class Fmi3Adapter(_Adapter):
         """fmi3GetX or fmi3SetX (direction "get" or "set") of value type `kind` on `count`
         scalar values of `buffer` (a ctypes array of C_TYPES[kind]), with its arguments."""
         name = (self.GET if direction == "get" else self.SET)[kind]
-        call = self.function(name)
         if kind == "Boolean":
+            call = self.function(name)
             call = _boolean_get(call) if direction == "get" else _boolean_set(call)
             call.__name__ = name
-        return call, (self.component, vr, count, buffer, count)
+            return call, (self.component, vr, count, buffer, count)
+        size = ctypes.c_size_t(count)
+        return self.raw(name), (self.instance(), vr, size, buffer, size)
 
-    def step_call(self) -> tuple[Callable[..., int], tuple]:
-        """fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, then four results)."""
-        return self.function("fmi3DoStep"), tuple(ctypes.byref(x) for x in self._results)
+    def step_call(self) -> Callable[[float, float], int]:
+        """step(t, h): fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint = true,
+        then the four results, into buffers of the adapter)."""
+        return _stepper(self.raw("fmi3DoStep"), self.instance(), ctypes.c_bool(True),
+                        tuple(ctypes.pointer(x) for x in self._results))
 
     def instantiate(self, callbacks=None) -> None:
         """Instantiate, the FMU's messages going to the sink (`callbacks` is FMI 2's)."""
@@ -147,6 +169,15 @@ class Fmi3Adapter(_Adapter):
 
     def enter_initialization(self) -> None:
         self.fmu.enterInitializationMode(startTime=self.start, stopTime=self.stop)
+
+
+def _stepper(do_step: Callable[..., int], instance: ctypes.c_void_p, no_set, results: tuple) -> Callable[..., int]:
+    """step(t, h) -> status of an argument-type-free doStep(instance, t, h, no_set, *results)."""
+    double = ctypes.c_double
+
+    def step(t: float, h: float) -> int:
+        return do_step(instance, double(t), double(h), no_set, *results)
+    return step
 
 
 def _boolean_get(get: Callable[..., int]) -> Callable[..., int]:

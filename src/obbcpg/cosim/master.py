@@ -109,8 +109,7 @@ class _Slave:
         self.name = name
         self.fmu = fmu
         self.component = None  #: the fmi2Component / fmi3Instance, once instantiated
-        #: doStep and what follows noSetFMUStatePriorToCurrentPoint (FMI 3: its four results)
-        self.do_step, self.step_tail = fmu.step_call()
+        self.do_step = None  #: do_step(t, h) -> status, once instantiated
         self.step_name = f"{fmu.PREFIX}DoStep"
         #: (set function, its arguments, buffer, gather indices or None, name, [bytes last set or None])
         self.sets: list[tuple] = []
@@ -177,6 +176,7 @@ class Master:
             self.slaves[name] = slave
             self._call(slave, "instantiate", lambda: fmu.instantiate(self.callbacks))
             slave.component, slave.state = fmu.component, "instantiated"
+            slave.do_step = fmu.step_call()
             self._call(slave, "setupExperiment", lambda: fmu.setup_experiment(s.start, s.stop))
             for variable, value in inst.parameters:
                 self._call(slave, f"set {variable.name}",
@@ -391,7 +391,7 @@ class Master:
                                 raise _Stepped(name, fn.__name__, status)
                             last[0] = values
                     for slave in slaves:
-                        status = slave.do_step(slave.component, t, h, 1, *slave.step_tail)
+                        status = slave.do_step(t, h)
                         if status > 1:
                             raise _Stepped(slave.name, slave.step_name, status)
                         for fn, args, name in slave.gets:

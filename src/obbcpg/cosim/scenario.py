@@ -226,7 +226,7 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
             raise reader.fail(f"{where}.fmu = {fmu_text!r}: give the FMU file (relative to the scenario's folder)")
         fmu = flavour_fmu((reader.path.parent / fmu_text).resolve(), flavour)
         if not fmu.is_file():
-            flavoured = "" if flavour == "python" else f", its {flavour} flavour"
+            flavoured = "" if flavour == "python" else f", its {flavour} flavour; that needs a C compiler"
             raise reader.fail(f"{where}.fmu = {fmu_text!r}: no such file ({fmu}{flavoured}); run `obbcpg build` first")
         guid, identifier, model_name, variables, fmi_version = read_variables(name, fmu, reader, f"{where}.fmu")
         parameters = spec.get("parameters", {})
