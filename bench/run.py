@@ -135,8 +135,9 @@ def native_whole_runs(natives: dict, ssp: Path, times: dict) -> None:
     flavour, simulate_ssp on FMI 2; FMI 2 and FMI 3 runs equal, simulate_ssp's equal ours."""
     results = {}
     for flavour, scenario in natives.items():
-        results[flavour], _, loop, total = ours(scenario)
+        results[flavour], setup, loop, total = ours(scenario)
         times.setdefault(flavour, []).append(total)
+        times.setdefault(f"{flavour}_setup", []).append(setup)
         times.setdefault(f"{flavour}_loop", []).append(loop)
     t0 = time.perf_counter()
     theirs = simulate_exported(natives["native-fmi2"], ssp)
@@ -220,7 +221,7 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
     if nat is None:
         return lines + ["Not measured: the native FMUs are not built (no C compiler; `obbcpg build` says so)."]
     c, g = cosim, GOALS
-    lines += [f"Each FMU's doStep alone (the binary's doStep through ctypes, h = {native.H} s), us per call, "
+    lines += [f"Each FMU's doStep alone (the binary's doStep as our master calls it, h = {native.H} s), us per call, "
               f"median [min - max] of {repeats}:", "",
               "| FMU | Python | native FMI 2 | native FMI 3 | Python / native FMI 2 |", "|---|---|---|---|---|"]
     for name, flavours in nat["do_step"].items():
@@ -268,8 +269,11 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
               f"without Python's per-call cost (C) would be needed to go much further.",
               f"- simulate_ssp pays the same doSteps but makes one fmpy-wrapped Python call per connector and value "
               f"and step: {fmpy_step:.1f} us per step against our {p2['loop']:.2f} us; that is the ratio's bound.",
-              f"- FMI 3 adds nothing to the Float64 and Int32 calls (nValues and doStep's four results are fixed "
-              f"arguments made once); its whole run differs from FMI 2's by the load and set-up through fmpy."]
+              f"- FMI 3's calls carry nValues and doStep's four result pointers, ctypes objects made once, so its "
+              f"stepping loop costs about FMI 2's ({p3['loop']:.2f} against {p2['loop']:.2f} us per step); set-up "
+              f"(extract, load, instantiate, initialise) takes {fmt(c['native-fmi3_setup'][0])} against "
+              f"{fmt(c['native-fmi2_setup'][0])} (fmpy binds each FMI function through inspect at load: 75 for "
+              f"FMI 3, 44 for FMI 2)."]
     return lines
 
 
