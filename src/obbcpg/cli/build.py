@@ -1,4 +1,4 @@
-"""`obbcpg build [FMU ...] [--flavour python|native|all] [--force]`: build the FMUs of fmu_src/.
+"""`obbcpg build [FMU ...] [--flavour python|native|all] [--cross] [--force]`: build the FMUs of fmu_src/.
 
 Both flavours by default: the Python flavour (pythonfmu) into build/<Name>.fmu, the native
 flavour (C, with the system C compiler: $CC, else cc, gcc or clang) into
@@ -33,7 +33,7 @@ def _command(args: argparse.Namespace) -> int:
         if args.fmus and not names:
             return 0
         try:
-            for made in native.build_native(names, args.force, out_root=dest / "native"):
+            for made in native.build_native(names, args.force, out_root=dest / "native", cross=args.cross):
                 print(f"{'built' if made.rebuilt else 'up to date'} {made.path}")
         except native.NoCompiler as error:
             print(f"obbcpg build: {error}", file=sys.stderr)
@@ -52,4 +52,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="python (pythonfmu), native (C, FMI 2 and FMI 3) or all (default)")
     p.add_argument("--dest", default=str(BUILD), help="output folder (default: build/ of the repository; "
                    "the native flavour goes to its native/)")
+    p.add_argument("--cross", action="store_true", help="native FMUs also with win64 and darwin binaries, "
+                   "cross-compiled by zig (pip install ziglang); they are not run here")
     p.add_argument("--force", action="store_true", help="rebuild even the FMUs that are up to date")

@@ -9,8 +9,10 @@ compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`c/fmi2
     build/native/fmi2/<Name>.fmu   binaries/linux64/<Name>.so
     build/native/fmi3/<Name>.fmu   binaries/x86_64-linux/<Name>.so
 
-The binaries need libc and libm only (no Python). An FMU whose inputs (sources, generated
-files, compiler command) are unchanged is left as it is unless `force`.
+The binaries need libc and libm only (no Python). With `cross`, zig (the PyPI package
+ziglang) also compiles the same sources for win64 and darwin (CROSS); those binaries go
+into the same .fmu but are not run here. An FMU whose inputs (sources, generated files,
+compiler commands) are unchanged is left as it is unless `force`.
 """
 
 from __future__ import annotations
@@ -32,6 +34,10 @@ C_DIR = HERE / "c"
 NATIVE_BUILD = BUILD / "native"
 VERSIONS = (2, 3)
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
+#: Cross-compiled binaries (`cross`): zig target, file suffix, platform folder per FMI version.
+CROSS = (("x86_64-windows-gnu", ".dll", {2: "win64", 3: "x86_64-windows"}),
+         ("x86_64-macos", ".dylib", {2: "darwin64", 3: "x86_64-darwin"}),
+         ("aarch64-macos", ".dylib", {3: "aarch64-darwin"}))
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off", "-Wall", "-Wextra",
           "-Wno-unused-parameter", "-Wno-unused-function", "-Werror=implicit-function-declaration",
           "-D_POSIX_C_SOURCE=200809L")
@@ -110,17 +116,46 @@ def generate(declaration: FmuDeclaration, out: Path, root: Path = REPO) -> dict[
     return written
 
 
-def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output: Path, cc: str,
+def zig() -> list[str] | None:
+    """The command of zig's C compiler (`python -m ziglang cc`), if ziglang is installed."""
+    import importlib.util
+    import sys
+
+    return [sys.executable, "-m", "ziglang", "cc"] if importlib.util.find_spec("ziglang") else None
+
+
+def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output: Path, cc: list[str],
                     root: Path = REPO) -> list[str]:
     size = codegen.cpg_size(declaration, root)
     defines = [f"-DCPG_MAX_NEURONS={size[0]}", f"-DCPG_MAX_EDGES={size[1]}"] if size else []
     includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_DIR}", f"-I{fmi_headers()}"]
-    return [cc, *CFLAGS, *defines, *includes, *map(str, _sources(declaration, version)), "-o", str(output), "-lm"]
+    return [*cc, *CFLAGS, *defines, *includes, *map(str, _sources(declaration, version)), "-o", str(output), "-lm"]
+
+
+def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cross: bool,
+              root: Path) -> list[tuple[list[str], Path, str]]:
+    """(compile command, binary, its path in the .fmu) of every binary of one FMU."""
+    name = declaration.model_name
+    library = gen / f"fmi{version}" / f"{name}.so"
+    out = [(compile_command(declaration, version, gen, library, [cc], root), library,
+            f"binaries/{PLATFORM[version]}/{name}.so")]
+    if cross:
+        zig_cc = zig()
+        if zig_cc is None:
+            raise NoCompiler("cross-compiling needs zig: pip install ziglang")
+        for target, suffix, platforms in CROSS:
+            if version in platforms:
+                binary = gen / f"fmi{version}" / target / f"{name}{suffix}"
+                binary.parent.mkdir(parents=True, exist_ok=True)
+                command = compile_command(declaration, version, gen, binary, [*zig_cc, "-target", target], root)
+                out.append((command, binary, f"binaries/{platforms[version]}/{name}{suffix}"))
+    return out
 
 
 def build_one(folder: Path, version: int, force: bool = False, out_root: Path = NATIVE_BUILD,
-              root: Path = REPO) -> NativeBuild:
-    """Build one native FMU for FMI `version` (2 or 3); NoCompiler if there is none."""
+              root: Path = REPO, cross: bool = False) -> NativeBuild:
+    """Build one native FMU for FMI `version` (2 or 3), with `cross` its win64 and darwin
+    binaries too; NoCompiler if there is no compiler (or no zig for `cross`)."""
     cc = compiler()
     if cc is None:
         wanted = f"CC = {os.environ['CC']!r} is not on PATH" if os.environ.get("CC") else \
@@ -131,31 +166,33 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
     gen = out_root / "gen" / name
     generated = generate(declaration, gen, root)
     fmu = out_root / f"fmi{version}" / f"{name}.fmu"
-    library = gen / f"fmi{version}" / f"{name}.so"
-    command = compile_command(declaration, version, gen, library, cc, root)
-    digest = hashlib.sha256(" ".join(command).encode())
+    binaries = _commands(declaration, version, gen, cc, cross, root)
+    digest = hashlib.sha256("\n".join(" ".join(command) for command, _, _ in binaries).encode())
     for path in _dependencies(declaration, root) + list(generated.values()):
         digest.update(path.read_bytes())
     fingerprint = digest.hexdigest()
     stamp = out_root / f"fmi{version}" / f"{name}.fingerprint"
     if not force and fmu.exists() and stamp.exists() and stamp.read_text() == fingerprint:
         return NativeBuild(name, version, fmu, False)
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        raise CompileError(f"{name} (FMI {version}.0): the C compiler failed:\n{result.stderr.strip()}")
+    for command, binary, _ in binaries:
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise CompileError(f"{name} (FMI {version}.0, {binary.name}): the C compiler failed:\n"
+                               f"{(result.stderr or result.stdout).strip()}")
     fmu.parent.mkdir(parents=True, exist_ok=True)
     partial = fmu.with_suffix(".fmu.part")
     with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.write(generated[f"fmi{version}/modelDescription.xml"], "modelDescription.xml")
-        archive.write(library, f"binaries/{PLATFORM[version]}/{name}.so")
+        for _, binary, where in binaries:
+            archive.write(binary, where)
     partial.replace(fmu)
     stamp.write_text(fingerprint)
     return NativeBuild(name, version, fmu, True)
 
 
 def build_native(names: list[str] | None = None, force: bool = False, versions=VERSIONS,
-                 out_root: Path = NATIVE_BUILD, root: Path = REPO) -> list[NativeBuild]:
-    """Build every native FMU (or those named) for FMI 2.0 and 3.0."""
+                 out_root: Path = NATIVE_BUILD, root: Path = REPO, cross: bool = False) -> list[NativeBuild]:
+    """Build every native FMU (or those named) for FMI 2.0 and 3.0 (`cross`: see build_one)."""
     folders = native_folders(root)
     if names:
         known = {f.name: f for f in folders}
@@ -163,7 +200,7 @@ def build_native(names: list[str] | None = None, force: bool = False, versions=V
         if unknown:
             raise ValueError(f"no native FMU {unknown[0]!r} (native: {', '.join(known)})")
         folders = [known[n] for n in names]
-    return [build_one(folder, version, force, out_root, root) for folder in folders for version in versions]
+    return [build_one(folder, version, force, out_root, root, cross) for folder in folders for version in versions]
 
 
 def native_fmu(name: str, version: int, out_root: Path = NATIVE_BUILD) -> Path:
