@@ -13,7 +13,10 @@ that the load of a shared machine falls on all of them alike):
    log-log least-squares growth exponent.
 4. one co-simulation step taken apart: each FMU's doStep, the get/set calls, the master's own
    work, the model cores' share (bench/stepprofile.py).
-5. the native flavour (bench/native.py): each FMU's doStep native (FMI 2, FMI 3) against
+5. libcosim (libcosimpy's C++ master) on the same .ssp and FMUs against our runner with the
+   same semantics (Jacobi with initial exchange), one run each (load, step, record); traces
+   checked identical.
+6. the native flavour (bench/native.py): each FMU's doStep native (FMI 2, FMI 3) against
    Python; hexapod_transitions with our master on native FMI 2 and FMI 3 FMUs (interleaved
    with benchmark 1's runs on the Python FMUs) and with simulate_ssp on the same native FMI 2
    FMUs (traces checked identical); the native step taken apart as in 4.
@@ -147,6 +150,31 @@ def native_whole_runs(natives: dict, ssp: Path, times: dict) -> None:
         raise CheckFailed("the native FMI 3 run differs from the native FMI 2 run")
 
 
+# -- 5: libcosim --------------------------------------------------------------------------
+def libcosim_vs_ours(scenario, folder: Path) -> dict:
+    """One run each: libcosim from the exported .ssp (in a subprocess, timing its run() alone)
+    and our runner, Jacobi with initial exchange; traces checked identical."""
+    ssp = export_ssp(scenario, folder / f"{scenario.name}_libcosim.ssp")
+    out = folder / "libcosim.csv"
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cosim.libcosim", str(scenario.path), str(out), "--ssp",
+                           str(ssp), "--seconds"], capture_output=True, text=True)
+    if not out.is_file():
+        raise CheckFailed(f"libcosim: {done.stderr.strip()[-500:]}")
+    theirs = float(done.stdout.split("libcosim run:")[1].split()[0])
+    t0 = time.perf_counter()
+    with Master(scenario, "jacobi", True, log=None) as master:
+        result = master.run()
+    mine = time.perf_counter() - t0
+    lines = out.read_text().splitlines()
+    names = lines[0].split(",")[1:]
+    values = np.array([line.split(",")[1:] for line in lines[1:]], dtype=float)
+    outputs = [name for name in names if scenario.variable(name).causality == "output"]  # inputs: seen at other moments
+    for name in outputs:
+        if not np.array_equal(values[:, names.index(name)], result.column(name)):
+            raise CheckFailed(f"libcosim differs from our Jacobi runner in {name}")
+    return {"libcosim": theirs, "ours": mine, "ratio": theirs / mine, "signals": len(outputs)}
+
+
 # -- 3: network scaling ----------------------------------------------------------------------
 def per_update(legs: int, updates: int, repeats: int) -> tuple[float, float, float]:
     """Seconds per FastCpg.step() on the ring network of `legs` legs (median, min, max over repeats)."""
@@ -217,7 +245,7 @@ def us(seconds: float) -> str:
 
 def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
     """Section 5: the native flavour against the Python flavour."""
-    lines = ["", "## 5. The native flavour (C; FMI 2 and FMI 3) against the Python flavour", ""]
+    lines = ["", "## 6. The native flavour (C; FMI 2 and FMI 3) against the Python flavour", ""]
     if nat is None:
         return lines + ["Not measured: the native FMUs are not built (no C compiler; `obbcpg build` says so)."]
     c, g = cosim, GOALS
@@ -277,7 +305,7 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
     return lines
 
 
-def report(args, info, cosim, scale, prof, nat=None) -> str:
+def report(args, info, cosim, scale, prof, lc, nat=None) -> str:
     c, g = cosim, GOALS
     ssp_ratio = c["fmpy"][0] / c["ours"][0]
     mono_ratio = c["ours"][0] / c["mono"][0]
@@ -348,6 +376,22 @@ def report(args, info, cosim, scale, prof, nat=None) -> str:
               f"{p['mono']:.1f} us: co-simulation / monolithic cannot go below about "
               f"{(p['mono'] + floor) / p['mono']:.2f}x with these FMUs, and the values' own transfer, the FMU "
               f"wrappers and the master come on top."]
+    steps = c["steps"]
+    lines += ["", "## 5. libcosim, the same .ssp and FMUs, one run each", "",
+              "| master | whole run (load, step, record) |", "|---|---|",
+              f"| libcosim {version('libcosimpy')} (C++ fixed-step master, from the .ssp) | {fmt(lc['libcosim'])} |",
+              f"| our runner, Jacobi with initial exchange (libcosim's semantics) | {fmt(lc['ours'])} |",
+              f"| **libcosim / ours** (identical outputs, {lc['signals']} signals) | **{lc['ratio']:.2f}x** |", "",
+              f"Goal: ours at least as fast as libcosim: {'met' if lc['ratio'] >= 1 else 'not met'}.", "",
+              "What bounds it: per step (whole run / steps, loading included) libcosim takes "
+              f"{1e6 * lc['libcosim'] / steps:.0f} us, ours {1e6 * lc['ours'] / steps:.0f} us, and "
+              f"{shared:.1f} us of each are the same FMUs' doSteps. So libcosim's own work is about "
+              f"{1e6 * lc['libcosim'] / steps - shared:.0f} us per step, ours "
+              f"{1e6 * lc['ours'] / steps - shared:.0f} us. Not taken apart here: libcosim steps each FMU on "
+              f"a worker thread (every call into a Python FMU then takes the GIL from a thread without a "
+              f"Python thread state) and gets and sets values per FMU and per variable type (calls not "
+              f"counted here; ours: {ncalls} per step in all). With Python FMUs the doSteps bound any master's gain: "
+              f"none could run this scenario faster than {shared:.0f} us per step."]
     lines += native_report(cosim, nat, args.repeats)
     return "\n".join(lines) + "\n"
 
@@ -381,6 +425,7 @@ def main(argv=None) -> int:
             scale = network_scaling([4, 6, 8] if args.smoke else [6, 60, 600], 20 if args.smoke else 2000,
                                     args.repeats)
             prof = step_profile(scenario, cosim)
+            lc = libcosim_vs_ours(scenario, Path(folder))
             nat = None if natives is None else {
                 "do_step": native.do_step_costs(args.fmus, 200 if args.smoke else 20000, args.repeats),
                 "profile": {f: call_profile(s, cosim[f"{f}_loop"][0], 200 if args.smoke else 20000)
@@ -388,7 +433,7 @@ def main(argv=None) -> int:
         except CheckFailed as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
             return 1
-    text = report(args, info, cosim, scale, prof, nat)
+    text = report(args, info, cosim, scale, prof, lc, nat)
     print(text, end="")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -22,7 +22,7 @@ ALLOWED = {
 }
 #: Outside packages a layer may import; the standard library is always allowed. fmi takes
 #: fmpy only for the FMI headers it ships (fmi/native/build.py compiles against them).
-EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy"},
+EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
             "cli": set()}
 

@@ -42,7 +42,8 @@ def test_committed_refs_equal_what_refs_regenerates(fmus, tmp_path, capsys):
             continue
         header, new = read(ours)
         old_header, old = read(theirs)
-        kinds = signal_kinds(COMMITTED_SCENARIOS / name.replace("_ref.csv", ".toml"))
+        scenario = max((n for n in NAMES if name.startswith(f"{n}_")), key=len)
+        kinds = signal_kinds(COMMITTED_SCENARIOS / f"{scenario}.toml")
         assert header == old_header and new.shape == old.shape, name
         assert np.array_equal(new[:, 0], old[:, 0]), name
         for c, signal in enumerate(header[1:], start=1):
@@ -73,7 +74,7 @@ def test_paper_values_in_the_references():
     _, m_i = column(SCENARIOS / "paper_fig3_ref.csv", "obb.M_i")
     _, m_j = column(SCENARIOS / "paper_fig3_ref.csv", "obb.M_j")
     assert m_i[t == 42] == 0.24 and m_j[t == 42] == 0.76
-    assert (SCENARIOS / "paper_fig3_in.csv").read_text() == "time,obb.dr_j,obb.s_j\n0.0,0,0\n40.0,0,0\n40.0,-9,1\n120.0,-9,1\n"
+    assert (SCENARIOS / "paper_fig3_in.csv").read_text() == "time,dr_j,s_j\n0.0,0,0\n40.0,0,0\n40.0,-9,1\n120.0,-9,1\n"
     assert not (SCENARIOS / "paper_fig2a_in.csv").exists()  # no schedule, no input file
 
 

@@ -14,7 +14,8 @@ contract (docs/design.md "Timing", docs/scenarios.md "The master"):
 - a schedule entry at t_p is in force for the step starting at t_p, so for the updates
   k with t_p < k * update_period; the updates of one step use the inputs in force at its
   start;
-- the CPG's outputs are held over each step: with Gauss-Seidel the legs' step from t_n
+- the CPG's outputs are held over each step (written for each semantics of
+  crosscheck.SEMANTICS when the scenario has connections): with Gauss-Seidel the legs' step from t_n
   gets the outputs at t_n+1 (update K(n+1)), with Jacobi those at t_n (update K(n)), or,
   without the initial exchange, the inputs' start values for the first step.
 """
@@ -22,6 +23,7 @@ contract (docs/design.md "Timing", docs/scenarios.md "The master"):
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -128,18 +130,14 @@ def _network_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclara
     return K, out
 
 
-def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
-                  cpgs: dict) -> list[dict[str, float]]:
-    """The leg model: its outputs at every communication point, stepped by hand with the
-    commands the master would pass (module docstring)."""
-    params = load_leg_params(REPO / declaration.leg_parameters)
-    overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
-    model = LegModel(params.replace(**overrides) if overrides else params)
+def _leg_commands(scenario: Scenario, inst: Instance, cpgs: dict) -> list[dict[str, float]]:
+    """The commands the leg model gets for each communication step, as the master passes
+    them (module docstring): connected ones from the CPG, the others as scheduled."""
     connected = {c.target.name: c.source for c in scenario.connections if c.target.instance == inst.name}
     starts = {v.name: inst.start_value(v) for v in inst.inputs()}
     schedule = InputSchedule(scenario)
     seidel = scenario.algorithm == "gauss-seidel"
-    out = [model.outputs()]
+    out = []
     for n in range(scenario.steps):
         held = schedule.inputs_of(inst.name, n)
         commands = {}
@@ -152,6 +150,19 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
                 commands[name] = float(values[source.name][K[n + 1] if seidel else K[n]])
             else:
                 commands[name] = float(starts[name])  # Jacobi without the initial exchange
+        out.append(commands)
+    return out
+
+
+def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
+                  cpgs: dict) -> list[dict[str, float]]:
+    """The leg model: its outputs at every communication point, stepped by hand with the
+    commands the master would pass."""
+    params = load_leg_params(REPO / declaration.leg_parameters)
+    overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
+    model = LegModel(params.replace(**overrides) if overrides else params)
+    out = [model.outputs()]
+    for n, commands in enumerate(_leg_commands(scenario, inst, cpgs)):
         model.step(scenario.time(n), scenario.step, commands)
         out.append(model.outputs())
     return out
@@ -180,17 +191,25 @@ def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
     return found
 
 
+def _cpg_outputs(scenario: Scenario, declarations: dict[str, FmuDeclaration]) -> dict:
+    """Instance -> (K per point, outputs per update) of every CPG instance."""
+    return {name: _CPGS[declarations[name].kind](scenario, inst, declarations[name])
+            for name, inst in scenario.instances.items() if declarations[name].kind in _CPGS}
+
+
+def leg_commands(scenario: Scenario, legs: str) -> list[dict[str, float]]:
+    """The commands (flexor_*, extensor_*) leg instance `legs` gets in each communication step
+    of the scenario, by the independent path and the scenario's master semantics."""
+    declarations = _declarations(scenario)
+    return _leg_commands(scenario, scenario.instances[legs], _cpg_outputs(scenario, declarations))
+
+
 def reference_table(scenario: Scenario) -> Table:
     """Every reference signal the scenario records, at every recorded point (start included)."""
     declarations = _declarations(scenario)
-    cpgs, legs = {}, {}
-    for name, inst in scenario.instances.items():
-        declaration = declarations[name]
-        if declaration.kind in _CPGS:
-            cpgs[name] = _CPGS[declaration.kind](scenario, inst, declaration)
-    for name, inst in scenario.instances.items():
-        if declarations[name].kind == "legs":
-            legs[name] = _legs_outputs(scenario, inst, declarations[name], cpgs)
+    cpgs = _cpg_outputs(scenario, declarations)
+    legs = {name: _legs_outputs(scenario, inst, declarations[name], cpgs)
+            for name, inst in scenario.instances.items() if declarations[name].kind == "legs"}
     recorded = {v.path for v in scenario.record}
     points = np.arange(scenario.rows) * scenario.record_every
     names, columns = [], []
@@ -249,18 +268,32 @@ def input_table(scenario: Scenario) -> Table | None:
 
 
 def write_references(scenario: Scenario, folder: str | Path | None = None) -> list[Path]:
-    """Write NAME_ref.csv, NAME_ref.opt and (with a schedule) NAME_in.csv beside the scenario
-    or into `folder`; return the paths written."""
+    """Write NAME_ref.csv (the scenario's own semantics), with connections the references
+    of the other semantics (NAME_<tag>_ref.csv), NAME_ref.opt and (with a schedule)
+    NAME_in.csv beside the scenario or into `folder`; return the paths written or removed."""
     files = Files.beside(scenario.path, folder)
     kinds = crosscheck.signal_kinds(scenario.path)
-    table = decimate(reference_table(scenario), kinds)
-    written = [crosscheck.write_table(table, files.ref, kinds)]
+    own = crosscheck.semantics_of(scenario.algorithm, scenario.initial_exchange)
+    written = []
+    for semantics in crosscheck.SEMANTICS:
+        path = files.ref_for(semantics, own)
+        if semantics == own or scenario.connections:
+            coupled = replace(scenario, algorithm=semantics.algorithm, initial_exchange=semantics.initial_exchange)
+            written.append(crosscheck.write_table(decimate(reference_table(coupled), kinds), path, kinds))
+        elif path.exists():  # connections removed from the scenario
+            path.unlink()
+            written.append(path)
     options = Options(scenario.start, scenario.stop, scenario.step, crosscheck.REL_TOL, crosscheck.ABS_TOL,
                       crosscheck.RANGE_TOL, crosscheck.TIME_TOL)
     written.append(crosscheck.write_options(options, files.opt))
     inputs = input_table(scenario)
     if inputs is not None:
-        written.append(crosscheck.write_table(inputs, files.inputs, input_kinds(scenario)))
+        if len(scenario.instances) == 1:  # the file a tool feeds to the one FMU: its variables' names
+            inputs = Table(tuple(n.partition(".")[2] for n in inputs.names), inputs.time, inputs.values, inputs.source)
+            kinds_in = {n.partition(".")[2]: k for n, k in input_kinds(scenario).items()}
+        else:
+            kinds_in = input_kinds(scenario)
+        written.append(crosscheck.write_table(inputs, files.inputs, kinds_in))
     elif files.inputs.exists():
         files.inputs.unlink()  # a schedule removed from the scenario
         written.append(files.inputs)
