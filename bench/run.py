@@ -297,8 +297,9 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
               f"without Python's per-call cost (C) would be needed to go much further.",
               f"- simulate_ssp pays the same doSteps but makes one fmpy-wrapped Python call per connector and value "
               f"and step: {fmpy_step:.1f} us per step against our {p2['loop']:.2f} us; that is the ratio's bound.",
-              f"- FMI 3's calls carry nValues and doStep's four result pointers, ctypes objects made once, so its "
-              f"stepping loop costs about FMI 2's ({p3['loop']:.2f} against {p2['loop']:.2f} us per step); set-up "
+              f"- FMI 3 makes the same calls as FMI 2, each get and set with one argument more (nValues) and doStep "
+              f"with four more (its result pointers), all ctypes objects made once; its stepping loop took "
+              f"{p3['loop']:.2f} us per step against FMI 2's {p2['loop']:.2f}, and its set-up "
               f"(extract, load, instantiate, initialise) takes {fmt(c['native-fmi3_setup'][0])} against "
               f"{fmt(c['native-fmi2_setup'][0])} (fmpy binds each FMI function through inspect at load: 75 for "
               f"FMI 3, 44 for FMI 2)."]

@@ -28,9 +28,8 @@ C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c
 class _Adapter:
     """What both FMI versions share: the binary's functions, terminate, free."""
 
-    PREFIX = ""
-    GET: dict[str, str] = {}
-    SET: dict[str, str] = {}
+    PREFIX = ""  #: fmi2 or fmi3, of the binary's function names
+    REAL = INTEGER = ""  #: the names of fmpy's setters of a Real and an Integer start value
 
     def function(self, name: str) -> Callable[..., int]:
         """The binary's FMI function `name` (fmpy has set its argument and result types)."""
@@ -45,6 +44,7 @@ class _Adapter:
         return function
 
     def instance(self) -> ctypes.c_void_p:
+        """The instantiated component as the raw functions take it."""
         return ctypes.c_void_p(self.component)
 
     def terminate(self) -> None:
