@@ -16,7 +16,10 @@ that the load of a shared machine falls on all of them alike):
 5. libcosim (libcosimpy's C++ master) on the same .ssp and FMUs against our runner with the
    same semantics (Jacobi with initial exchange), one run each (load, step, record); traces
    checked identical.
-6. the native flavour (bench/native.py): each FMU's doStep native (FMI 2, FMI 3) against
+6. sweep throughput: runs per second on 1 and 2 Dask worker processes and the overhead per
+   run against a plain loop over the same runs (bench/sweep.py; measured once); rows
+   checked identical.
+7. the native flavour (bench/native.py): each FMU's doStep native (FMI 2, FMI 3) against
    Python; hexapod_transitions with our master on native FMI 2 and FMI 3 FMUs (interleaved
    with benchmark 1's runs on the Python FMUs) and with simulate_ssp on the same native FMI 2
    FMUs (traces checked identical); the native step taken apart as in 4.
@@ -47,6 +50,7 @@ import monolithic  # noqa: E402
 import native  # noqa: E402
 import scaling  # noqa: E402
 import stepprofile  # noqa: E402
+import sweep as sweepbench  # noqa: E402
 from obbcpg.core.fast import FastCpg  # noqa: E402
 from obbcpg.cosim.master import Master  # noqa: E402
 from obbcpg.cosim.scenario import load_scenario  # noqa: E402
@@ -244,8 +248,8 @@ def us(seconds: float) -> str:
 
 
 def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
-    """Section 5: the native flavour against the Python flavour."""
-    lines = ["", "## 6. The native flavour (C; FMI 2 and FMI 3) against the Python flavour", ""]
+    """Section 7: the native flavour against the Python flavour."""
+    lines = ["", "## 7. The native flavour (C; FMI 2 and FMI 3) against the Python flavour", ""]
     if nat is None:
         return lines + ["Not measured: the native FMUs are not built (no C compiler; `obbcpg build` says so)."]
     c, g = cosim, GOALS
@@ -306,7 +310,7 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
     return lines
 
 
-def report(args, info, cosim, scale, prof, lc, nat=None) -> str:
+def report(args, info, cosim, scale, prof, lc, sweep, nat=None) -> str:
     c, g = cosim, GOALS
     ssp_ratio = c["fmpy"][0] / c["ours"][0]
     mono_ratio = c["ours"][0] / c["mono"][0]
@@ -341,6 +345,7 @@ def report(args, info, cosim, scale, prof, lc, nat=None) -> str:
     e = scale["exponent"]
     lines.append(f"| 3. **growth exponent** (log-log fit over N = {', '.join(map(str, scale['rows']))}) | "
                  f"**{e:.2f}** | <= {g['exponent']} | {'yes' if e <= g['exponent'] else 'no'} |")
+    lines += sweepbench.report_lines(sweep)
     p = prof
     _, legs = monolithic.instances(args.scenario)
     legs_extra = p["calls"][f"{legs} doStep"] - p["core"]["legs"] - p["core"]["record"]
@@ -427,14 +432,15 @@ def main(argv=None) -> int:
                                     args.repeats)
             prof = step_profile(scenario, cosim)
             lc = libcosim_vs_ours(scenario, Path(folder))
+            sweep = sweepbench.measure(Path(folder), args.fmus, args.smoke)
             nat = None if natives is None else {
                 "do_step": native.do_step_costs(args.fmus, 200 if args.smoke else 20000, args.repeats),
                 "profile": {f: call_profile(s, cosim[f"{f}_loop"][0], 200 if args.smoke else 20000)
                             for f, s in natives.items()}}
-        except CheckFailed as failure:
+        except (CheckFailed, sweepbench.RowsDiffer) as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
             return 1
-    text = report(args, info, cosim, scale, prof, lc, nat)
+    text = report(args, info, cosim, scale, prof, lc, sweep, nat)
     print(text, end="")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -18,13 +18,14 @@ ALLOWED = {
     "conformance": {"core", "fmi", "cosim"},
     "analysis": {"core", "fmi", "cosim"},
     "plot": {"core", "analysis", "cosim"},
-    "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot"},
+    "sweep": {"core", "fmi", "cosim", "conformance", "analysis"},
+    "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot", "sweep"},
 }
 #: Outside packages a layer may import; the standard library is always allowed. fmi takes
 #: fmpy only for the FMI headers it ships (fmi/native/build.py compiles against them).
 EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
-            "cli": set()}
+            "sweep": {"numpy", "fmpy", "distributed"}, "cli": set()}
 
 
 def imports(path: Path) -> list[tuple[str, int]]:

@@ -11,6 +11,7 @@ Layers, each importing only those listed before it (docs/design.md):
 - `conformance`: Cross-Check files, the independent reference generator (one trace per
   coupling semantics), the per-FMU Cross-Check sets, the checker.
 - `analysis`: gait metrics, the SMER link, walking, the comparison with the paper.
+- `sweep`: sweep files, one run's row, the resumable results table, Dask execution.
 - `plot`: pictures (matplotlib, imported only when a picture is drawn).
 - `cli`: one module per command.
 """
