@@ -16,13 +16,16 @@ import hashlib
 import logging
 import math
 import os
+import signal
 import tempfile
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from distributed import Client, LocalCluster, WorkerPlugin, as_completed
+from distributed import Client, LocalCluster, WorkerPlugin, wait
 
 from .runner import SEGMENT_FIELDS, names_for, run_batch, segment_labels
 from .spec import Sweep
@@ -107,6 +110,40 @@ def _failed_rows(sweep: Sweep, batch: list, error: str) -> list[list[Any]]:
     return [[n] + sweep.cells(values) + blank + ["", "failed", error] for n, values in batch]
 
 
+#: Seconds between two looks at a pending Ctrl-C while the cluster computes.
+POLL = 0.25
+
+
+@contextmanager
+def _interrupts_noted():
+    """Ctrl-C and SIGTERM only noted (yields a list that becomes non-empty): raised inside
+    distributed's waiting they make its event loop log tracebacks."""
+    noted: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield noted
+        return
+    previous = {s: signal.signal(s, lambda signum, frame: noted.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield noted
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+@contextmanager
+def _quiet_logs():
+    """distributed's and tornado's loggers silent for the block."""
+    loggers = [logging.getLogger(name) for name in ("distributed", "tornado", "asyncio")]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
+
+
 def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, workers: int | None = None,
             batch: int | None = None, progress: Progress | None = None,
             on_rows: Callable[[Client, list], None] | None = None) -> Outcome:
@@ -138,25 +175,36 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
         size = batch or batch_size(len(todo), count)
         futures = [client.submit(_remote_batch, plugin, b, pure=False) for b in _batches(todo, size)]
         batch_of = dict(zip((f.key for f in futures), _batches(todo, size)))
-        for future in as_completed(futures):
-            try:
-                rows = future.result()
-            except Exception as error:  # a batch that Dask could not run: its runs are failed rows
-                rows = _failed_rows(sweep, batch_of[future.key], " ".join(f"{type(error).__name__}: {error}".split()))
-            future.release()
-            table.append(rows)
-            done += len(rows)
-            failed += sum(row[-2] == "failed" for row in rows)
-            if progress is not None:
-                progress(done, len(todo), time.perf_counter() - t0)
-            if on_rows is not None:
-                on_rows(client, rows)
+        pending = set(futures)
+        with _interrupts_noted() as interrupted:
+            while pending:
+                if interrupted:
+                    raise KeyboardInterrupt
+                try:
+                    finished, pending = wait(pending, timeout=POLL, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    continue
+                for future in finished:
+                    try:
+                        rows = future.result()
+                    except Exception as error:  # a batch that Dask could not run: its runs are failed rows
+                        rows = _failed_rows(sweep, batch_of[future.key],
+                                            " ".join(f"{type(error).__name__}: {error}".split()))
+                    future.release()
+                    table.append(rows)
+                    done += len(rows)
+                    failed += sum(row[-2] == "failed" for row in rows)
+                    if progress is not None:
+                        progress(done, len(todo), time.perf_counter() - t0)
+                    if on_rows is not None:
+                        on_rows(client, rows)
         return Outcome(done, len(runs) - len(todo), failed, count, time.perf_counter() - t0, startup)
     finally:
-        client.cancel(futures)
-        client.close(timeout=TIMEOUT)
-        if cluster is not None:
-            cluster.close(timeout=TIMEOUT)
+        with _quiet_logs():  # tearing down after Ctrl-C makes distributed log tracebacks: noise here
+            client.cancel(futures)
+            client.close(timeout=TIMEOUT)
+            if cluster is not None:
+                cluster.close(timeout=TIMEOUT)
 
 
 def execute_serial(sweep: Sweep, table: ResultsTable, batch: int = 1) -> Outcome:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import signal
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -57,16 +58,21 @@ class ResultsTable:
             self.done.add(number)
 
     def append(self, rows: Sequence[Sequence[Any]]) -> None:
-        """Write rows and fsync them, so a crash after this call loses none of them."""
+        """Write rows and fsync them, so a crash after this call loses none of them. Ctrl-C and
+        SIGTERM wait until the rows are on disk: a row is counted done only once it is."""
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         for row in rows:
             writer.writerow([_text(x) for x in row])
-            self.done.add(int(row[0]))
-        with self.path.open("a", newline="") as out:
-            out.write(buffer.getvalue())
-            out.flush()
-            os.fsync(out.fileno())
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            with self.path.open("a", newline="") as out:
+                out.write(buffer.getvalue())
+                out.flush()
+                os.fsync(out.fileno())
+            self.done.update(int(row[0]) for row in rows)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 def read_rows(path: str | Path) -> list[dict[str, str]]:
