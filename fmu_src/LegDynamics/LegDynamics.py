@@ -8,8 +8,6 @@ from obbcpg.core import legs
 from obbcpg.core.legs import COMMANDS, UNITS
 from obbcpg.fmi import pythonfmu2
 
-pythonfmu2.hold_script_globals(globals())
-
 
 class LegDynamics(pythonfmu2.PythonFmu2Slave):
     """Flexor/extensor commands in [0, 1] -> hip angles, foot contacts, body speed and distance."""

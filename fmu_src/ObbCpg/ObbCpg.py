@@ -3,8 +3,6 @@
 from obbcpg.core import fast, params, topology
 from obbcpg.fmi import pythonfmu2, slave
 
-pythonfmu2.hold_script_globals(globals())
-
 
 class ObbCpg(slave.CpgSlave, pythonfmu2.PythonFmu2Slave):
     """Two coupled discrete-time neurons i, j; a transition adds dr to r while s is true."""

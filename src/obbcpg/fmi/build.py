@@ -34,6 +34,51 @@ RUNTIME_REQUIREMENTS = ("numpy>=2.0",)
 FINGERPRINT = "obbcpg_fingerprint.txt"
 
 _IMPORT = re.compile(r"^(\s*)(from|import) obbcpg\b", re.MULTILINE)
+#: Bundled with every FMU whatever its script imports (the entry module uses it).
+FIXES = Path("fmi") / "pythonfmu_fixes.py"
+
+#: Appended to the model module: the class pythonfmu is given. pythonfmu 0.7.0 keeps, at every
+#: fmi2Instantiate, a list of the __mro__ of each class it finds and the repr of every class in
+#: it (findClass in PySlaveInstance.cpp; about 180 bytes per class): this one has four (itself,
+#: Fmi2Slave, ABC, object) where a model class has six or more. Calling it makes the model's
+#: instance (type.__call__ returns what __new__ gives; pythonfmu asks for nothing more).
+HANDLE_CLASS = '''
+
+from pythonfmu import Fmi2Slave as _Fmi2Slave
+
+
+class {name}Handle(_Fmi2Slave):
+    """What pythonfmu instantiates; it gives a {name} (obbcpg build, see fmi.build.HANDLE_CLASS)."""
+
+    def __new__(cls, **kwargs):
+        return {name}(**kwargs)
+
+    def do_step(self, current_time, step_size):  # never called: the instances are {name}s
+        raise NotImplementedError
+'''
+
+#: The module pythonfmu loads (resources/<name>.py, named in slavemodule.txt). pythonfmu 0.7.0
+#: executes this file again at every fmi2Instantiate (findClass in PySlaveInstance.cpp) and
+#: keeps the classes it finds there: a class defined here would be created anew and kept at
+#: every instantiate (~9 KiB for ObbCpg). So it only imports; the script is the model module.
+#: findClass also releases one reference to the globals it ran in (PyModule_GetDict's borrowed
+#: one) per instantiate: `hold_globals` takes one per run, first, so that a run that fails
+#: takes it too. See pythonfmu_fixes for the rest.
+ENTRY_MODULE = '''"""{name}.fmu: pythonfmu's entry module (written by obbcpg build; the model is {model}.py)."""
+from {package}.fmi.pythonfmu_fixes import (check_requirements, drop_repeated_path, hold_globals, import_error,
+                                            release_state_at_exit)
+hold_globals(globals())
+release_state_at_exit(__file__, "{name}")
+drop_repeated_path(__file__)
+check_requirements("{name}")
+try:
+    from {model} import {name}Handle  # noqa: F401
+except ImportError as error:
+    raise ImportError(import_error("{name}", error)) from None
+# pythonfmu takes the class by name from sys.modules["{name}"], which is not always this module
+# (a test that imported fmu_src/{name}/{name}.py as "{name}", say); globals() is that module's.
+globals()["{name}Handle"] = {name}Handle
+'''
 
 
 def _module_file(dotted: str) -> Path:
@@ -101,6 +146,7 @@ def fingerprint(declaration: FmuDeclaration, modules: list[Path], repo: Path) ->
     import pythonfmu
 
     digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\0{RUNTIME_REQUIREMENTS}\0".encode())
+    digest.update(f"{ENTRY_MODULE}\0{HANDLE_CLASS}\0".encode())  # the generated modules' templates
     for name, path in _sources(declaration, modules, repo):
         digest.update(name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()
@@ -145,7 +191,7 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force:
     script = declaration.folder / f"{name}.py"
     if not script.is_file():
         raise ValueError(f"{name}: script {script} not found")
-    modules = core_modules(script)
+    modules = sorted({*core_modules(script), FIXES})
     package = vendor_name(modules)
     stamp = fingerprint(declaration, modules, repo)
     target = dest / f"{name}.fmu"
@@ -157,11 +203,14 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force:
             copy = work / package / module
             copy.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(PACKAGE / module, copy)
+        source = _IMPORT.sub(rf"\1\2 {package}", script.read_text())
+        model = f"_{name.lower()}_model_{hashlib.sha256(source.encode()).hexdigest()[:12]}"
+        (work / f"{model}.py").write_text(source + HANDLE_CLASS.format(name=name))
         staged = work / script.name
-        staged.write_text(_IMPORT.sub(rf"\1\2 {package}", script.read_text()))
+        staged.write_text(ENTRY_MODULE.format(name=name, model=model, package=package))
         (work / "requirements.txt").write_text("\n".join(RUNTIME_REQUIREMENTS) + "\n")
         (work / FINGERPRINT).write_text(stamp + "\n")
-        project = [work / package, work / "requirements.txt", work / FINGERPRINT,
+        project = [work / package, work / f"{model}.py", work / "requirements.txt", work / FINGERPRINT,
                    *stage_resources(declaration, work, repo)]
         dest.mkdir(parents=True, exist_ok=True)
         return Path(FmuBuilder.build_FMU(

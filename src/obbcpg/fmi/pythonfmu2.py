@@ -5,14 +5,16 @@ modelDescription.xml), maps FMI 2 calls onto the slave (setupExperiment,
 exitInitializationMode, doStep), serves get/set through lookups made once, and extends
 the FMU state with the model's internal state.
 
-pythonfmu 0.7.0 turns a Python exception into a C++ one that skips releasing the GIL
-state, and the host process crashes later. So no exception leaves these methods: errors
-are logged and refused through the status doStep returns.
+No exception may leave these methods: after one, pythonfmu 0.7.0's handle_py_exception
+calls cleanPyObject, which Py_DECREFs the instance, the class and the log queue
+(pInstance_, pClass_, pMessages_) without setting them to NULL, and fmi2FreeInstance
+releases them again -- freed memory, a crash of the host later. So errors are logged and
+refused through the status doStep returns. (Only the module import at fmi2Instantiate may
+fail by raising: fmi2Instantiate then returns NULL; see pythonfmu_fixes.)
 """
 
 from __future__ import annotations
 
-import ctypes
 from operator import attrgetter
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
@@ -27,19 +29,6 @@ _KINDS = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input, "output": Fmi2Causality.output}
 _VARIABILITY = {"fixed": Fmi2Variability.fixed, "discrete": Fmi2Variability.discrete,
                 "continuous": Fmi2Variability.continuous}
-
-
-def hold_script_globals(namespace: dict) -> None:
-    """Give the FMU script's globals the reference that pythonfmu takes from them.
-
-    To find the slave class, pythonfmu 0.7.0 executes the script in its module's globals on
-    every fmi2Instantiate, then Py_DECREFs that globals dict -- a borrowed reference
-    (PyModule_GetDict). Without one reference more per execution the dict is freed while
-    the module still uses it: corrupt memory, a crash at the next instantiation or at exit.
-    A script calls this once at top level, so every execution adds back the reference its
-    instantiation takes.
-    """
-    ctypes.pythonapi.Py_IncRef(ctypes.py_object(namespace))
 
 
 class PythonFmu2Slave(Slave, Fmi2Slave):
