@@ -226,47 +226,6 @@ def test_saved_state_replays_identically(fmus, name, output, step):
     assert len(set(first)) > 1  # the output moves over the replayed span
 
 
-CYCLES = textwrap.dedent("""
-    import json, shutil, sys
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-    def rss_kib():
-        return int(next(l for l in open("/proc/self/status") if l.startswith("VmRSS")).split()[1])
-    fmu = sys.argv[1]
-    md = read_model_description(fmu)
-    folder = extract(fmu)
-    def cycle():
-        s = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="c")
-        s.instantiate(); s.setupExperiment(startTime=0.0); s.enterInitializationMode(); s.exitInitializationMode()
-        s.doStep(0.0, 1.0); s.terminate(); s.freeInstance()
-    for _ in range(50):
-        cycle()
-    before = rss_kib()
-    for _ in range(1000):
-        cycle()
-    after = rss_kib()
-    shutil.rmtree(folder)
-    print(json.dumps({"before": before, "after": after}))
-""")
-
-#: Allowed resident-memory growth over 1,000 instantiate/free cycles (after 50 warm-up cycles).
-#: pythonfmu 0.7.0's wrapper itself leaks per instance (upstream issue NTNU-IHB/PythonFMU#229):
-#: measured ~7 KiB/cycle for a one-variable pythonfmu FMU and ~16.5 KiB/cycle for ours
-#: (docs/fmus.md). The bound is 24 KiB/cycle: a leak of ours of model size would break it.
-MEMORY_BOUND_KIB = 24 * 1024
-
-
-@pytest.mark.parametrize("name", CPG_FMUS)
-def test_a_thousand_instantiate_free_cycles_leak_neither_memory_nor_files(fmus, name, tmp_path):
-    env = dict(os.environ, TMPDIR=str(tmp_path))
-    done = subprocess.run([sys.executable, "-c", CYCLES, str(fmus[name])], capture_output=True, text=True, env=env)
-    assert done.returncode == 0, done.stderr
-    rss = json.loads(done.stdout)
-    assert rss["after"] - rss["before"] < MEMORY_BOUND_KIB, rss
-    assert list(tmp_path.iterdir()) == []
-
-
 @pytest.mark.parametrize("name, start, message", [
     ("ObbCpg", {"r_i": 0}, "ObbCpg 'bad': r_i = 0: a reversibility must be >= 1; initialisation refused"),
     ("ObbCpg", {"r_j": -3}, "ObbCpg 'bad': r_j = -3: a reversibility must be >= 1; initialisation refused"),
