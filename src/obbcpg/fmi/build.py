@@ -26,11 +26,12 @@ from pathlib import Path
 from ..paths import BUILD, REPO
 from .catalog import discover
 from .declarations import MANIFEST, FmuDeclaration
+from .pythonfmu_fixes import REQUIREMENTS
 from .slave import DATA
 
 PACKAGE = Path(__file__).resolve().parents[1]
 #: What an FMU needs from the importing Python besides the standard library (requirements.txt).
-RUNTIME_REQUIREMENTS = ("numpy>=2.0",)
+RUNTIME_REQUIREMENTS = tuple(f"{name}>={'.'.join(map(str, least))}" for name, least in REQUIREMENTS.items())
 FINGERPRINT = "obbcpg_fingerprint.txt"
 
 _IMPORT = re.compile(r"^(\s*)(from|import) obbcpg\b", re.MULTILINE)

@@ -32,7 +32,7 @@ import ctypes
 import os
 import sys
 
-#: What the FMU needs from the importing Python (also resources/requirements.txt).
+#: What the FMU needs from the importing Python, with the least version (build writes requirements.txt from it).
 REQUIREMENTS = {"numpy": (2, 0)}
 _RELEASED: set[str] = set()
 
