@@ -16,6 +16,9 @@ that the load of a shared machine falls on all of them alike):
 5. libcosim (libcosimpy's C++ master) on the same .ssp and FMUs against our runner with the
    same semantics (Jacobi with initial exchange), one run each (load, step, record); traces
    checked identical.
+6. sweep throughput: runs per second on 1 and 2 Dask worker processes and the overhead per
+   run against a plain loop over the same runs (bench/sweep.py; measured once); rows
+   checked identical.
 A failed trace check exits 1.
 """
 
@@ -42,6 +45,7 @@ sys.path.insert(0, str(BENCH))
 import monolithic  # noqa: E402
 import scaling  # noqa: E402
 import stepprofile  # noqa: E402
+import sweep as sweepbench  # noqa: E402
 from obbcpg.core.fast import FastCpg  # noqa: E402
 from obbcpg.cosim.master import Master  # noqa: E402
 from obbcpg.cosim.scenario import load_scenario  # noqa: E402
@@ -206,7 +210,7 @@ def us(seconds: float) -> str:
     return f"{seconds * 1e6:.2f} us"
 
 
-def report(args, info, cosim, scale, prof, lc) -> str:
+def report(args, info, cosim, scale, prof, lc, sweep) -> str:
     c, g = cosim, GOALS
     ssp_ratio = c["fmpy"][0] / c["ours"][0]
     mono_ratio = c["ours"][0] / c["mono"][0]
@@ -241,6 +245,7 @@ def report(args, info, cosim, scale, prof, lc) -> str:
     e = scale["exponent"]
     lines.append(f"| 3. **growth exponent** (log-log fit over N = {', '.join(map(str, scale['rows']))}) | "
                  f"**{e:.2f}** | <= {g['exponent']} | {'yes' if e <= g['exponent'] else 'no'} |")
+    lines += sweepbench.report_lines(sweep)
     p = prof
     _, legs = monolithic.instances(args.scenario)
     legs_extra = p["calls"][f"{legs} doStep"] - p["core"]["legs"] - p["core"]["record"]
@@ -323,10 +328,11 @@ def main(argv=None) -> int:
                                     args.repeats)
             prof = step_profile(scenario, cosim)
             lc = libcosim_vs_ours(scenario, Path(folder))
-        except CheckFailed as failure:
+            sweep = sweepbench.measure(Path(folder), args.fmus, args.smoke)
+        except (CheckFailed, sweepbench.RowsDiffer) as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
             return 1
-    text = report(args, info, cosim, scale, prof, lc)
+    text = report(args, info, cosim, scale, prof, lc, sweep)
     print(text, end="")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
