@@ -21,8 +21,9 @@ ALLOWED = {
     "sweep": {"core", "fmi", "cosim", "conformance", "analysis"},
     "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot", "sweep"},
 }
-#: Outside packages a layer may import; the standard library is always allowed.
-EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
+#: Outside packages a layer may import; the standard library is always allowed. fmi takes
+#: fmpy only for the FMI headers it ships (fmi/native/build.py compiles against them).
+EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
             "sweep": {"numpy", "fmpy", "distributed"}, "cli": set()}
 

@@ -28,8 +28,8 @@ def test_smoke_run_writes_the_table(fmus, tmp_path):
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     for row in ("simulate_ssp / ours", "ours / monolithic", "growth exponent", "legs doStep", "master's own work",
-                "numpy", "pythonfmu", "libcosim / ours",
-                "runs per second, 2 workers / 1", "overhead per run"):
+                "numpy", "pythonfmu", "libcosim / ours", "runs per second, 2 workers / 1", "overhead per run",
+                "| LegDynamics |", "our master, native FMI3", "simulate_ssp, native FMI 2"):
         assert row in text, row
 
 
