@@ -267,14 +267,17 @@ def current_umask() -> int:
 
 
 def test_an_fmu_without_its_model_description_is_rebuilt(fmus, tmp_path):
-    from obbcpg.fmi.build import build_fmu, built_fingerprint
-    from obbcpg.fmi.catalog import declaration_of
+    from obbcpg.fmi.build import built_fingerprint
 
-    cut = damaged(fmus["ObbCpg"], tmp_path, "ObbCpg", lambda n, d: None if n == "modelDescription.xml" else d)
+    dest = tmp_path / "dest"
+    dest.mkdir()
+    cut = damaged(fmus["ObbCpg"], dest, "ObbCpg", lambda n, d: None if n == "modelDescription.xml" else d)
     assert built_fingerprint(fmus["ObbCpg"]) is not None and built_fingerprint(cut) is None
-    path, built = build_fmu(declaration_of("ObbCpg"), tmp_path)
-    assert built and path == cut and "modelDescription.xml" in zipfile.ZipFile(path).namelist()
-    assert sorted(os.listdir(tmp_path)) == ["ObbCpg.fmu"]  # no partial build beside it
+    code, out, err = obbcpg(["build", "ObbCpg", "--dest", dest], tmp_path)  # a fresh process, as the builder needs
+    assert code == 0 and f"built {cut}" in out, err
+    assert "modelDescription.xml" in zipfile.ZipFile(cut).namelist()
+    assert sorted(p.name for p in dest.iterdir() if p.suffix != ".fingerprint" and p.name != "native") == \
+        ["ObbCpg.fmu"]  # no partial build beside it
 
 
 # -- 5. misreported results -------------------------------------------------------------------

@@ -55,6 +55,9 @@ class {name}Handle(_Fmi2Slave):
     def __new__(cls, **kwargs):
         return {name}(**kwargs)
 
+    # pythonfmu calls this one on the class it holds: the model's, which refuses malformed bytes
+    _fmu_state_from_bytes = staticmethod({name}._fmu_state_from_bytes)
+
     def do_step(self, current_time, step_size):  # never called: the instances are {name}s
         raise NotImplementedError
 '''
