@@ -265,7 +265,7 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
         return "yes" if ratio >= goal else f"no: short by a factor {goal / ratio:.2f}"
 
     python = c["ours"][0]
-    lines += ["", f"hexapod_transitions, whole runs (load, run, free) in the repeats of benchmark 1, interleaved:", "",
+    lines += ["", "hexapod_transitions, whole runs (load, run, free) in the repeats of benchmark 1, interleaved:", "",
               "| run | median [min - max] | ratio | goal | met |", "|---|---|---|---|---|",
               f"| our master, Python FMUs (benchmark 1) | {fmt(python)} [{fmt(c['ours'][1])} - {fmt(c['ours'][2])}] "
               f"| 1 | | |"]

@@ -3,7 +3,6 @@ No timing is asserted: speed is measured by `make bench`, not tested."""
 
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest

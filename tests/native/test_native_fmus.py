@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import re
-import resource
 import shutil
 import subprocess
 import sys
