@@ -1,7 +1,7 @@
 """Every number the paper states, next to what the model gives (`obbcpg paper`).
 
 Sections II.A-B and III.A-B: Table 1, Table 2, the h(.) example, Fig. 1 (SMER),
-Fig. 2A (one OBB) and Fig. 3 (a transition). Runs the exact arithmetic only.
+Fig. 2A (one OBB), Fig. 2B (its limit cycle from several starts) and Fig. 3 (a transition). Runs the exact arithmetic only.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from decimal import Decimal
 from fractions import Fraction
 
 from ..core.params import EdgeParams, r_prime
-from ..core.simulate import Trace, simulate
+from ..core.simulate import Trace, periodic_orbit, simulate
 from ..core.smer import Smer
 from ..core.topology import OBB
 
@@ -120,4 +120,44 @@ def format_table(table: list[Row]) -> str:
         lines.append(" | ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip())
         if n == 0:
             lines.append("-|-".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+#: Fig. 2B's initial potentials M_i(0) (M_j(0) = 1 - M_i(0)): Table 1's 0.66 and others on
+#: its lattice (multiples of 1/r' = 0.03), from both sides of the threshold theta_i = 0.25.
+FIG2B_STARTS = ("0.03", "0.15", "0.45", "0.66", "0.81", "0.99")
+
+
+@dataclass(frozen=True)
+class Fig2bRun:
+    """One trajectory of Fig. 2B: its start, the updates before it is on the cycle, the cycle."""
+
+    start: str  #: M_i(0), as written
+    trace: Trace  #: exact run, long enough to show the transient and two cycles
+    transient: int  #: updates before the state first lies on the limit cycle
+    cycle: frozenset  #: the exact (M_i, M_j) states of the cycle
+
+
+def fig2b_runs(starts=FIG2B_STARTS) -> list[Fig2bRun]:
+    """The OBB of Table 1 (r = 3, 12) from each M_i(0) in `starts`, in exact arithmetic."""
+    runs = []
+    for start in starts:
+        pair = (start, str(1 - Fraction(start)))
+        orbit = periodic_orbit(OBB, TABLE1_R, [pair])
+        trace = simulate(OBB, TABLE1_R, [pair], orbit.transient + 2 * orbit.period, exact=True)
+        cycle = frozenset(m[0] for m in trace.exact_M[orbit.transient: orbit.transient + orbit.period])
+        runs.append(Fig2bRun(start, trace, orbit.transient, cycle))
+    return runs
+
+
+def format_fig2b(runs: list[Fig2bRun]) -> str:
+    """One line per start: updates to reach the cycle; and whether every run ends on the same one."""
+    lines = ["Fig. 2B: OBB of Table 1 (r = 3, 12) from several starts (M_j(0) = 1 - M_i(0)), exact arithmetic"]
+    for run in runs:
+        lines.append(f"  M_i(0) = {run.start:<5} reaches the limit cycle after {run.transient:>2} updates")
+    cycle = runs[0].cycle
+    states = ", ".join(decimal(m[0]) for m in sorted(cycle)[:8]) + (", ..." if len(cycle) > 8 else "")
+    same = all(run.cycle == cycle for run in runs)
+    lines.append(f"  limit cycle ({len(cycle)} updates, M_i in {{{states}}}): "
+                 + ("identical for all starts" if same else "NOT the same for all starts"))
     return "\n".join(lines)
