@@ -101,7 +101,9 @@ def test_walk_command_prints_speeds_and_writes_the_figure(obbcpg, tmp_path):
                             "--updates", "60", "--out", str(png))
     assert code == 0, err
     rows = {line.split()[0]: line.split()[1:] for line in out.splitlines()[2:5]}
-    assert rows == {"wave": ["0.8333", "0.02877"], "tetrapod": ["0.6667", "0.07191"], "tripod": ["0.5000", "0.14383"]}
+    assert rows == {"wave": ["0.8333", "0.02877", "0.725", "7.855", "0"],
+                    "tetrapod": ["0.6667", "0.07191", "0.725", "6.357", "0"],
+                    "tripod": ["0.5000", "0.14383", "0.725", "2.740", "0"]}
     assert png.stat().st_size > 10_000
 
 

@@ -176,6 +176,9 @@ def test_hexapod_transitions_speeds_up_from_gait_to_gait(fmus, tmp_path):
     assert [r.gait.min_stance for r in reports] == [5, 4, 3]
     speeds = [r.mean_speed for r in reports]
     assert speeds[0] < speeds[1] < speeds[2]
+    # static stability: never unstable; the least margin is the front-middle diagonal at the rear limit
+    assert [round(r.min_margin, 9) for r in reports] == [0.000724711] * 3
+    assert [r.unstable_time for r in reports] == [0.0] * 3
 
 
 def test_csv_is_in_cross_check_style(fmus, tmp_path):

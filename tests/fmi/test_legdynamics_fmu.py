@@ -19,7 +19,7 @@ from obbcpg.paths import HEXAPOD, LEG_PARAMS
 
 PARAMS = load_leg_params(LEG_PARAMS)
 NET = network.load(HEXAPOD)
-OUTPUTS = [f"angle_{leg}" for leg in LEGS] + [f"contact_{leg}" for leg in LEGS] + ["body_velocity", "body_position"]
+OUTPUTS = [f"angle_{leg}" for leg in LEGS] + [f"contact_{leg}" for leg in LEGS] + ["body_velocity", "body_position", "stability_margin"]
 
 
 class Legs:
@@ -125,8 +125,10 @@ def test_hexapodcpg_and_legdynamics_cosimulated_walk_like_the_core(fmus, legs_fm
         cpg.free()
     reference = walk(gait, period, updates, PARAMS, NET, comm_step=0.01).trace
     assert np.max(np.abs(final[:6] - reference.angle[-1])) <= 1e-9
-    assert final[-1] == pytest.approx(reference.body_position[-1], abs=1e-9)
-    assert final[-1] > 0
+    position, margin = final[OUTPUTS.index("body_position")], final[OUTPUTS.index("stability_margin")]
+    assert position == pytest.approx(reference.body_position[-1], abs=1e-9)
+    assert position > 0
+    assert margin == pytest.approx(reference.stability_margin[-1], abs=1e-9)
 
 
 def test_fmu_communication_steps_of_1ms_and_10ms_agree(legs_fmu):

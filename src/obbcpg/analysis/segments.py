@@ -5,7 +5,9 @@ Segments are cut at the schedule's transition times. The gait metrics are those 
 the CPG's update instants t = k * update_period: from the legs' foot contacts when the
 scenario has legs (swing = not in contact), else from the CPG's flexor/extensor outputs.
 A lone OBB (ObbCpg) gets its period and the duty of each neuron instead (Section III.A).
-Mean body speed per segment is distance over time from `body_position`.
+Mean body speed per segment is distance over time from `body_position`. With the legs'
+`stability_margin` (core.stability), each segment also gets its minimum margin and the
+time spent unstable (margin < 0), each recorded value held until the next row.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ class Signals:
     neurons: tuple[str, ...]  #: a lone OBB's v_i, v_j columns, or ()
     velocity: str | None
     position: str | None
+    margin: str | None  #: the legs' stability_margin column, or None
     reversibilities: tuple[str, ...]  #: r_*_eff columns
 
 
@@ -66,11 +69,12 @@ def find_signals(result: Result) -> Signals:
     neurons = tuple(n for n in (f"{cpg}.v_i", f"{cpg}.v_j") if n in names) if cpg else ()
     velocity = next((n for n in result.names if n.endswith(".body_velocity")), None)
     position = next((n for n in result.names if n.endswith(".body_position")), None)
+    margin = next((n for n in result.names if n.endswith(".stability_margin")), None)
     reversibilities = tuple(n for n in result.names if re.fullmatch(r"[^.]+\.r_\w+_eff", n))
     return Signals(cpg, period, legs, _reference_leg(s, cpg), tuple(contact[leg] for leg in legs if contact),
                    tuple(flexor[leg] for leg in legs if flexor and not contact),
                    tuple(extensor[leg] for leg in legs if extensor and not contact),
-                   neurons if len(neurons) == 2 else (), velocity, position, reversibilities)
+                   neurons if len(neurons) == 2 else (), velocity, position, margin, reversibilities)
 
 
 def _reference_leg(scenario, cpg: str | None) -> str | None:
@@ -110,6 +114,8 @@ class SegmentReport:
     source: str  #: what the metrics were computed from
     mean_speed: float | None  #: m/s over the segment
     steady_speed: float | None  #: m/s from the gait's convergence to the segment's end
+    min_margin: float | None = None  #: m, least stability margin in the segment
+    unstable_time: float | None = None  #: s with stability margin < 0 in the segment
 
 
 def segment_reports(result: Result) -> list[SegmentReport]:
@@ -163,8 +169,19 @@ def segment_reports(result: Result) -> list[SegmentReport]:
             mean = _speed(t, pos, t0, t1)
             if gait is not None and gait.settled and sig.update_period is not None:
                 steady = _speed(t, pos, max(t0, (first + gait.convergence) * sig.update_period), t1)
-        reports.append(SegmentReport(label, t0, t1, first, count, r_end, gait, obb, source, mean, steady))
+        margin = (None, None) if sig.margin is None else margin_summary(t, result.column(sig.margin), t0, t1)
+        reports.append(SegmentReport(label, t0, t1, first, count, r_end, gait, obb, source, mean, steady, *margin))
     return reports
+
+
+def margin_summary(t: np.ndarray, margin: np.ndarray, t0: float, t1: float) -> tuple[float, float]:
+    """(least margin in m, time in s with margin < 0) over rows t0 <= t < t1, each value held to the next row."""
+    rows = np.flatnonzero((t >= t0 - 1e-9) & (t < t1 - 1e-9))
+    if len(rows) == 0:
+        return float("nan"), 0.0
+    ends = np.minimum(t[np.minimum(rows + 1, len(t) - 1)], t1)
+    held = np.where(rows + 1 < len(t), ends - t[rows], 0.0)
+    return float(margin[rows].min()), float(held[margin[rows] < 0].sum())
 
 
 def _metrics(swing, stance, legs, reference: str | None) -> GaitMetrics | None:
@@ -195,6 +212,8 @@ def format_summary(result: Result, reports: list[SegmentReport]) -> str:
         header += ["least in stance", "swing groups (onset order)"]
     if sig.position is not None:
         header += ["mean speed (m/s)", "steady (m/s)"]
+    if sig.margin is not None:
+        header += ["min margin (mm)", "unstable (s)"]
     rows = [header]
     for r in reports:
         row = [r.label, f"{r.t0:g}-{r.t1:g}", ", ".join(f"{k}={v}" for k, v in r.reversibilities.items()) or "-"]
@@ -209,6 +228,8 @@ def format_summary(result: Result, reports: list[SegmentReport]) -> str:
         if sig.position is not None:
             row += ["-" if r.mean_speed is None else f"{r.mean_speed:.4f}",
                     "-" if r.steady_speed is None else f"{r.steady_speed:.4f}"]
+        if sig.margin is not None:
+            row += [f"{r.min_margin * 1000:.2f}", f"{r.unstable_time:g}"]
         rows.append(row)
     widths = [max(len(row[i]) for row in rows if i < len(row)) for i in range(len(header))]
     lines = []

@@ -8,6 +8,7 @@ co-simulated HexapodCpg + LegDynamics pair is compared with.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,8 +16,9 @@ import numpy as np
 from ..core import network
 from ..core.legs import LEGS, LegModel, LegParams, LegTrace, drive, load_leg_params
 from ..core.params import check_update_period
-from ..paths import HEXAPOD
+from ..paths import HEXAPOD, LEG_PARAMS
 from ..core.simulate import simulate
+from .segments import margin_summary
 
 def cpg_commands(net: network.NetworkModel, preset: str, updates: int) -> tuple[np.ndarray, np.ndarray]:
     """Flexor and extensor outputs (0.0 / 1.0) of updates 0..updates-1, shape (updates, 6), LEGS order."""
@@ -43,6 +45,12 @@ class Walk:
         """Mean body speed (m/s) over the second half of the run (start-up transient left out)."""
         return self.trace.mean_velocity(self.trace.time[-1] / 2)
 
+    def margins(self) -> tuple[float, float, float]:
+        """Static stability over the second half: (least margin m, mean margin m, time s with margin < 0)."""
+        t, margin = self.trace.time, self.trace.stability_margin
+        least, unstable = margin_summary(t, margin, t[-1] / 2, math.inf)
+        return least, float(margin[t >= t[-1] / 2].mean()), unstable
+
     def duty_factor(self) -> float:
         """Fraction of leg-time in stance over the second half of the run."""
         return float(self.trace.contact[self.trace.time >= self.trace.time[-1] / 2].mean())
@@ -55,7 +63,7 @@ def walk(gait: str, update_period: float = 0.1, updates: int = 120, params: LegP
     if isinstance(updates, bool) or not isinstance(updates, int) or updates < 2:
         raise ValueError(f"updates = {updates!r}: must be a whole number >= 2")
     net = network.load(HEXAPOD) if net is None else net
-    params = load_leg_params() if params is None else params
+    params = load_leg_params(LEG_PARAMS) if params is None else params
     flexor, extensor = cpg_commands(net, gait, updates)
     trace = drive(LegModel(params), flexor, extensor, update_period, comm_step)
     return Walk(gait, update_period, flexor, extensor, trace)

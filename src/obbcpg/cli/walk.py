@@ -1,7 +1,8 @@
 """`obbcpg walk`: the hexapod CPG's gait presets walking the leg model (docs/legs.md).
 
 Runs each preset through the network core, drives the leg model with its flexor and
-extensor outputs (no co-simulation), prints duty factor and mean body speed per gait,
+extensor outputs (no co-simulation), prints duty factor, mean body speed and the static
+stability margin (least, mean, time unstable) per gait,
 and writes a figure: gait diagrams, the L1 hip angle and the body position.
 """
 
@@ -25,9 +26,12 @@ def _command(args: argparse.Namespace) -> int:
     walks = [walk(gait, args.update_period, args.updates, params, net) for gait in args.gaits]
     print(f"{net.name} ({args.model}) walking legs of {args.legs}: {args.updates} updates of "
           f"{args.update_period:g} s; means over the second half")
-    print(f"{'gait':<10} {'duty factor':>11} {'speed (m/s)':>12}")
+    print(f"{'gait':<10} {'duty factor':>11} {'speed (m/s)':>12} {'min margin (mm)':>16} {'mean margin (mm)':>17} "
+          f"{'unstable (s)':>12}")
     for w in walks:
-        print(f"{w.gait:<10} {w.duty_factor():>11.4f} {w.mean_velocity():>12.5f}")
+        least, mean, unstable = w.margins()
+        print(f"{w.gait:<10} {w.duty_factor():>11.4f} {w.mean_velocity():>12.5f} {least * 1000:>16.3f} "
+              f"{mean * 1000:>17.3f} {unstable:>12g}")
     out = args.out or Path("results") / f"walk_{net.name}.png"
     print(f"figure: {plot_walks(walks, out)}")
     return 0

@@ -3,7 +3,7 @@
 Not from the paper, which stops at the neurons' outputs (Section III.C gives the
 flexor/extensor roles): this module turns the flexor (swing, protractor) and extensor
 (stance, retractor) commands of each leg into a hip angle, a foot contact and the
-forward motion of the body. Equations, units and the sources of the defaults
+forward motion of the body, and its static stability margin (core.stability). Equations, units and the sources of the defaults
 (the project ships models/legs.toml) are in docs/legs.md.
 
 Per leg, with activations a_f, a_e, hip angle phi (rad, positive forward) and its rate w:
@@ -30,15 +30,17 @@ from typing import Mapping
 
 import numpy as np
 
+from . import stability
 from .params import as_number
 
 #: Leg names: left front, middle, hind; right front, middle, hind.
 LEGS = ("L1", "L2", "L3", "R1", "R2", "R3")
 #: Command (input) names, flexors then extensors, each in LEGS order.
 COMMANDS = tuple(f"flexor_{leg}" for leg in LEGS) + tuple(f"extensor_{leg}" for leg in LEGS)
-#: Output names: angles, foot contacts (each in LEGS order), then the body's speed and position.
+#: Output names: angles, foot contacts (each in LEGS order), the body's speed and position, and
+#: its static stability margin (core.stability).
 OUTPUTS = tuple(f"angle_{leg}" for leg in LEGS) + tuple(f"contact_{leg}" for leg in LEGS) + (
-    "body_velocity", "body_position")
+    "body_velocity", "body_position", "stability_margin")
 #: Relative tolerance on "the communication step is a whole number of internal steps".
 STEP_TOLERANCE = 1e-9
 
@@ -56,6 +58,11 @@ UNITS = {
     "activation_time_constant": "s",
     "command_threshold": "1",
     "internal_step": "s",
+    "hip_x_front": "m",
+    "hip_x_middle": "m",
+    "hip_x_hind": "m",
+    "hip_y": "m",
+    "com_x": "m",
 }
 #: Parameter -> what it is (one line; the reasoning behind each default is in the file's `source`).
 MEANINGS = {
@@ -71,10 +78,15 @@ MEANINGS = {
     "activation_time_constant": "first-order activation time constant of both muscles",
     "command_threshold": "a command above it is on; the phase latches on off-to-on edges",
     "internal_step": "fixed internal integration step; communication steps must be multiples of it",
+    "hip_x_front": "forward position of the front legs' hips (L1, R1), body frame, from the middle hips",
+    "hip_x_middle": "forward position of the middle legs' hips (L2, R2), body frame",
+    "hip_x_hind": "forward position of the hind legs' hips (L3, R3), body frame",
+    "hip_y": "sideways distance of every hip from the body axis",
+    "com_x": "forward position of the centre of mass, body frame (on the body axis)",
 }
 #: Physical parameters that must be > 0.
 POSITIVE = ("leg_length", "inertia", "damping", "stiffness", "protractor_torque",
-            "retractor_torque", "activation_time_constant", "internal_step")
+            "retractor_torque", "activation_time_constant", "internal_step", "hip_y")
 
 
 def check_parameter(name: str, value: object) -> float:
@@ -107,6 +119,11 @@ class LegParams:
     activation_time_constant: float
     command_threshold: float
     internal_step: float
+    hip_x_front: float
+    hip_x_middle: float
+    hip_x_hind: float
+    hip_y: float
+    com_x: float
 
     def __post_init__(self):
         for field in fields(self):
@@ -115,6 +132,11 @@ class LegParams:
             raise ValueError(
                 f"angle_min = {self.angle_min}, neutral_angle = {self.neutral_angle}, angle_max = "
                 f"{self.angle_max}: need angle_min < neutral_angle < angle_max (rad)"
+            )
+        if not self.hip_x_hind < self.hip_x_middle < self.hip_x_front:
+            raise ValueError(
+                f"hip_x_hind = {self.hip_x_hind}, hip_x_middle = {self.hip_x_middle}, hip_x_front = "
+                f"{self.hip_x_front}: need hip_x_hind < hip_x_middle < hip_x_front (m)"
             )
 
     def replace(self, **changes: float) -> "LegParams":
@@ -228,6 +250,7 @@ class LegTrace:
     contact: np.ndarray        #: (n, 6) 1.0 stance, 0.0 swing
     body_velocity: np.ndarray  #: (n,) m/s
     body_position: np.ndarray  #: (n,) m
+    stability_margin: np.ndarray  #: (n,) m, > 0 statically stable (core.stability)
 
     def mean_velocity(self, start: float = 0.0) -> float:
         """Mean body speed (m/s) from time `start` to the end: distance over time."""
@@ -289,10 +312,17 @@ class LegModel:
         foot = -self.params.leg_length * np.cos(x[2]) * x[3]
         return float(np.add.reduce(foot[self.stance]) / count)  # the mean, as ndarray.mean computes it
 
+    @property
+    def stability_margin(self) -> float:
+        """Static stability margin (m): signed distance of the centre of mass to the support polygon."""
+        return stability.stability_margin(self.params, LEGS, self.angle.tolist(), self.stance.tolist())
+
     def outputs(self) -> dict[str, float]:
-        """The FMU outputs by name (OUTPUTS): angle_<leg> (rad), contact_<leg>, body_velocity, body_position."""
+        """The FMU outputs by name (OUTPUTS): angle_<leg> (rad), contact_<leg>, body_velocity, body_position (m),
+        stability_margin (m)."""
         contact = [1.0 if c else 0.0 for c in self.stance.tolist()]
-        return dict(zip(OUTPUTS, self.angle.tolist() + contact + [self.body_velocity, float(self.body_position)]))
+        return dict(zip(OUTPUTS, self.angle.tolist() + contact + [self.body_velocity, float(self.body_position),
+                                                                  self.stability_margin]))
 
     def check_commands(self, t: float, commands: Mapping[str, float]) -> np.ndarray:
         """The commands as a (2, 6) array [flexor, extensor]; ValueError naming a bad one and t."""
@@ -458,12 +488,13 @@ def drive(model: LegModel, flexor: np.ndarray, extensor: np.ndarray, hold: float
     if per_hold < 1 or abs(per_hold * comm_step - hold) > STEP_TOLERANCE * hold:
         raise ValueError(f"hold = {hold} s: not a multiple of the communication step {comm_step} s")
     rows = len(flexor) * per_hold + 1
-    time, velocity, position = np.empty(rows), np.empty(rows), np.empty(rows)
+    time, velocity, position, margin = np.empty(rows), np.empty(rows), np.empty(rows), np.empty(rows)
     angle, contact = np.empty((rows, len(LEGS))), np.empty((rows, len(LEGS)))
     t0 = model.time
 
     def record(i):
         time[i], velocity[i], position[i] = model.time, model.body_velocity, model.body_position
+        margin[i] = model.stability_margin
         angle[i], contact[i] = model.angle, model.stance
 
     record(0)
@@ -473,4 +504,4 @@ def drive(model: LegModel, flexor: np.ndarray, extensor: np.ndarray, hold: float
             i = k * per_hold + j
             model.step(t0 + i * comm_step, comm_step, commands)
             record(i + 1)
-    return LegTrace(time, angle, contact, velocity, position)
+    return LegTrace(time, angle, contact, velocity, position, margin)

@@ -1,0 +1,100 @@
+"""Static stability of the hexapod: feet from hips, the support polygon and the stability margin.
+
+Body frame (m): x forward, y to the left, origin midway between the middle legs' hips.
+Leg `leg` has its hip at (hip_x of its row, +hip_y left / -hip_y right) and, at hip angle
+phi (positive forward), its foot at
+
+    foot = hip + leg_length * (sin phi, +cos phi left / -cos phi right)
+
+(the leg perpendicular to the body at phi = 0, as in core.legs). The support polygon is
+the convex hull of the stance feet; the stability margin is the signed distance of the
+centre of mass (com_x, 0) to its boundary (Ting et al. 1994's static stability margin):
+
+- 3 or more feet down, hull a polygon: inside, the distance to the nearest edge (> 0);
+  outside (or on an edge), minus the distance to the polygon (<= 0);
+- 2 feet down (or all stance feet on one line): minus the distance to the segment;
+- 1 foot down: minus the distance to that foot;
+- no foot down: minus the distance to the nearest foot of all six (nothing supports the body).
+
+So margin > 0 means statically stable, and its size is how far the centre of mass may move
+before the body tips. The arithmetic is plain IEEE double, in this order, so that other
+implementations (the reference generator, a C model) give the same bits.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+#: Leg name -> (row parameter giving its hip's x, side: +1 left, -1 right).
+HIP_OF = {leg: ({"1": "hip_x_front", "2": "hip_x_middle", "3": "hip_x_hind"}[leg[1]], 1.0 if leg[0] == "L" else -1.0)
+          for leg in ("L1", "L2", "L3", "R1", "R2", "R3")}
+
+Point = tuple[float, float]
+
+
+def feet(params, legs: Sequence[str], angles: Sequence[float]) -> list[Point]:
+    """Foot positions (m, body frame) of `legs` at hip angles `angles` (rad); params: a LegParams."""
+    length, half_width = params.leg_length, params.hip_y
+    out = []
+    for leg, phi in zip(legs, angles):
+        row, side = HIP_OF[leg]
+        out.append((getattr(params, row) + length * math.sin(phi), side * (half_width + length * math.cos(phi))))
+    return out
+
+
+def _cross(o: Point, a: Point, b: Point) -> float:
+    """z of (a - o) x (b - o): > 0 when o, a, b turn counter-clockwise."""
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def convex_hull(points: Sequence[Point]) -> list[Point]:
+    """The hull's corners counter-clockwise (Andrew's monotone chain); points on an edge are dropped."""
+    pts = sorted(set(points))
+    if len(pts) < 3:
+        return pts
+    lower: list[Point] = []
+    upper: list[Point] = []
+    for chain, order in ((lower, pts), (upper, reversed(pts))):
+        for p in order:
+            while len(chain) >= 2 and _cross(chain[-2], chain[-1], p) <= 0:
+                chain.pop()
+            chain.append(p)
+    return lower[:-1] + upper[:-1]
+
+
+def _distance(p: Point, q: Point) -> float:
+    dx, dy = p[0] - q[0], p[1] - q[1]
+    return math.sqrt(dx * dx + dy * dy)
+
+
+def segment_distance(p: Point, a: Point, b: Point) -> float:
+    """Distance (m) from p to the segment a-b."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    t = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)
+    t = min(1.0, max(0.0, t))
+    return _distance(p, (a[0] + t * dx, a[1] + t * dy))
+
+
+def signed_margin(support: Sequence[Point], com: Point) -> float:
+    """Signed distance (m) of `com` to the convex hull of the support points (module docstring);
+    `support` must not be empty."""
+    hull = convex_hull(support)
+    if len(hull) == 1:
+        return -_distance(com, hull[0])
+    edges = list(zip(hull, hull[1:] + hull[:1])) if len(hull) > 2 else [(hull[0], hull[1])]
+    outside = -min(segment_distance(com, a, b) for a, b in edges)
+    if len(hull) == 2:
+        return outside
+    inside = [_cross(a, b, com) / _distance(a, b) for a, b in edges]
+    return min(inside) if min(inside) > 0 else outside
+
+
+def stability_margin(params, legs: Sequence[str], angles: Sequence[float], stance: Sequence[bool]) -> float:
+    """The stability margin (m) of the body with these hip angles (rad) and phases (True = foot down)."""
+    positions = feet(params, legs, angles)
+    com = (params.com_x, 0.0)
+    support = [p for p, down in zip(positions, stance) if down]
+    if not support:
+        return -min(_distance(com, p) for p in positions)
+    return signed_margin(support, com)
