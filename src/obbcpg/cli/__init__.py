@@ -13,7 +13,7 @@ import warnings
 from pathlib import Path
 
 #: Modules that each define `register(subparsers)`, in the order `--help` lists them.
-COMMAND_MODULES = ("paper", "gait", "build", "run", "export_ssp", "walk", "refs", "check")
+COMMAND_MODULES = ("paper", "gait", "build", "run", "animate", "export_ssp", "walk", "refs", "check")
 
 
 def command(subparsers, name: str, help: str, description: str | None, run) -> argparse.ArgumentParser:

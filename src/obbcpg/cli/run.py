@@ -2,7 +2,8 @@
 
 Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
 Booleans 0/1) and <scenario>.png (gait diagram, body speed, reversibilities in force),
-and prints the gait and mean body speed per segment between transitions. When an FMU
+and prints the gait, mean body speed and stability margin per segment between transitions;
+with --animate also <scenario>.gif (`obbcpg animate`). When an FMU
 fails mid-run, the rows up to the failure are written and the exit code is 1.
 """
 
@@ -70,6 +71,11 @@ def _command(args: argparse.Namespace) -> int:
         if close_up is not None:
             print(f"picture: {close_up}")
     print(f"results: {csv} ({result.rows} rows)")
+    if args.animate and result.rows >= 2:
+        from .animate import animate
+
+        for path in animate(csv, scenario.path, out / f"{scenario.name}.gif"):
+            print(f"animation: {path}")
     if failure is not None:
         print(f"obbcpg run: {scenario.path}: {failure}; results up to t = {result.times()[-1]:g} s written",
               file=sys.stderr)
@@ -83,3 +89,5 @@ def register(subparsers) -> None:
     p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario file (.toml), e.g. scenarios/hexapod_transitions.toml")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="master algorithm (default: the scenario's)")
     p.add_argument("--out", type=Path, help="results folder (default results/<scenario>)")
+    p.add_argument("--animate", action="store_true",
+                   help="also write <scenario>.gif, the animation of `obbcpg animate` (a hexapod with legs)")

@@ -1,0 +1,157 @@
+"""The animation of a hexapod run (`obbcpg animate`): the body from above beside the network.
+
+Left: the body seen from above, head up; hips, legs (solid in stance, dashed in swing), the
+stance feet as filled dots, the support polygon (green while the centre of mass is inside,
+red when not) and the centre of mass, with the stability margin. Right: the network in the
+style of the paper's Fig. 4: neurons black while firing, grey when idle; on every edge its
+r_a + r_b - 1 shared resources drawn as dots, each next to the neuron holding it as the
+SMER engine counts them. A transition can leave an edge's potentials off the SMER lattice
+(a fractional count, or one outside 0..r_a + r_b - 1): that edge is drawn red and dotted,
+its counts clipped to the range and a fraction shown as a hollow dot.
+Frames come from analysis.replay.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter  # noqa: E402
+
+from ..analysis.replay import Frame, Replay  # noqa: E402
+from ..core.legs import LEGS  # noqa: E402
+from ..core.stability import HIP_OF, convex_hull, feet  # noqa: E402
+
+def _layout(neurons: Sequence[str]) -> dict[str, tuple[float, float]]:
+    """Neuron -> (x, y) in the network picture: flexors inside, extensors outside, legs 1-3 top down."""
+    place = {}
+    for name in neurons:
+        kind, leg = name.split("_", 1)
+        side = -1.0 if leg[0] == "L" else 1.0
+        place[name] = (side * (1.0 if kind == "F" else 2.2), 1.0 - (int(leg[1]) - 1))
+    return place
+
+
+def _body(ax, replay: Replay, frame: Frame) -> None:
+    p = replay.params
+    # plot coordinates: X = -y (left of the body on the left), Y = x (head up), in mm
+    def to_plot(point):
+        return -point[1] * 1000, point[0] * 1000
+
+    ax.add_patch(matplotlib.patches.FancyBboxPatch((-p.hip_y * 1000, (p.hip_x_hind - 0.004) * 1000),
+                                                   2 * p.hip_y * 1000, (p.hip_x_front - p.hip_x_hind + 0.008) * 1000,
+                                                   boxstyle="round,pad=0,rounding_size=2.5", fc="0.85", ec="0.4"))
+    positions = feet(p, LEGS, frame.angles)
+    support = [to_plot(f) for f, down in zip(positions, frame.stance) if down]
+    if len(support) >= 3:
+        hull = convex_hull(support)
+        ax.add_patch(matplotlib.patches.Polygon(hull, closed=True, alpha=0.25,
+                                                fc="tab:green" if frame.margin > 0 else "tab:red", ec="none"))
+    elif len(support) == 2:
+        ax.plot(*zip(*support), color="tab:red", lw=3, alpha=0.4)
+    for leg, foot, down in zip(LEGS, positions, frame.stance):
+        row, side = HIP_OF[leg]
+        hip = to_plot((getattr(p, row), side * p.hip_y))
+        tip = to_plot(foot)
+        ax.plot([hip[0], tip[0]], [hip[1], tip[1]], color="k" if down else "tab:orange", lw=2,
+                ls="-" if down else "--")
+        ax.plot(*tip, "o", ms=8, mfc="k" if down else "white", mec="k" if down else "tab:orange", mew=1.5)
+        ax.text(tip[0] + (3 if leg[0] == "R" else -3), tip[1], leg, ha="left" if leg[0] == "R" else "right",
+                va="center", fontsize=8)
+    com = to_plot((p.com_x, 0.0))
+    ax.plot(*com, marker="*", ms=13, color="tab:red" if frame.margin < 0 else "tab:blue")
+    reach = (p.hip_y + p.leg_length) * 1000 + 8
+    ax.set_xlim(-reach, reach)
+    ax.set_ylim((p.hip_x_hind - p.leg_length) * 1000 - 4, (p.hip_x_front + p.leg_length) * 1000 + 4)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    swinging = [leg for leg, down in zip(LEGS, frame.stance) if not down]
+    ax.set_title(f"body from above (head up)\nswing: {', '.join(swinging) or 'none'};  "
+                 f"margin {frame.margin * 1000:+.2f} mm", fontsize=9)
+
+
+def _network(ax, replay: Replay, frame: Frame) -> None:
+    topo = replay.network.topology
+    place = _layout(topo.neurons)
+    for e, (a, b) in enumerate(topo.edges):
+        (xa, ya), (xb, yb) = place[topo.neurons[a]], place[topo.neurons[b]]
+        total = frame.reversibilities[a] + frame.reversibilities[b] - 1
+        held_a, held_b = frame.held[e]
+        on_lattice = held_a.denominator == 1 and 0 <= held_a <= total
+        ax.plot([xa, xb], [ya, yb], color="0.75" if on_lattice else "tab:red", lw=1 if on_lattice else 1.5,
+                ls="-" if on_lattice else ":", zorder=1)
+        held_a, held_b = (min(max(h, 0), total) for h in (held_a, held_b))
+        step = 0.7 / max(total, 1)
+        dots = [(0.15 + step * j, "tab:blue", "tab:blue") for j in range(math.floor(held_a))]
+        dots += [(0.85 - step * j, "tab:blue", "tab:blue") for j in range(math.floor(held_b))]
+        if held_a != math.floor(held_a):  # off the SMER lattice: the shared dot, hollow
+            dots.append((0.15 + step * math.floor(held_a), "0.3", "white"))
+        for f, edge_colour, face in dots:
+            ax.plot(xa + f * (xb - xa), ya + f * (yb - ya), "o", ms=5, mfc=face, mec=edge_colour, zorder=2)
+    for name, (x, y) in place.items():
+        fires = name in frame.firing
+        ax.add_patch(plt.Circle((x, y), 0.28, fc="k" if fires else "0.8", ec="k", zorder=3))
+        ax.text(x, y, name.replace("_", "\n"), color="white" if fires else "k", ha="center", va="center",
+                fontsize=7, zorder=4)
+    ax.set_xlim(-2.6, 2.6)
+    ax.set_ylim(-1.45, 1.45)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    r = dict(zip(replay.network.topology.neurons, frame.reversibilities))
+    ax.set_title(f"network (cf. paper Fig. 4), update {frame.update}: r_flexor = {r['F_L1']}, "
+                 f"r_extensor = {r['E_L1']}", fontsize=9)
+    ax.text(0, -1.42, "black: firing, grey: idle; dots: each edge's shared resources, beside the neuron\n"
+            "holding them (SMER counts); red dotted edge: potentials off the SMER lattice (left by a\n"
+            "transition; counts clipped to the edge's range, a fraction hollow)",
+            ha="center", va="top", fontsize=7)
+
+
+def draw(fig, replay: Replay, frame: Frame) -> None:
+    """Draw one frame into `fig` (cleared first)."""
+    fig.clear()
+    body, network = fig.subplots(1, 2, width_ratios=(1, 1.6))
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.08, top=0.84, wspace=0.05)
+    _body(body, replay, frame)
+    _network(network, replay, frame)
+    text = f"t = {frame.t:.2f} s   segment: {frame.segment}"
+    colour = "k"
+    if frame.since_transition is not None and frame.since_transition < 2.0:
+        text += f"   TRANSITION {frame.since_transition:.2f} s ago"
+        colour = "tab:red"
+    fig.suptitle(text, color=colour, fontsize=11)
+
+
+def _figure():
+    return plt.figure(figsize=(8.4, 4.2), dpi=80)
+
+
+def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
+    """One frame as PNG."""
+    fig = _figure()
+    draw(fig, replay, frame)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def write_animation(replay: Replay, path: Path, fps: float) -> list[Path]:
+    """The frames as GIF at `path` (pillow) and, where ffmpeg is installed, as MP4 beside it."""
+    fig = _figure()
+    animation = FuncAnimation(fig, lambda n: draw(fig, replay, replay.frames[n]), frames=len(replay.frames))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    written = [path]
+    animation.save(path, writer=PillowWriter(fps=fps))
+    if shutil.which("ffmpeg"):
+        mp4 = path.with_suffix(".mp4")
+        animation.save(mp4, writer=FFMpegWriter(fps=fps))
+        written.append(mp4)
+    plt.close(fig)
+    return written
