@@ -65,4 +65,4 @@ def test_animate_command_writes_a_gif_of_the_window(transitions, tmp_path, capsy
     assert f"wrote {gif}" in capsys.readouterr().out
     with Image.open(gif) as image:
         assert image.format == "GIF" and image.n_frames == 3
-    assert gif.with_suffix(".png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "t_still.png").read_bytes()[:4] == b"\x89PNG"

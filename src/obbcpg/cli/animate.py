@@ -4,7 +4,7 @@ Left the body from above (legs, stance feet, support polygon, centre of mass, st
 margin), right the network as in the paper's Fig. 4 (firing neurons black, idle grey, the
 shared resources of every edge as the SMER engine holds them). By default the first 2 s
 and each transition (1.5 s before to 3.5 s after), a frame every half CPG update, 10 frames
-per second: the transitions run of `make run` gives a GIF of about 4 MB.
+per second: the transitions run of `make run` gives a GIF of about 3 MB (240 frames).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def animate(result: Path, scenario_path: Path, out: Path, windows=None, frame_st
     written = write_animation(movie, out, fps)
     if still is not None:
         shown = replay(scenario, table.time, columns, [still])
-        written.append(write_still(shown, shown.frames[0], out.with_suffix(".png")))
+        written.append(write_still(shown, shown.frames[0], out.with_name(f"{out.stem}_still.png")))
     return written
 
 
@@ -73,4 +73,4 @@ def register(subparsers) -> None:
                    help="time span to animate, s (repeatable; default the start and each transition)")
     p.add_argument("--frame-step", type=float, help="simulated seconds per frame (default half an update)")
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of the GIF (default %(default)s)")
-    p.add_argument("--still", type=float, metavar="T", help="also write the frame at T s as PNG beside the GIF")
+    p.add_argument("--still", type=float, metavar="T", help="also write the frame at T s as <GIF name>_still.png")
