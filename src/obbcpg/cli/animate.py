@@ -64,8 +64,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "animate", "animate a hexapod run: body, support polygon and network (GIF/MP4)",
-                __doc__, _command)
+    p = command(subparsers, "animate", "animate a hexapod run: body, feet, network (GIF/MP4)", __doc__, _command)
     p.add_argument("result", type=Path, metavar="RESULT.csv", help="a result of `obbcpg run`")
     p.add_argument("--scenario", type=Path, help="its scenario (default scenarios/<RESULT name>.toml)")
     p.add_argument("--out", type=Path, help="GIF to write (default RESULT.gif)")
