@@ -2,15 +2,16 @@
 
 Layers, each importing only those listed before it (docs/design.md):
 - `core`: the model maths -- OBB parameters, exact and float arithmetic, networks and
-  presets, SMER dynamics, the leg model, the update-time rule. Standard library and
+  presets, SMER dynamics, the leg model and its static stability, the update-time rule. Standard library and
   numpy only; this is what an FMU carries.
 - `fmi`: FMU variable declarations, the version-neutral slave, the FMI 2 binding to
   pythonfmu, the generic network CPG, the FMU builder.
 - `cosim`: scenarios, the co-simulation master, recording, input schedules, SSP export,
   run reports.
 - `conformance`: Cross-Check files, the independent reference generator, the checker.
-- `analysis`: gait metrics, the SMER link, walking, the comparison with the paper.
-- `plot`: pictures (matplotlib, imported only when a picture is drawn).
+- `analysis`: gait metrics, the SMER link, walking, a run replayed for the animation, the
+  comparison with the paper.
+- `plot`: pictures and the animation (matplotlib, imported only when a picture is drawn).
 - `cli`: one module per command.
 """
 
