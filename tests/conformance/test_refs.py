@@ -83,7 +83,7 @@ def test_hexapod_transitions_commands_act_from_the_next_update():
     assert set(r[(t > 20.1 - 1e-9) & (t < 40.1 - 1e-9)]) == {3}
     assert set(r[t > 40.1 - 1e-9]) == {1}
     names, rows = read(SCENARIOS / "hexapod_transitions_ref.csv")
-    assert np.all(np.diff(rows[:, 0]) > 0) and len(names) == 29  # time + 14 CPG + 14 leg signals
+    assert np.all(np.diff(rows[:, 0]) > 0) and len(names) == 30  # time + 14 CPG + 15 leg signals
 
 
 def test_refs_need_no_fmi_calls_and_no_runner(fmus, tmp_path):
