@@ -183,7 +183,7 @@ def test_a_jacobi_run_matches_its_jacobi_reference(fmus, tmp_path, capsys, initi
                        initial_exchange=initial_exchange, log=None)
     code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", run.write_csv(tmp_path / "j.csv"))
     assert code == 0, out
-    assert last_line(out) == f"hexapod_wave: PASS (28 of 28 signals pass): matches {label}"
+    assert last_line(out) == f"hexapod_wave: PASS (29 of 29 signals pass): matches {label}"
 
 
 def test_our_gauss_seidel_run_matches_the_scenarios_own_reference(wave_csv, capsys):
