@@ -16,14 +16,16 @@
  *   checkstart r0 .. p/q p/q ... WHAT  cpg_check_start, WHAT the rest of the line
  *                                      -> ok transient period fired... | error ... (transient period never)
  *   period X                           cpg_check_update_period
- *   legs_init p0 .. p11 start_time     legs_init                      -> ok
- *   legs_step t h c0 .. c11            legs_step                      -> the 14 outputs
+ *   legs_init p0 .. p16 start_time     legs_init                      -> ok
+ *   legs_step t h c0 .. c11            legs_step                      -> the 15 outputs
  *   legs_drive hold h U                U rows of 12 commands follow (one line each): each held
  *                                      `hold` s in steps of h from the model time; prints the
- *                                      14 outputs after every step
+ *                                      15 outputs after every step
  *   legs_state                         steps, x, stance, command_on, body_position
  *   legs_discretise                    phi (16) and gamma (12) of the current parameters
  *   legs_param i value                 legs_check_parameter
+ *   legs_margin a0 .. a5 s0 .. s5      legs_stability_margin of the current parameters at
+ *                                      angles a, stance s (0/1)      -> the margin
  *   expm n a00 a01 ...                 legs_expm
  *   repr x                             numfmt_repr
  */
@@ -282,6 +284,14 @@ int main(void)
                 for (j = 0; j < 3; j++)
                     printf(" %.17g", legs.gamma[i][j]);
             putchar('\n');
+        } else if (strcmp(command, "legs_margin") == 0) {
+            double angle[LEGS_N];
+            unsigned char stance[LEGS_N];
+            for (i = 0; i < LEGS_N; i++)
+                angle[i] = number();
+            for (i = 0; i < LEGS_N; i++)
+                stance[i] = integer() != 0;
+            printf("%.17g\n", legs_stability_margin(&legs.params, angle, stance));
         } else if (strcmp(command, "legs_param") == 0) {
             int index = (int)integer();
             double value = number();

@@ -3,7 +3,7 @@
 A small C driver (numerics_harness.c, compiled here with gcc) runs the C code on inputs
 written to its stdin and prints every double with %.17g, so it reads back exactly:
 firing sequences and potentials must equal FastCpg's bit for bit, the legs must follow
-LegModel within 1e-9, and every refusal must give the Python core's message with the
+LegModel within 1e-9 (the stability margin bit for bit), and every refusal must give the Python core's message with the
 state kept.
 """
 
@@ -22,7 +22,8 @@ import pytest
 
 from obbcpg.core.exact import ExactCpg
 from obbcpg.core.fast import FastCpg
-from obbcpg.core.legs import COMMANDS, OUTPUTS, UNITS, LegModel, LegParams, _expm, check_parameter, \
+from obbcpg.core import stability
+from obbcpg.core.legs import COMMANDS, LEGS, OUTPUTS, UNITS, LegModel, LegParams, _expm, check_parameter, \
     discretise, load_leg_params
 from obbcpg.core.network import load
 from obbcpg.core.params import EdgeParams, check_update_period
@@ -46,7 +47,7 @@ def harness(tmp_path_factory):
     exe = tmp_path_factory.mktemp("native_numerics") / "harness"
     build = subprocess.run(
         ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", f"-I{CORE}", str(HARNESS),
-         str(CORE / "cpg_core.c"), str(CORE / "legs_core.c"), "-lm", "-o", str(exe)],
+         str(CORE / "cpg_core.c"), str(CORE / "legs_core.c"), str(CORE / "stability.c"), "-lm", "-o", str(exe)],
         capture_output=True, text=True)
     assert build.returncode == 0, build.stderr
 
@@ -451,12 +452,31 @@ def test_leg_refusals_give_the_python_message_and_keep_the_state(harness):
     assert np.max(np.abs(final - [model.outputs()[name] for name in OUTPUTS])) <= 1e-12
 
 
+@pytest.mark.parametrize("com_x, ever_stable", [(0.0, True), (0.012, True), (-0.03, False), (0.05, False)])
+def test_stability_margin_equals_stability_py_bit_for_bit(harness, com_x, ever_stable):
+    """Every stance set (none, one foot, two, collinear, a polygon with the centre of mass in
+    or out) at random and at equal angles: the C margin has the Python's bits."""
+    params = PARAMS.replace(com_x=com_x)
+    rng = np.random.default_rng(11)
+    angles = [[params.neutral_angle] * 6, [0.3] * 6, [-0.4] * 3 + [0.2] * 3]
+    angles += rng.uniform(params.angle_min - 0.2, params.angle_max + 0.2, size=(6, 6)).tolist()
+    cases = [(a, [(bits >> leg) & 1 for leg in range(6)]) for a in angles for bits in range(64)]
+    lines = [params_line(params)] + ["legs_margin " + " ".join(map(repr, a)) + " " + " ".join(map(str, s))
+                                     for a, s in cases]
+    out = harness(lines)
+    assert out[0] == "ok"
+    expected = [stability.stability_margin(params, LEGS, a, [bool(x) for x in s]) for a, s in cases]
+    assert [float(x) for x in out[1:]] == expected
+    assert min(expected) < 0 and (max(expected) > 0) == ever_stable  # beyond the feet (30 mm, 50 mm): never
+
+
 def test_leg_parameter_checks_give_the_python_message(harness):
     bad = {name: [math.nan, math.inf, -1.0, 0.0] for name in UNITS}
     bad["command_threshold"] += [1.0, 1.5]
     cases = [(i, name, value) for i, name in enumerate(UNITS) for value in bad[name]]
     lines = [f"legs_param {i} {value!r}" for i, name, value in cases]
-    orders = [{"angle_min": 0.1}, {"angle_max": -0.1}, {"neutral_angle": 0.5}, {"neutral_angle": -0.6}]
+    orders = [{"angle_min": 0.1}, {"angle_max": -0.1}, {"neutral_angle": 0.5}, {"neutral_angle": -0.6},
+              {"hip_x_front": 0.0}, {"hip_x_hind": 0.0}, {"hip_x_middle": 0.02}]
     for change in orders:
         values = PARAMS.as_dict() | change
         lines.append("legs_init " + " ".join(repr(values[name]) for name in UNITS) + " 0.0")

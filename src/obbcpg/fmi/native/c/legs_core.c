@@ -7,6 +7,7 @@
 
 #include "fail.h"
 #include "numfmt.h"
+#include "stability.h"
 
 /* no fused multiply-add: each operation rounds once, as numpy's do (gcc: -ffp-contract=off) */
 #ifdef __clang__
@@ -16,18 +17,21 @@
 const char *const LEGS_NAMES[LEGS_N] = {"L1", "L2", "L3", "R1", "R2", "R3"};
 const char *const LEGS_PARAM_NAMES[LEGS_N_PARAMS] = {
     "leg_length", "inertia", "damping", "stiffness", "neutral_angle", "angle_min", "angle_max",
-    "protractor_torque", "retractor_torque", "activation_time_constant", "command_threshold", "internal_step"};
+    "protractor_torque", "retractor_torque", "activation_time_constant", "command_threshold", "internal_step",
+    "hip_x_front", "hip_x_middle", "hip_x_hind", "hip_y", "com_x"};
 const char *const LEGS_PARAM_UNITS[LEGS_N_PARAMS] = {"m",   "kg.m2", "N.m.s/rad", "N.m/rad", "rad", "rad",
-                                                     "rad", "N.m",   "N.m",       "s",       "1",   "s"};
+                                                     "rad", "N.m",   "N.m",       "s",       "1",   "s",
+                                                     "m",   "m",     "m",         "m",       "m"};
 const char *const LEGS_COMMAND_NAMES[LEGS_N_COMMANDS] = {
     "flexor_L1",   "flexor_L2",   "flexor_L3",   "flexor_R1",   "flexor_R2",   "flexor_R3",
     "extensor_L1", "extensor_L2", "extensor_L3", "extensor_R1", "extensor_R2", "extensor_R3"};
 const char *const LEGS_OUTPUT_NAMES[LEGS_N_OUTPUTS] = {
     "angle_L1",   "angle_L2",   "angle_L3",   "angle_R1",   "angle_R2",      "angle_R3",     "contact_L1",
-    "contact_L2", "contact_L3", "contact_R1", "contact_R2", "contact_R3", "body_velocity", "body_position"};
+    "contact_L2", "contact_L3", "contact_R1", "contact_R2", "contact_R3", "body_velocity", "body_position",
+    "stability_margin"};
 
 /* legs.POSITIVE, by index: the physical parameters that must be > 0 */
-static const int POSITIVE[LEGS_N_PARAMS] = {1, 1, 1, 1, 0, 0, 0, 1, 1, 1, 0, 1};
+static const int POSITIVE[LEGS_N_PARAMS] = {1, 1, 1, 1, 0, 0, 0, 1, 1, 1, 0, 1, 0, 0, 0, 1, 0};
 enum { COMMAND_THRESHOLD = 10 };
 
 /* Where each parameter sits in LegParams, in LEGS_PARAM_NAMES order. */
@@ -36,7 +40,8 @@ static const size_t PARAM_OFFSET[LEGS_N_PARAMS] = {
     offsetof(LegParams, stiffness), offsetof(LegParams, neutral_angle), offsetof(LegParams, angle_min),
     offsetof(LegParams, angle_max), offsetof(LegParams, protractor_torque), offsetof(LegParams, retractor_torque),
     offsetof(LegParams, activation_time_constant), offsetof(LegParams, command_threshold),
-    offsetof(LegParams, internal_step)};
+    offsetof(LegParams, internal_step), offsetof(LegParams, hip_x_front), offsetof(LegParams, hip_x_middle),
+    offsetof(LegParams, hip_x_hind), offsetof(LegParams, hip_y), offsetof(LegParams, com_x)};
 
 void legs_params_from_array(LegParams *p, const double v[LEGS_N_PARAMS])
 {
@@ -80,6 +85,10 @@ int legs_check_params(const LegParams *p, char *msg, size_t size)
         return fail(msg, size,
                     "angle_min = %s, neutral_angle = %s, angle_max = %s: need angle_min < neutral_angle < angle_max (rad)",
                     numfmt_repr(lo, p->angle_min), numfmt_repr(mid, p->neutral_angle), numfmt_repr(hi, p->angle_max));
+    if (!(p->hip_x_hind < p->hip_x_middle && p->hip_x_middle < p->hip_x_front))
+        return fail(msg, size,
+                    "hip_x_hind = %s, hip_x_middle = %s, hip_x_front = %s: need hip_x_hind < hip_x_middle < hip_x_front (m)",
+                    numfmt_repr(lo, p->hip_x_hind), numfmt_repr(mid, p->hip_x_middle), numfmt_repr(hi, p->hip_x_front));
     return 0;
 }
 
@@ -204,6 +213,12 @@ double legs_body_velocity(const LegState *s)
     return sum / (double)count;
 }
 
+double legs_stability_margin(const LegParams *p, const double angle[LEGS_N], const unsigned char stance[LEGS_N])
+{
+    BodyGeometry g = {p->leg_length, {p->hip_x_front, p->hip_x_middle, p->hip_x_hind}, p->hip_y, p->com_x};
+    return stability_margin(&g, angle, stance);
+}
+
 void legs_outputs(const LegState *s, double out[LEGS_N_OUTPUTS])
 {
     int leg;
@@ -213,6 +228,7 @@ void legs_outputs(const LegState *s, double out[LEGS_N_OUTPUTS])
     }
     out[2 * LEGS_N] = legs_body_velocity(s);
     out[2 * LEGS_N + 1] = s->body_position;
+    out[2 * LEGS_N + 2] = legs_stability_margin(&s->params, s->x[2], s->stance);
 }
 
 int legs_internal_steps(const LegState *s, double h, long long *n, char *msg, size_t size)

@@ -16,9 +16,9 @@
 #include <stddef.h>
 
 #define LEGS_N 6           /* legs, in LEGS order: L1 L2 L3 R1 R2 R3 */
-#define LEGS_N_PARAMS 12   /* parameters, in LEGS_PARAM_NAMES order (models/legs.toml, legs.UNITS) */
+#define LEGS_N_PARAMS 17   /* parameters, in LEGS_PARAM_NAMES order (models/legs.toml, legs.UNITS) */
 #define LEGS_N_COMMANDS 12 /* flexor_<leg> x 6, then extensor_<leg> x 6 (legs.COMMANDS) */
-#define LEGS_N_OUTPUTS 14  /* angle_<leg> x 6, contact_<leg> x 6, body_velocity, body_position */
+#define LEGS_N_OUTPUTS 15  /* angle_<leg> x 6, contact_<leg> x 6, body_velocity, body_position, stability_margin */
 /* Relative tolerance on "the communication step is a whole number of internal steps". */
 #define LEGS_STEP_TOLERANCE 1e-9
 #define LEGS_MESSAGE_SIZE 512
@@ -44,6 +44,11 @@ typedef struct {
     double activation_time_constant; /* s */
     double command_threshold;        /* 1 */
     double internal_step;            /* s */
+    double hip_x_front;              /* m, body frame: x forward, y left, origin between the middle hips */
+    double hip_x_middle;             /* m */
+    double hip_x_hind;               /* m */
+    double hip_y;                    /* m, every hip's distance from the body axis */
+    double com_x;                    /* m, the centre of mass (com_x, 0) */
 } LegParams;
 
 typedef struct {
@@ -61,7 +66,8 @@ typedef struct {
 /* legs.check_parameter of parameter `index` (LEGS_PARAM_NAMES order). */
 int legs_check_parameter(int index, double value, char *msg, size_t size);
 
-/* LegParams.__post_init__: every parameter, then angle_min < neutral_angle < angle_max. */
+/* LegParams.__post_init__: every parameter, then angle_min < neutral_angle < angle_max,
+ * then hip_x_hind < hip_x_middle < hip_x_front. */
 int legs_check_params(const LegParams *p, char *msg, size_t size);
 
 /* Parameters from / into an array in LEGS_PARAM_NAMES order (no check). */
@@ -83,6 +89,11 @@ double legs_time(const LegState *s);
 
 /* LegModel.body_velocity: mean over stance legs of -L cos(phi) w (m/s); 0 with no foot down. */
 double legs_body_velocity(const LegState *s);
+
+/* stability.stability_margin (m): the signed distance of the centre of mass to the support
+ * polygon of the feet with stance[leg] set, at hip angles angle[leg] (rad, LEGS order);
+ * > 0 statically stable. Same operations in the same order as the Python. */
+double legs_stability_margin(const LegParams *p, const double angle[LEGS_N], const unsigned char stance[LEGS_N]);
 
 /* LegModel.outputs() in LEGS_OUTPUT_NAMES order. */
 void legs_outputs(const LegState *s, double out[LEGS_N_OUTPUTS]);
