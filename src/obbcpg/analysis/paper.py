@@ -154,7 +154,7 @@ def format_fig2b(runs: list[Fig2bRun]) -> str:
     """One line per start: updates to reach the cycle; and whether every run ends on the same one."""
     lines = ["Fig. 2B: OBB of Table 1 (r = 3, 12) from several starts (M_j(0) = 1 - M_i(0)), exact arithmetic"]
     for run in runs:
-        lines.append(f"  M_i(0) = {run.start:<5} reaches the limit cycle after {run.transient:>2} updates")
+        lines.append(f"  M_i(0) = {run.start:<5} reaches the limit cycle after {run.transient:>2} update{'' if run.transient == 1 else 's'}")
     cycle = runs[0].cycle
     states = ", ".join(decimal(m[0]) for m in sorted(cycle)[:8]) + (", ..." if len(cycle) > 8 else "")
     same = all(run.cycle == cycle for run in runs)

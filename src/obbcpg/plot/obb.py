@@ -56,7 +56,7 @@ def plot_state_space(runs: Sequence, path: Path, title: str) -> Path:
     for n, run in enumerate(runs):
         m, vj = run.trace.M[:, 0], run.trace.v[:, 1].astype(float)
         colour = f"C{n}"
-        label = f"$M_i(0)$ = {run.start} ({run.transient} updates to the cycle)"
+        label = f"$M_i(0)$ = {run.start} ({run.transient} update{'' if run.transient == 1 else 's'} to the cycle)"
         space.plot(m[:, 0], m[:, 1], vj, "o-", ms=3, lw=1, color=colour, label=label)
         space.scatter([m[0, 0]], [m[0, 1]], [vj[0]], s=40, marker="s", color=colour)
         flat.plot(np.arange(len(m)), m[:, 0], "o-", ms=3, lw=1, color=colour, label=label)
