@@ -2,10 +2,11 @@
 
 Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
 Booleans 0/1) and <scenario>.png (gait diagram, body speed, reversibilities in force),
-and prints the gait and mean body speed per segment between transitions. When an FMU
-fails mid-run, the rows up to the failure are written and the exit code is 1; a failed or
-interrupted run never replaces an earlier result: when <scenario>.csv exists, its rows go
-to <scenario>_failed.csv (and its pictures to <scenario>_failed*.png) instead, and the
+and prints the gait, mean body speed and stability margin per segment between transitions;
+with --animate also <scenario>.gif (`obbcpg animate`). When an FMU fails mid-run, the rows
+up to the failure are written and the exit code is 1; a failed or interrupted run never
+replaces an earlier result: when <scenario>.csv exists, its rows go to
+<scenario>_failed.csv (and its pictures to <scenario>_failed*.png) instead, and the
 message says so. Every file is written whole or not at all (temporary name, then rename).
 """
 
@@ -82,6 +83,11 @@ def _command(args: argparse.Namespace) -> int:
         if close_up is not None:
             print(f"picture: {close_up}")
     print(f"results: {csv} ({result.rows} rows)")
+    if args.animate and result.rows >= 2:
+        from .animate import animate
+
+        for path in animate(csv, scenario.path, out / f"{stem}.gif"):
+            print(f"animation: {path}")
     if failure is not None:
         print(f"obbcpg run: {scenario.path}: {failure}; results up to t = {result.times()[-1]:g} s written to "
               f"{csv}{kept}", file=sys.stderr)
@@ -97,3 +103,5 @@ def register(subparsers) -> None:
                    "(C, FMI 2, build/native/fmi2/), native-fmi2, native-fmi3 (default: the scenario's fmus, else python)")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="master algorithm (default: the scenario's)")
     p.add_argument("--out", type=Path, help="results folder (default results/<scenario>)")
+    p.add_argument("--animate", action="store_true",
+                   help="also write <scenario>.gif, the animation of `obbcpg animate` (a hexapod with legs)")
