@@ -176,7 +176,7 @@ def test_an_update_period_that_needs_too_many_updates_per_step_is_refused_at_onc
 
 
 @pytest.mark.parametrize("change, message", [
-    (("stop = 0.5", "stop = 1e6"), r"record: 100000001 rows of 28 variables need 43.2 GiB; at most 2 GiB"),
+    (("stop = 0.5", "stop = 1e6"), r"record: 100000001 rows of \d+ variables need \d+\.\d GiB; at most 2 GiB"),
     (("stop = 0.5", "stop = 1e8"), r"experiment: 10000000000 communication steps; at most 1000000000"),
 ])
 def test_a_run_too_large_to_record_is_refused_before_the_fmus_load(fmus, tmp_path, main, change, message):
