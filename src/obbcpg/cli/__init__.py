@@ -24,6 +24,12 @@ def command(subparsers, name: str, help: str, description: str | None, run) -> a
     return parser
 
 
+def file_argument(parser: argparse.ArgumentParser, name: str, what: str) -> argparse.ArgumentParser:
+    """Add the positional argument `name`: one file, `what` says which; returns the parser."""
+    parser.add_argument(name, type=Path, metavar=name.upper(), help=what)
+    return parser
+
+
 def network_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add --model FILE, the network file a command runs (default: the hexapod's); returns the parser."""
     from ..paths import HEXAPOD

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..cosim import ssp
 from ..cosim.scenario import load_scenario
-from . import command
+from . import command, file_argument
 
 
 def _command(args: argparse.Namespace) -> int:
@@ -19,5 +19,5 @@ def _command(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     p = command(subparsers, "export-ssp", "write a scenario as an SSP 1.0 package (.ssp)", ssp.__doc__, _command)
-    p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario file (.toml)")
+    file_argument(p, "scenario", "scenario file (.toml)")
     p.add_argument("--out", type=Path, help="the .ssp to write (default results/<scenario>/<scenario>.ssp)")

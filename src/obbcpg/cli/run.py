@@ -19,7 +19,7 @@ from pathlib import Path
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
-from . import command
+from . import command, file_argument
 
 
 class ProgressBar:
@@ -98,7 +98,7 @@ def _command(args: argparse.Namespace) -> int:
 def register(subparsers) -> None:
     p = command(subparsers, "run", "co-simulate a scenario (FMUs, connections, schedule); CSV, picture, summary",
                 __doc__, _command)
-    p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario file (.toml), e.g. scenarios/hexapod_transitions.toml")
+    file_argument(p, "scenario", "scenario file (.toml), e.g. scenarios/hexapod_transitions.toml")
     p.add_argument("--fmus", choices=FLAVOURS, help="which flavour of the FMUs: python (pythonfmu, build/), native "
                    "(C, FMI 2, build/native/fmi2/), native-fmi2, native-fmi3 (default: the scenario's fmus, else python)")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="master algorithm (default: the scenario's)")

@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import command
+from . import command, file_argument
 
 
 class RunsBar:
@@ -77,9 +77,9 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "sweep", "many runs of a scenario or of the network core on Dask; CSV row per run, picture",
-                __doc__, _command)
-    p.add_argument("sweep", type=Path, metavar="SWEEP", help="sweep file (.toml), e.g. scenarios/sweeps/gait_map.toml")
+    runs = "many runs of a scenario or of the network core on Dask; CSV row per run, picture"
+    p = file_argument(command(subparsers, "sweep", runs, __doc__, _command), "sweep",
+                      "sweep file (.toml), e.g. scenarios/sweeps/gait_map.toml")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                                                          "(default: a LocalCluster on this machine)")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
