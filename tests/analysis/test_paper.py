@@ -2,7 +2,6 @@
 
 from fractions import Fraction
 
-import pytest
 
 from obbcpg import cli
 from obbcpg.analysis import paper

@@ -7,11 +7,9 @@ import numpy as np
 import pytest
 
 from obbcpg.core.legs import (
-    COMMANDS,
     LEGS,
     POSITIVE,
     LegModel,
-    LegParams,
     drive,
     load_leg_params,
     parameter_sources,

@@ -127,18 +127,24 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
         return list(map(convert, getter(self)))
 
     def _set(self, kind, vrs, values) -> None:
-        """Set all of `vrs` or, refused, none (a wrong type, or a variable fixed in the current state)."""
-        names = self._names(kind)
-        wrong = self._wrong_type(kind, vrs)
+        """Set all of `vrs` or, refused, none (a wrong type, or a variable fixed in the current state).
+        What these vrs are is worked out the first time they are set: the host sets every step."""
+        plans = self.__dict__.setdefault("_setters", {})
+        key = (kind, *vrs)
+        plan = plans.get(key)
+        if plan is None:
+            wrong = self._wrong_type(kind, vrs)
+            names = None if wrong else [self._names(kind)[vr] for vr in vrs]
+            fixed = None if wrong else next((n for n in names if not self._settable_when_stepping(n)), None)
+            plan = plans[key] = (wrong, names, fixed)
+        wrong, names, fixed = plan
         if wrong:
             return self.refuse(f"set{kind.__name__}: {wrong}")
-        if self.mode == "stepping":
-            fixed = [names[vr] for vr in vrs if not self._settable_when_stepping(names[vr])]
-            if fixed:
-                return self.refuse(f"set{kind.__name__}: {fixed[0]} cannot change after initialisation "
-                                   f"(only inputs and tunable parameters can)")
-        for vr, value in zip(vrs, values):
-            setattr(self, names[vr], value)
+        if fixed is not None and self.mode == "stepping":
+            return self.refuse(f"set{kind.__name__}: {fixed} cannot change after initialisation "
+                               f"(only inputs and tunable parameters can)")
+        for name, value in zip(names, values):
+            setattr(self, name, value)
 
     def _settable_when_stepping(self, name: str) -> bool:
         variable = self.declaration.variable(name)
