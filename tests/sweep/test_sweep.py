@@ -132,9 +132,9 @@ def test_resume_computes_only_the_missing_runs(grid, serial, tmp_path):
     lines = serial.read_text().splitlines(keepends=True)
     path = tmp_path / "crashed.csv"
     path.write_text("".join(lines[:4]) + lines[4][:10])  # 3 rows, then a row cut short by a crash
-    table = table_for(grid, path)
-    assert len(table.done) == 3
-    outcome = execute_serial(grid, table)
+    with table_for(grid, path) as table:
+        assert len(table.done) == 3
+        outcome = execute_serial(grid, table)
     assert (outcome.computed, outcome.skipped) == (17, 3)
     runs = [row["run"] for row in read_rows(path)]
     assert sorted(runs, key=int) == [str(n) for n in range(20)]

@@ -90,7 +90,13 @@ def replay(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarra
     last = math.floor(time[-1] / period + TIME_TOLERANCE)
     rows = np.searchsorted(time, np.arange(last + 1) * period * (1 + TIME_TOLERANCE) + TIME_TOLERANCE * period,
                            side="right") - 1
-    groups = {"flexor": column(f"{cpg}.r_flexor_eff")[rows], "extensor": column(f"{cpg}.r_extensor_eff")[rows]}
+    groups = {g: column(f"{cpg}.r_{g}_eff")[rows] for g in ("flexor", "extensor")}
+    for g, values in groups.items():
+        bad = np.flatnonzero((values != np.round(values)) | (values < 1))
+        if len(bad):
+            row = int(rows[bad[0]])
+            raise ValueError(f"data row {row + 1} (t = {time[row]:g} s): {cpg}.r_{g}_eff = {values[bad[0]]!r}: a "
+                             f"reversibility is a whole number >= 1")
     r0 = net.reversibilities({g: int(values[0]) for g, values in groups.items()})
     transitions, previous = {}, r0
     for k in range(1, last + 1):

@@ -1,16 +1,21 @@
 """The `obbcpg` command line: one module per command, each with `register(subparsers)`;
 a command parses its arguments, calls the library and prints. This file only dispatches.
 
-Exit codes: 0 success, 1 a check or a run failed, 2 bad input (one line on stderr).
+Exit codes: 0 success, 1 a check or a run failed (an OS error too: disk full, a read-only
+folder, a results file in use), 2 bad input (one line on stderr), 130 Ctrl-C or SIGTERM.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
+
+from ..core.files import FileError
 
 #: Modules that each define `register(subparsers)`, in the order `--help` lists them.
 COMMAND_MODULES = ("paper", "gait", "build", "run", "animate", "sweep", "export_ssp", "walk", "refs", "check")
@@ -30,6 +35,21 @@ def file_argument(parser: argparse.ArgumentParser, name: str, what: str) -> argp
     return parser
 
 
+def output_file(path: Path | None, option: str, what: str) -> Path | None:
+    """`path` of an output option (`option` names it; `what` says what it is), refused with
+    ValueError when it is an existing folder."""
+    if path is not None and path.is_dir():
+        raise ValueError(f"{option} {path}: a folder; give {what} to write")
+    return path
+
+
+def output_folder(path: Path | None, option: str) -> Path | None:
+    """`path` of an output-folder option, refused with ValueError when it exists and is not a folder."""
+    if path is not None and path.exists() and not path.is_dir():
+        raise ValueError(f"{option} {path}: not a folder; give the folder to write the results into")
+    return path
+
+
 def network_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add --model FILE, the network file a command runs (default: the hexapod's); returns the parser."""
     from ..paths import HEXAPOD
@@ -39,7 +59,20 @@ def network_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None):
-    print(f"warning: {message}", file=sys.stderr if file is None else file)
+    print(f"warning: {' '.join(str(message).split())}", file=sys.stderr if file is None else file)
+
+
+def _terminated(signum, frame):
+    """SIGTERM: stop as Ctrl-C does (temporary files removed, rows kept, exit 130)."""
+    raise KeyboardInterrupt
+
+
+def _os_error(error: OSError) -> str:
+    """An OS error as one line naming its file (a FileError also names the operation)."""
+    if isinstance(error, FileError) or not error.filename:
+        return str(error)
+    files = f"{error.filename} -> {error.filename2}" if error.filename2 else str(error.filename)
+    return f"{files}: {error.strerror or error}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -49,15 +82,22 @@ def main(argv: list[str] | None = None) -> int:
         importlib.import_module(f"{__name__}.{name}").register(sub)
     args = parser.parse_args(argv)
     warnings.showwarning = _warning_line
+    previous = signal.signal(signal.SIGTERM, _terminated) if threading.current_thread() is threading.main_thread() \
+        else None
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # the reader (e.g. `| head`) stopped reading: not an error of ours
         sys.stderr.close()
         return 0
-    except (ValueError, OSError) as error:
+    except ValueError as error:
         print(f"obbcpg {args.command}: {error}", file=sys.stderr)
         return 2
+    except OSError as error:  # the input was fine; the system refused (disk full, read-only folder, ...)
+        print(f"obbcpg {args.command}: {_os_error(error)}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"obbcpg {args.command}: interrupted", file=sys.stderr)
         return 130
-
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)

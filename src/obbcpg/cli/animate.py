@@ -16,7 +16,7 @@ from ..analysis.replay import default_windows, frame_times, replay
 from ..conformance.crosscheck import read_table
 from ..cosim.scenario import load_scenario
 from ..paths import SCENARIOS
-from . import command
+from . import command, output_file
 
 
 def _window(text: str) -> tuple[float, float]:
@@ -45,10 +45,13 @@ def animate(result: Path, scenario_path: Path, out: Path, windows=None, frame_st
     times = [t for t in frame_times(windows or default_windows(scenario), step) if t <= table.time[-1]]
     if not times:
         raise ValueError(f"{result}: no frame in the windows asked for (the result ends at t = {table.time[-1]:g} s)")
-    movie = replay(scenario, table.time, columns, times)
+    try:
+        movie = replay(scenario, table.time, columns, times)
+        shown = replay(scenario, table.time, columns, [still]) if still is not None else None
+    except ValueError as error:
+        raise ValueError(f"{result}: {error}") from None
     written = write_animation(movie, out, fps)
-    if still is not None:
-        shown = replay(scenario, table.time, columns, [still])
+    if shown is not None:
         written.append(write_still(shown, shown.frames[0], out.with_name(f"{out.stem}_still.png")))
     return written
 
@@ -57,7 +60,7 @@ def _command(args: argparse.Namespace) -> int:
     scenario = args.scenario or SCENARIOS / f"{args.result.stem}.toml"
     if not scenario.is_file():
         raise ValueError(f"{args.result}: give --scenario (no {scenario} to take it from)")
-    out = args.out or args.result.with_suffix(".gif")
+    out = output_file(args.out, "--out", "the GIF file") or args.result.with_suffix(".gif")
     for path in animate(args.result, scenario, out, args.window, args.frame_step, args.fps, args.still):
         print(f"wrote {path} ({path.stat().st_size} bytes)")
     return 0

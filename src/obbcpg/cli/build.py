@@ -17,13 +17,13 @@ from ..fmi import build
 from ..fmi.catalog import discover
 from ..fmi.native import build as native
 from ..paths import BUILD
-from . import command
+from . import command, output_folder
 
 FLAVOURS = ("python", "native", "all")
 
 
 def _command(args: argparse.Namespace) -> int:
-    dest = Path(args.dest)
+    dest = output_folder(Path(args.dest), "--dest")
     if args.flavour in ("python", "all"):
         for path, built in build.build(args.fmus, dest, args.force):
             print(f"{'built' if built else 'up to date'} {path}")

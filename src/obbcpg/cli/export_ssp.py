@@ -7,12 +7,13 @@ from pathlib import Path
 
 from ..cosim import ssp
 from ..cosim.scenario import load_scenario
-from . import command, file_argument
+from . import command, file_argument, output_file
 
 
 def _command(args: argparse.Namespace) -> int:
+    out = output_file(args.out, "--out", "the .ssp file")
     scenario = load_scenario(args.scenario)
-    out = args.out or Path("results") / scenario.name / f"{scenario.name}.ssp"
+    out = out or Path("results") / scenario.name / f"{scenario.name}.ssp"
     print(f"SSP package: {ssp.export_ssp(scenario, out)}")
     return 0
 

@@ -16,7 +16,7 @@ from ..analysis.gait import format_table
 from ..analysis.gaitrun import run_gait
 from ..core.network import load
 from ..core.simulate import DeadlockError
-from . import command, network_option
+from . import command, network_option, output_file
 
 
 def _command(args: argparse.Namespace) -> int:
@@ -31,7 +31,7 @@ def _command(args: argparse.Namespace) -> int:
     print(f"{net.name} ({args.model}), preset {args.preset}, {args.updates} updates, "
           f"{'exact' if args.exact else 'float'} arithmetic; phases relative to {net.reference_leg}")
     print(format_table(run.segments))
-    out = args.out or Path("results") / f"gait_{net.name}_{args.preset}.png"
+    out = output_file(args.out, "--out", "the PNG file") or Path("results") / f"gait_{net.name}_{args.preset}.png"
     print(f"gait diagram: {run_diagram(run, out)}")
     return 0
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..analysis.paper import (DISCREPANCY, TRANSITION_UPDATE, fig2a_trace, fig2b_runs, fig3_trace, format_fig2b,
                               format_table, rows)
-from . import command
+from . import command, output_folder
 
 
 def run(args: argparse.Namespace) -> int:
@@ -21,7 +21,7 @@ def run(args: argparse.Namespace) -> int:
     runs = fig2b_runs()
     print(format_fig2b(runs))
     print()
-    out = Path(args.out)
+    out = output_folder(Path(args.out), "--out")
     pictures = [
         plot_obb(fig2a_trace(), out / "fig2a_obb.png",
                  "OBB of Table 1: r = (3, 12), M(0) = (0.66, 0.34) -- cf. paper Fig. 2A"),

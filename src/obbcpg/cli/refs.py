@@ -8,7 +8,7 @@ from pathlib import Path
 from ..conformance import fmusets, reference
 from ..cosim.scenario import load_scenario
 from ..paths import SCENARIOS
-from . import command
+from . import command, output_folder
 
 
 def _report(paths) -> None:
@@ -31,7 +31,7 @@ def _command(args: argparse.Namespace) -> int:
     if not args.update and args.out is None:
         raise ValueError("give --update (write beside each scenario) or --out DIR")
     for path in args.scenarios:
-        _report(reference.write_references(load_scenario(path), args.out))
+        _report(reference.write_references(load_scenario(path), output_folder(args.out, "--out")))
     return 0
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
-from . import command, file_argument
+from . import command, file_argument, output_folder
 
 
 class ProgressBar:
@@ -48,7 +48,7 @@ def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
 
 def _command(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, fmus=args.fmus)
-    out = args.out or Path("results") / scenario.name
+    out = output_folder(args.out, "--out") or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
     failure = None
     with Master(scenario, algorithm=args.algorithm, progress=bar) as master:

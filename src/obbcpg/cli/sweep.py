@@ -4,8 +4,12 @@ Writes results/sweeps/<sweep>.csv, one row per run, appended as runs finish; run
 same sweep again computes only the runs without a row. Then draws the sweep's picture
 ([plot] of the sweep file) to results/sweeps/<sweep>.png. With no --scheduler a
 LocalCluster of one single-threaded worker process per core runs it on this machine.
-Exit 0 when every run succeeded, 1 when some failed (their rows say why), 2 bad input,
-130 Ctrl-C (the rows written so far are kept).
+While it runs, the sweep holds its results file (lock file <file>.lock); a second sweep
+on the same file is refused at once, naming the process that holds it.
+Exit 0 when every run succeeded, 1 when some failed (their rows say why), when the
+results file is in use or cannot be written (disk full, read-only folder); 2 bad input
+(the results file of another sweep among them: it is left as it was); 130 Ctrl-C or
+SIGTERM (the rows written so far are kept).
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import command, file_argument
+from . import command, file_argument, output_file
 
 
 class RunsBar:
@@ -48,21 +52,23 @@ def _command(args: argparse.Namespace) -> int:
         raise ValueError(f"--workers = {args.workers}: give at least 1 worker")
     if args.batch is not None and args.batch < 1:
         raise ValueError(f"--batch = {args.batch}: give at least 1 run per batch")
-    out = args.out or Path("results") / "sweeps" / f"{sweep.name}.csv"
-    table = ResultsTable(out, header(sweep), {n: [n] + sweep.cells(v) for n, v in sweep.runs()})
-    bar = RunsBar(sweep.name) if sys.stderr.isatty() else None
-    print(f"{sweep.name}: {sweep.description}")
-    print(f"{sweep.count} runs, {len(table.done)} already in {out}")
-    try:
-        outcome = execute(sweep, table, scheduler=args.scheduler, workers=args.workers, batch=args.batch,
-                          progress=bar)
-    except KeyboardInterrupt:
-        print(f"obbcpg sweep: interrupted; {len(table.done)} of {sweep.count} rows kept in {out} "
-              f"(run the same command to resume)", file=sys.stderr)
-        raise
-    finally:
-        if bar:
-            bar.end()
+    if args.dashboard is not None and args.scheduler is not None:
+        raise ValueError("--dashboard is for the LocalCluster; a --scheduler has its own")
+    out = output_file(args.out, "--out", "the results file (.csv)") or Path("results") / "sweeps" / f"{sweep.name}.csv"
+    with ResultsTable(out, header(sweep), {n: [n] + sweep.cells(v) for n, v in sweep.runs()}) as table:
+        bar = RunsBar(sweep.name) if sys.stderr.isatty() else None
+        print(f"{sweep.name}: {sweep.description}")
+        print(f"{sweep.count} runs, {len(table.done)} already in {out}")
+        try:
+            outcome = execute(sweep, table, scheduler=args.scheduler, workers=args.workers, batch=args.batch,
+                              progress=bar, dashboard=args.dashboard)
+        except KeyboardInterrupt:
+            print(f"obbcpg sweep: interrupted; {len(table.done)} of {sweep.count} rows kept in {out} "
+                  f"(run the same command to resume)", file=sys.stderr)
+            raise
+        finally:
+            if bar:
+                bar.end()
     if outcome.computed:
         print(f"computed {outcome.computed} runs on {outcome.workers} worker(s) in {outcome.seconds:.1f} s "
               f"({outcome.computed / outcome.seconds:.1f} runs/s); {outcome.failed} failed")
@@ -84,4 +90,8 @@ def register(subparsers) -> None:
                                                          "(default: a LocalCluster on this machine)")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
     p.add_argument("--batch", type=int, help="runs per Dask task (default: about 8 tasks per worker, at most 64 runs)")
-    p.add_argument("--out", type=Path, help="results file (default results/sweeps/<sweep>.csv)")
+    p.add_argument("--out", type=Path, help="results file (default results/sweeps/<sweep>.csv); a sweep holds "
+                   "it (<file>.lock) while it runs, and another sweep on the same file is refused")
+    p.add_argument("--dashboard", nargs="?", const=":8787", metavar="ADDRESS",
+                   help="serve the LocalCluster's Dask dashboard (needs bokeh) at ADDRESS (default :8787); "
+                        "off unless given")

@@ -15,7 +15,7 @@ from ..analysis.walking import walk
 from ..core.legs import load_leg_params
 from ..core.network import load
 from ..paths import LEG_PARAMS
-from . import command, network_option
+from . import command, network_option, output_file
 
 
 def _command(args: argparse.Namespace) -> int:
@@ -32,7 +32,7 @@ def _command(args: argparse.Namespace) -> int:
         least, mean, unstable = w.margins()
         print(f"{w.gait:<10} {w.duty_factor():>11.4f} {w.mean_velocity():>12.5f} {least * 1000:>16.3f} "
               f"{mean * 1000:>17.3f} {unstable:>12g}")
-    out = args.out or Path("results") / f"walk_{net.name}.png"
+    out = output_file(args.out, "--out", "the PNG file") or Path("results") / f"walk_{net.name}.png"
     print(f"figure: {plot_walks(walks, out)}")
     return 0
 

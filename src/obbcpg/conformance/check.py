@@ -338,6 +338,11 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
     reference = Reference.of(path)
     span = (reference.options.start, reference.options.stop)
     if result_file is not None:
+        wrong = next(((column, signal) for column, signal in (rename or {}).items()
+                      if signal not in reference.table.names), None)
+        if wrong:
+            raise ValueError(f"--map {wrong[0]}={wrong[1]}: {wrong[1]!r} is not a signal of {path} (its signals: "
+                             f"{', '.join(reference.table.names)})")
         result = read_table(result_file, rename or {}, instance, keep=set(reference.table.names))
         what = str(result_file) + (" (rows relabelled to the end of their step)" if rows_after_step else "")
     else:

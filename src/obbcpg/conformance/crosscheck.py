@@ -27,7 +27,6 @@ from __future__ import annotations
 import csv
 import math
 import re
-import tomllib
 from array import array
 from collections.abc import Collection
 from dataclasses import dataclass
@@ -35,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.files import read_toml
 from ..cosim.recorder import replace_atomically, write_csv
 from ..fmi.catalog import declaration_of
 
@@ -82,11 +82,7 @@ def semantics_of(algorithm: str, initial_exchange: bool) -> Semantics:
 
 
 def _scenario_table(path: Path) -> dict:
-    try:
-        with open(path, "rb") as stream:
-            return tomllib.load(stream)
-    except (OSError, tomllib.TOMLDecodeError) as error:
-        raise ValueError(f"{path}: not a readable scenario file ({error})") from None
+    return read_toml(path, "scenario")
 
 
 def scenario_semantics(scenario: str | Path) -> Semantics:
@@ -255,6 +251,9 @@ def read_table(path: str | Path, rename: dict[str, str] | None = None, instance:
         if len(header) < 2 or not header[0]:
             raise ValueError(f"{path}: line 1: expected a header of signal names, time first, comma separated "
                              f"(got {','.join(header)!r})")
+        if header[0] in rename:
+            raise ValueError(f"{path}: mapping {header[0]}={rename[header[0]]}: column {header[0]!r} is the file's "
+                             f"time (its first column); map the columns of signals")
         unknown = sorted(set(rename) - set(header[1:]))
         if unknown:
             raise ValueError(f"{path}: mapping {unknown[0]}={rename[unknown[0]]}: no column {unknown[0]!r} "

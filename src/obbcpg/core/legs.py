@@ -23,7 +23,6 @@ the communication step as long as it is a multiple of the internal step.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Mapping
@@ -31,6 +30,7 @@ from typing import Mapping
 import numpy as np
 
 from . import stability
+from .files import read_toml
 from .params import as_number
 
 #: Leg names: left front, middle, hind; right front, middle, hind.
@@ -167,11 +167,7 @@ class LegParams:
 def load_leg_params(path: str | Path) -> LegParams:
     """Read a parameter file (format of models/legs.toml); errors name the file and entry."""
     path = Path(path)
-    with open(path, "rb") as stream:
-        try:
-            data = tomllib.load(stream)
-        except tomllib.TOMLDecodeError as error:
-            raise ValueError(f"{path}: not valid TOML ({error})") from None
+    data = read_toml(path, "leg parameter")
     table = data.get("parameters")
     if not isinstance(table, dict):
         raise ValueError(f"{path}: no [parameters] table")
@@ -202,8 +198,7 @@ def load_leg_params(path: str | Path) -> LegParams:
 def parameter_sources(path: str | Path) -> dict[str, str]:
     """Parameter -> its documented source (the `source` text of the parameter file)."""
     load_leg_params(path)
-    with open(path, "rb") as stream:
-        return {name: entry["source"] for name, entry in tomllib.load(stream)["parameters"].items()}
+    return {name: entry["source"] for name, entry in read_toml(path, "leg parameter")["parameters"].items()}
 
 
 def _expm(matrix: np.ndarray) -> np.ndarray:

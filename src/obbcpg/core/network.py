@@ -18,7 +18,6 @@ The network itself is a `Topology` run by `ExactCpg` / `FastCpg`; nothing here s
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -26,6 +25,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .files import read_toml
 from .params import EdgeParams, check_reversibility
 from .simulate import Orbit, periodic_orbit
 from .smer import check_edge
@@ -261,9 +261,4 @@ class NetworkModel:
 def load(path: str | Path) -> NetworkModel:
     """Read and check a network file; ValueError naming the file, the entry and the value."""
     path = Path(path)
-    try:
-        with path.open("rb") as handle:
-            data = tomllib.load(handle)
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: not valid TOML: {error}") from None
-    return NetworkModel(path, data)
+    return NetworkModel(path, read_toml(path, "network"))

@@ -17,6 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..core.files import naming
 from .system import Scenario
 
 
@@ -31,21 +32,37 @@ def replace_atomically(path: str | Path, mode: str = "w"):
     """A stream to write `path` through: a temporary file beside it, renamed over `path`
     when the block ends without error (else removed), so readers -- and a concurrent writer
     of the same file -- only ever see a whole file. The folder is created; the file gets
-    the permissions of a new file (umask), not mkstemp's 0600."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode, **({"newline": ""} if "b" not in mode else {})) as out:
+    the permissions of a new file (umask), not mkstemp's 0600. An OS error is a FileError
+    naming `path` (not the temporary file)."""
+    with temporary_beside(path) as tmp:
+        with naming("write", path), open(tmp, mode, **({"newline": ""} if "b" not in mode else {})) as out:
             yield out
             out.flush()
             os.fsync(out.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
+
+
+@contextmanager
+def temporary_beside(path: str | Path):
+    """A temporary file name beside `path`, with its suffix (for writers that pick the format
+    by it), renamed over `path` when the block ends without error, else removed. OS errors
+    are FileErrors naming `path`."""
+    path = Path(path)
+    with naming("write", path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+        os.close(fd)
+    try:
+        yield Path(tmp)
+        with naming("write", path):
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, path)
     except BaseException:
-        os.unlink(tmp)
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
         raise
 
 

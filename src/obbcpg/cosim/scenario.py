@@ -16,11 +16,11 @@ from __future__ import annotations
 import difflib
 import math
 import re
-import tomllib
 import warnings
 from pathlib import Path
 from typing import Any
 
+from ..core.files import read_toml as read_toml_file
 from .system import Change, Connection, Instance, Scenario, Variable
 
 #: Master algorithms (docs/scenarios.md explains the one-step delay of Jacobi).
@@ -157,20 +157,10 @@ def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
 
 def read_toml(path: Path, kind: str, top_keys: set[str]) -> tuple[_Reader, dict, str]:
     """(reader, table, description) of a TOML file of `kind` (scenario, sweep) whose top-level
-    keys must be among `top_keys`; ValueError of one line for a missing file, a folder, a
-    file that is not UTF-8 text, or bad TOML."""
+    keys must be among `top_keys`; ValueError of one line for a file that `core.files.read_toml`
+    refuses."""
     reader = _Reader(path)
-    if not path.exists():
-        raise ValueError(f"{path}: no such {kind} file")
-    if path.is_dir():
-        raise ValueError(f"{path}: a folder, not a {kind} file")
-    try:
-        with open(path, "rb") as stream:
-            data = tomllib.loads(stream.read().decode("utf-8"))
-    except UnicodeDecodeError as error:
-        raise reader.fail(f"not a {kind} file: not UTF-8 text (byte {error.start})") from None
-    except tomllib.TOMLDecodeError as error:
-        raise reader.fail(f"not valid TOML: {error}") from None
+    data = read_toml_file(path, kind)
     reader.check_keys(data, top_keys, "")
     description = data.get("description", "")
     if not isinstance(description, str):

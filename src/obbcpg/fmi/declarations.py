@@ -32,13 +32,13 @@ outputs discrete unless `check = "continuous"`.
 
 from __future__ import annotations
 
-import tomllib
 from functools import lru_cache
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ..core import legs as leg_model
+from ..core.files import read_toml
 from ..core.network import NetworkModel, load
 
 MANIFEST = "fmu.toml"
@@ -209,11 +209,7 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     folder = Path(folder)
     path = folder / MANIFEST
     root = Path(data_root) if data_root is not None else folder.resolve().parent.parent
-    try:
-        with open(path, "rb") as stream:
-            data = tomllib.load(stream)
-    except tomllib.TOMLDecodeError as error:
-        raise _fail(str(path), f"not valid TOML ({error})") from None
+    data = read_toml(path, "FMU manifest")
     where = str(path)
     name = data.get("model_name")
     if not isinstance(name, str) or not name.isidentifier():
@@ -231,8 +227,7 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     entries = list(data.get("variables", []))
     shared = data.get("variables_from")
     if shared:
-        with open(folder / shared, "rb") as stream:
-            entries = tomllib.load(stream).get("variables", []) + entries
+        entries = read_toml(folder / shared, "shared variables").get("variables", []) + entries
     leg_parameters = data.get("leg_parameters")
     entries = _expand(entries, legs, words, root / leg_parameters if leg_parameters else None, where)
     variables = tuple(_variable(entry, vr, where) for vr, entry in enumerate(entries))

@@ -27,6 +27,7 @@ from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter  # no
 from ..analysis.replay import Frame, Replay  # noqa: E402
 from ..core.legs import LEGS  # noqa: E402
 from ..core.stability import HIP_OF, convex_hull, feet  # noqa: E402
+from ..cosim.recorder import replace_atomically, temporary_beside  # noqa: E402
 
 def _layout(neurons: Sequence[str]) -> dict[str, tuple[float, float]]:
     """Neuron -> (x, y) in the network picture: flexors inside, extensors outside, legs 1-3 top down."""
@@ -133,25 +134,29 @@ def _figure():
 
 
 def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
-    """One frame as PNG."""
+    """One frame as PNG (written whole or not at all)."""
     fig = _figure()
     draw(fig, replay, frame)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
+    try:
+        with replace_atomically(path, "wb") as out:
+            fig.savefig(out, format="png")
+    finally:
+        plt.close(fig)
     return path
 
 
 def write_animation(replay: Replay, path: Path, fps: float) -> list[Path]:
-    """The frames as GIF at `path` (pillow) and, where ffmpeg is installed, as MP4 beside it."""
+    """The frames as GIF at `path` (pillow) and, where ffmpeg is installed, as MP4 beside it;
+    each written to a temporary file renamed when complete (none left on an error or Ctrl-C)."""
     fig = _figure()
     animation = FuncAnimation(fig, lambda n: draw(fig, replay, replay.frames[n]), frames=len(replay.frames))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    written = [path]
-    animation.save(path, writer=PillowWriter(fps=fps))
+    movies = [(path, PillowWriter(fps=fps))]
     if shutil.which("ffmpeg"):
-        mp4 = path.with_suffix(".mp4")
-        animation.save(mp4, writer=FFMpegWriter(fps=fps))
-        written.append(mp4)
-    plt.close(fig)
-    return written
+        movies.append((path.with_suffix(".mp4"), FFMpegWriter(fps=fps)))
+    try:
+        for movie, writer in movies:
+            with temporary_beside(movie) as tmp:
+                animation.save(tmp, writer=writer)
+    finally:
+        plt.close(fig)
+    return [movie for movie, _ in movies]

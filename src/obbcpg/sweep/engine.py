@@ -1,7 +1,8 @@
 """Running a sweep's missing runs on Dask (`distributed`), or in a plain loop.
 
 With no scheduler address a LocalCluster starts on this machine: one single-threaded
-worker process per core, on the loopback interface. The sweep, the gait names and the
+worker process per core, on the loopback interface, without the dashboard unless asked
+for (its HTTP server then takes a free port: no warning that 8787 is taken). The sweep, the gait names and the
 bytes of the base's FMUs travel to each worker once, in a worker plugin that the
 scheduler hands to every worker that joins (also one restarted after a crash); a worker
 keeps the FMUs in its temporary folder under their SHA-256, so workers need the obbcpg
@@ -146,10 +147,11 @@ def _quiet_logs():
 
 def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, workers: int | None = None,
             batch: int | None = None, progress: Progress | None = None,
-            on_rows: Callable[[Client, list], None] | None = None) -> Outcome:
+            on_rows: Callable[[Client, list], None] | None = None, dashboard: str | None = None) -> Outcome:
     """Compute the sweep's runs that `table` lacks, on the cluster at `scheduler` or on a new
-    LocalCluster of `workers` processes (default: one per core). `on_rows(client, rows)` is
-    called after each batch is written. Ctrl-C cancels what is left; the rows written stay."""
+    LocalCluster of `workers` processes (default: one per core; its dashboard at the address
+    `dashboard`, e.g. ":8787", else none). `on_rows(client, rows)` is called after each batch
+    is written. Ctrl-C cancels what is left; the rows written stay."""
     t0 = time.perf_counter()
     runs = sweep.runs()
     todo = [(n, v) for n, v in runs if n not in table.done]
@@ -162,7 +164,8 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+                               host="127.0.0.1", dashboard_address=dashboard or ":0",
+                               scheduler_kwargs={"dashboard": dashboard is not None}, silence_logs=logging.ERROR)
         client = Client(cluster, timeout=TIMEOUT)
     else:
         client = Client(scheduler, timeout=TIMEOUT)

@@ -34,6 +34,11 @@ _PLOT_KEYS = {"kind", "x", "y", "panels", "by"}
 PLOT_KINDS = ("gait_map", "outcomes")
 #: Digits of a drawn start potential: M_a = k / 10**6, so M_a + M_b is exactly 1.
 POTENTIAL_DIGITS = 6
+#: Bounds of a sweep, checked when it is read (before the run list is made): runs
+#: (grid cells x draws; the results file and the run list grow with them) and, for a
+#: network base, updates per run (a run holds every update's outputs).
+MAX_RUNS = 100_000
+MAX_UPDATES = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -127,8 +132,8 @@ def load_sweep(path: str | Path) -> Sweep:
     else:
         network = load(_file(reader, data, "network"))
         updates = data.get("updates")
-        if isinstance(updates, bool) or not isinstance(updates, int) or updates < 4:
-            raise reader.fail(f"updates = {updates!r}: give the updates per run, a whole number >= 4")
+        if isinstance(updates, bool) or not isinstance(updates, int) or not 4 <= updates <= MAX_UPDATES:
+            raise reader.fail(f"updates = {updates!r}: give the updates per run, a whole number 4..{MAX_UPDATES}")
         first = network.preset(network.preset_names[0])
         base = {f"r_{g}": r for g, r in first.r_by_group.items()} | {"gait": first.name}
         check = lambda name, value, where: _check_network_value(reader, network, name, value, where)
@@ -136,9 +141,19 @@ def load_sweep(path: str | Path) -> Sweep:
     random, draws, seed = _read_random(reader, data.get("random"), check, network, {a.name for a in grid})
     if not grid and not random:
         raise reader.fail("nothing to sweep: give [grid] values or [random] draws")
+    _check_count(reader, grid, draws if random else 0)
     sweep = Sweep(path, path.stem, description, scenario, network, updates, base, grid, random, draws, seed,
                   _read_plot(reader, data.get("plot", {}), [a.name for a in grid + random]))
     return sweep
+
+
+def _check_count(reader: _Reader, grid: tuple[Axis, ...], draws: int) -> None:
+    """ValueError naming the entries when grid cells x draws exceed MAX_RUNS."""
+    runs = math.prod(len(a.values) for a in grid) * (draws or 1)
+    if runs > MAX_RUNS:
+        parts = ([f"grid {' x '.join(str(len(a.values)) for a in grid)}"] if grid else []) + \
+            ([f"random.runs = {draws}"] if draws else [])
+        raise reader.fail(f"{' x '.join(parts)} = {runs} runs; at most {MAX_RUNS} in one sweep")
 
 
 def _file(reader: _Reader, data: dict, key: str) -> Path:
