@@ -393,3 +393,316 @@ def test_a_record_coarser_than_the_cpg_updates_is_not_measured_as_a_gait(fmus, t
     assert ("gait not measured: the CPG updates every 0.0001 s, more often than the record samples (every 0.01 s)"
             in out.splitlines())
     assert out.splitlines()[-3].split()[4:6] == ["not", "measured"]
+
+
+# -- 8. files refused, shared or not writable (issue 22) --------------------------------------
+HEXAPOD = Path(__file__).parents[1] / "models" / "hexapod.toml"
+
+
+def network_sweep(folder: Path, name: str = "tiny.toml", runs: int = 4, updates: int = 40) -> Path:
+    """A sweep of the network core (no FMU, no cluster needed to read it): `runs` random starts."""
+    path = folder / name
+    path.write_text(f'network = "{HEXAPOD}"\nupdates = {updates}\n[random]\nruns = {runs}\nseed = 3\n'
+                    '[random.draw]\npotentials = { uniform = [0.0, 1.0] }\n')
+    return path
+
+
+def tiny_results(folder: Path, sweep: Path, out: Path) -> bytes:
+    """The results file of `sweep`, computed in this process without a cluster; its bytes."""
+    from obbcpg.sweep.engine import execute_serial
+    from obbcpg.sweep.runner import header
+    from obbcpg.sweep.spec import load_sweep
+    from obbcpg.sweep.table import ResultsTable
+
+    spec = load_sweep(sweep)
+    with ResultsTable(out, header(spec), {n: [n] + spec.cells(v) for n, v in spec.runs()}) as table:
+        execute_serial(spec, table)
+    return out.read_bytes()
+
+
+@pytest.mark.parametrize("what, content, message", [
+    ("foreign results", b"run,x,status\n0,1,ok\n1,2,ok\n2,3,o", "was not written by this sweep"),
+    ("random bytes", bytes(np.random.default_rng(5).integers(0, 256, 400, dtype=np.uint8)), r"line \d+: not "),
+    ("partial header", b"run,M_F_L1_F_R1,M_F", "was not written by this sweep"),
+    ("NUL bytes", b"run\x00,x\n", "was not written by this sweep"),
+])
+def test_a_sweep_refusing_its_out_file_leaves_it_byte_for_byte(tmp_path, main, what, content, message):
+    sweep, out = network_sweep(tmp_path), tmp_path / "notes.csv"
+    out.write_bytes(content)
+    code, _, err = main("sweep", sweep, "--out", out)
+    assert code == 2
+    assert re.fullmatch(rf"obbcpg sweep: {re.escape(str(out))}: ({message}).*", only_line(err))
+    assert out.read_bytes() == content and sorted(os.listdir(tmp_path)) == ["notes.csv", "tiny.toml", "tmp"]
+
+
+def test_a_resume_checks_the_whole_file_before_it_drops_a_cut_last_row(tmp_path, main):
+    sweep, out = network_sweep(tmp_path), tmp_path / "r.csv"
+    lines = tiny_results(tmp_path, sweep, out).decode().splitlines(keepends=True)
+    bad = "".join(lines[:2] + [lines[2].replace(",", ",9", 1)] + lines[3:4] + [lines[4][:7]]).encode()
+    out.write_bytes(bad)
+    code, _, err = main("sweep", sweep, "--out", out)
+    assert code == 2 and f"{out}: line 3 (run 1) does not match this sweep's run" in only_line(err)
+    assert out.read_bytes() == bad  # the cut last row is still there
+
+
+def test_a_second_sweep_on_a_results_file_in_use_is_refused_naming_the_holder(tmp_path, main):
+    from obbcpg.sweep.table import ResultsTable
+
+    sweep, out = network_sweep(tmp_path), tmp_path / "r.csv"
+    before = tiny_results(tmp_path, sweep, out)
+    with ResultsTable(out, before.decode().splitlines()[0].split(","), {n: [n] for n in range(4)}):
+        code, _, err = main("sweep", sweep, "--out", out)
+    assert code == 1
+    assert only_line(err) == (f"obbcpg sweep: {out}: another sweep is writing it (process {os.getpid()}, lock "
+                              f"{out}.lock); wait for it to end or give another --out")
+    assert out.read_bytes() == before and not (tmp_path / "r.csv.lock").exists()
+
+
+def test_a_lock_left_by_a_killed_sweep_does_not_block_the_next_and_a_taken_port_8787_is_no_noise(tmp_path, main):
+    import socket
+
+    sweep, out = network_sweep(tmp_path), tmp_path / "r.csv"
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom obbcpg.sweep.table import ResultsTable\n"
+                               f"t = ResultsTable({str(out)!r}, ['run'], {{}})\nprint('held', flush=True)\n"
+                               "time.sleep(600)"], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline() == "held\n"
+    assert main("sweep", sweep, "--out", out)[0] == 1  # held
+    holder.kill()
+    holder.wait()
+    assert (tmp_path / "r.csv.lock").read_text() == f"{holder.pid}\n"  # left behind
+    out.unlink()
+    port = socket.socket()
+    try:
+        port.bind(("127.0.0.1", 8787))
+        port.listen()
+    except OSError:
+        pass  # taken already: the case in point
+    try:
+        code, stdout, err = main("sweep", sweep, "--out", out, "--workers", "1")
+    finally:
+        port.close()
+    assert code == 0 and err == "" and "computed 4 runs on 1 worker(s)" in stdout
+    assert not (tmp_path / "r.csv.lock").exists()
+
+
+#: Two sweeps on each file given, in processes forked from one that has imported the sweep
+#: modules (so they start together, within milliseconds): each prints `FILE<TAB>EXIT CODE<TAB>message`.
+DRIVER = r"""
+import os, sys, time
+from obbcpg.sweep.runner import header, names_for, run_batch
+from obbcpg.sweep.spec import load_sweep
+from obbcpg.sweep.table import ResultsTable, TableInUse
+sweep = load_sweep(sys.argv[1])
+expected, names = {n: [n] + sweep.cells(v) for n, v in sweep.runs()}, names_for(sweep)
+start = time.monotonic() + 0.2
+children = {}
+for out in sys.argv[2:]:
+    for _ in range(2):
+        pid = os.fork()
+        if pid == 0:
+            time.sleep(max(0.0, start - time.monotonic()))
+            try:
+                with ResultsTable(out, header(sweep), expected) as table:
+                    for number, values in sweep.runs():
+                        if number not in table.done:
+                            table.append(run_batch(sweep, [(number, values)], names))
+            except TableInUse as error:
+                os.write(1, f"{out}\t1\t{error}\n".encode())
+                os._exit(1)
+            os.write(1, f"{out}\t0\t\n".encode())
+            os._exit(0)
+        children[pid] = out
+for pid in children:
+    os.waitpid(pid, 0)
+"""
+
+
+def test_two_concurrent_sweeps_on_one_file_never_run_a_run_twice(tmp_path, main):
+    sweep = network_sweep(tmp_path, runs=30, updates=400)
+    outs = [tmp_path / f"trial{k}.csv" for k in range(10)]
+    done = subprocess.run([sys.executable, "-c", DRIVER, str(sweep), *map(str, outs)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    ends = [line.split("\t") for line in done.stdout.splitlines()]
+    assert sorted(out for out, _, _ in ends) == sorted(str(out) for out in outs for _ in range(2))
+    refused = [(out, message) for out, code, message in ends if code == "1"]
+    assert len(refused) >= 1  # the lock was contended
+    for out, message in refused:
+        assert re.fullmatch(rf"{re.escape(out)}: another sweep is writing it \(process \d+, lock .*\); wait for it "
+                            r"to end or give another --out", message)
+    for out in outs:
+        runs = [row["run"] for row in csv.DictReader(out.open())]
+        assert sorted(runs, key=int) == [str(n) for n in range(30)]  # every run once
+        code, stdout, _ = main("sweep", sweep, "--out", out)
+        assert code == 0 and f"30 runs, 30 already in {out}" in stdout
+
+
+# -- 9. work bounded before it starts ----------------------------------------------------------
+@pytest.mark.parametrize("body, message", [
+    ("updates = 40\n[random]\nruns = 1000000000000\nseed = 1\n[random.draw]\npotentials = { uniform = [0.0, 1.0] }\n",
+     "random.runs = 1000000000000 = 1000000000000 runs; at most 100000 in one sweep"),
+    ("updates = 40\n[grid]\n" + "".join(f"{k} = [{', '.join(map(str, v))}]\n" for k, v in
+                                       (("r_flexor", range(1, 1001)), ("r_extensor", range(1, 1001)))),
+     "grid 1000 x 1000 = 1000000 runs; at most 100000 in one sweep"),
+    ("updates = 40\n[grid]\nr_flexor = [1, 2]\n[random]\nruns = 50001\nseed = 1\n[random.draw]\n"
+     "potentials = { uniform = [0.0, 1.0] }\n", "grid 2 x random.runs = 50001 = 100002 runs; at most 100000"),
+    ("updates = 1000000000000\n[grid]\nr_flexor = [1, 2]\n",
+     "updates = 1000000000000: give the updates per run, a whole number 4..1000000"),
+])
+def test_a_sweep_too_large_is_refused_when_read(tmp_path, main, body, message):
+    path = tmp_path / "huge.toml"
+    path.write_text(f'network = "{HEXAPOD}"\n' + body)
+    code, _, err = main("sweep", path, "--out", tmp_path / "out.csv")
+    assert code == 2
+    assert only_line(err).startswith(f"obbcpg sweep: {path}: {message}")
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_a_sweep_at_its_limits_is_accepted(tmp_path):
+    from obbcpg.sweep.spec import MAX_RUNS, MAX_UPDATES, load_sweep
+
+    path = tmp_path / "edge.toml"
+    path.write_text(f'network = "{HEXAPOD}"\nupdates = {MAX_UPDATES}\n[grid]\nr_flexor = [1, 2]\n[random]\n'
+                    f'runs = {MAX_RUNS // 2}\nseed = 1\n[random.draw]\npotentials = {{ uniform = [0.0, 1.0] }}\n')
+    sweep = load_sweep(path)
+    assert (sweep.count, sweep.updates) == (MAX_RUNS, MAX_UPDATES)
+
+
+DEEP = "x = " + "[" * 5000 + "]" * 5000 + "\n"
+
+
+@pytest.mark.parametrize("kind, command", [
+    ("scenario", ["run"]), ("scenario", ["check"]), ("sweep", ["sweep"]), ("network", ["gait", "--model"]),
+])
+@pytest.mark.parametrize("content, message", [
+    (DEEP, "tables or arrays nested more than 16 deep"),
+    ("x = " + "[" * 17 + "]" * 17 + "\n", "tables or arrays nested more than 16 deep"),
+    ("x = " + "{ a = " * 17 + "1" + " }" * 17 + "\n", "tables or arrays nested more than 16 deep"),
+    ("a" + ".a" * 20 + " = 1\n", "tables or arrays nested more than 16 deep"),
+    ("# " + "x" * (4 * 2**20) + "\n", "over 4 MiB"),
+])
+def test_a_toml_file_too_deep_or_too_large_is_one_line(tmp_path, main, kind, command, content, message):
+    path = tmp_path / "deep.toml"
+    path.write_text(content)
+    code, _, err = main(*command, path)
+    assert code == 2
+    assert only_line(err) == f"obbcpg {command[0]}: {path}: not a {kind} file: {message}"
+
+
+def test_a_manifest_or_leg_file_too_deep_is_one_line(tmp_path):
+    from obbcpg.core.legs import load_leg_params
+    from obbcpg.fmi.declarations import load_declaration
+
+    (tmp_path / "fmu.toml").write_text(DEEP)
+    with pytest.raises(ValueError) as error:
+        load_declaration(tmp_path)
+    assert str(error.value) == f"{tmp_path / 'fmu.toml'}: not a FMU manifest file: tables or arrays nested more " \
+                               f"than 16 deep"
+    with pytest.raises(ValueError, match=r"^\S+fmu.toml: not a leg parameter file: tables or arrays nested"):
+        load_leg_params(tmp_path / "fmu.toml")
+
+
+def test_the_shipped_toml_files_are_within_the_nesting_limit():
+    from obbcpg.core.files import MAX_TOML_DEPTH, _depth, read_toml
+
+    root = Path(__file__).parents[1]
+    files = [*root.glob("scenarios/**/*.toml"), *root.glob("models/*.toml"), *root.glob("fmu_src/**/*.toml")]
+    assert len(files) > 10
+    assert max(_depth(read_toml(f, "any")) for f in files) <= MAX_TOML_DEPTH // 2
+
+
+# -- 10. OS errors name the file and the operation ---------------------------------------------
+def test_a_full_disk_during_a_run_is_a_failed_run_and_the_earlier_result_is_kept(native_build, tmp_path):
+    import resource
+
+    path = scenario(tmp_path, "full.toml", WAVE.replace("stop = 0.5", "stop = 5.0"))
+    out = tmp_path / "out"
+    assert obbcpg(["run", path, "--fmus", "native", "--out", out], tmp_path)[0] == 0
+    kept = (out / "full.csv").read_bytes()
+    assert len(kept) > 90_000
+    limit = lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (80_000, 80_000))  # noqa: E731
+    env = dict(os.environ, TMPDIR=str(tmp_path / "tmp"))
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "run", str(path), "--fmus", "native", "--out", str(out)],
+                          env=env, capture_output=True, text=True, preexec_fn=limit, timeout=300)
+    assert done.returncode == 1
+    assert only_line(done.stderr) == f"obbcpg run: cannot write {out / 'full.csv'}: File too large (EFBIG)"
+    assert (out / "full.csv").read_bytes() == kept and sorted(os.listdir(out)) == ["full.csv", "full.png"]
+    assert os.listdir(tmp_path / "tmp") == []
+
+
+@pytest.mark.parametrize("command, out, message", [
+    (["run"], "file", "--out {out}: not a folder; give the folder to write the results into"),
+    (["export-ssp"], "folder", "--out {out}: a folder; give the .ssp file to write"),
+    (["animate"], "folder", "--out {out}: a folder; give the GIF file to write"),
+])
+def test_an_out_of_the_wrong_kind_is_bad_input_named_as_such(fmus, tmp_path, main, command, out, message):
+    path = scenario(tmp_path, "wave.toml", WAVE)
+    target = tmp_path / "target"
+    target.mkdir() if out == "folder" else target.write_text("keep")
+    args = [path] if command != ["animate"] else [tmp_path / "r.csv", "--scenario", path]
+    code, _, err = main(*command, *args, "--out", target)
+    assert code == 2
+    assert only_line(err) == f"obbcpg {command[0]}: {message.format(out=target)}"
+    assert os.listdir(target) == [] if out == "folder" else target.read_text() == "keep"
+
+
+def test_animate_names_the_file_and_row_of_a_bad_reversibility(fmus, tmp_path, main):
+    path = scenario(tmp_path, "wave.toml", WAVE)
+    assert main("run", path, "--out", tmp_path / "out")[0] == 0
+    result = tmp_path / "out" / "wave.csv"
+    rows = list(csv.reader(result.open()))
+    column = rows[0].index("cpg.r_flexor_eff")
+    rows[21][column] = "2.5"  # data row 21, t = 0.2 s: an update of the 0.1 s period
+    result.write_text("".join(",".join(row) + "\n" for row in rows))
+    code, _, err = main("animate", result, "--scenario", path)
+    assert code == 2
+    assert only_line(err) == (f"obbcpg animate: {result}: data row 21 (t = 0.2 s): cpg.r_flexor_eff = 2.5: a "
+                              f"reversibility is a whole number >= 1")
+    assert sorted(os.listdir(tmp_path / "out")) == ["wave.csv", "wave.png"]
+
+
+@pytest.mark.parametrize("mapping, message", [
+    ("time=obb.v_i", "{result}: mapping time=obb.v_i: column 'time' is the file's time (its first column); map the "
+                     "columns of signals"),
+    ("obb.v_i=nosuch.thing", "--map obb.v_i=nosuch.thing: 'nosuch.thing' is not a signal of {scenario} (its signals: "
+                             "obb.v_i, "),
+    ("nosuch=obb.v_i", "{result}: mapping nosuch=obb.v_i: no column 'nosuch' in the file (columns: obb.v_i, "),
+])
+def test_check_map_names_the_wrong_side(main, mapping, message):
+    path = SCENARIOS / "paper_fig2a.toml"
+    result = SCENARIOS / "paper_fig2a_ref.csv"
+    code, _, err = main("check", path, "--result", result, "--map", mapping)
+    assert code == 2
+    assert only_line(err).startswith(f"obbcpg check: {message.format(result=result, scenario=path)}")
+
+
+# -- 11. signals: every command that writes stops on SIGINT and SIGTERM alike -------------------
+def stop_when(proc, appeared, signum) -> str:
+    """Send `signum` to `proc` once `appeared()` holds; its stderr after it ended."""
+    deadline = time.monotonic() + 240
+    while not appeared() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=120)
+    return err
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_animate_stopped_mid_gif_exits_130_and_leaves_no_temporary_file(fmus, tmp_path, main, signum):
+    path = scenario(tmp_path, "wave.toml", WAVE.replace("stop = 0.5", "stop = 2.0"))
+    out = tmp_path / "out"
+    assert main("run", path, "--out", out)[0] == 0
+    proc = obbcpg(["animate", out / "wave.csv", "--scenario", path], tmp_path, wait=False)
+    err = stop_when(proc, lambda: any(p.name.startswith(".wave.gif.") for p in out.iterdir()), signum)
+    assert proc.returncode == 130 and only_line(err) == "obbcpg animate: interrupted", err
+    assert sorted(os.listdir(out)) == ["wave.csv", "wave.png"] and os.listdir(tmp_path / "tmp") == []
+
+
+def test_build_stopped_by_sigterm_says_so_and_leaves_no_partial_fmu(native_build, tmp_path):
+    dest = tmp_path / "dest"
+    proc = subprocess.Popen([sys.executable, "-m", "obbcpg.cli", "build", "--flavour", "native", "--force",
+                             "--dest", str(dest)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # The first FMU's headers are generated: its compiler runs next, 7 more FMUs after it.
+    err = stop_when(proc, lambda: (dest / "native" / "gen").is_dir(), signal.SIGTERM)
+    assert proc.returncode == 130 and only_line(err) == "obbcpg build: interrupted", err
+    assert [p for p in dest.rglob("*") if p.suffix in (".fmu", ".part") or p.name.startswith(".")] == []

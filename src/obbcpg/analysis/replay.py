@@ -95,7 +95,7 @@ def replay(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarra
         bad = np.flatnonzero((values != np.round(values)) | (values < 1))
         if len(bad):
             row = int(rows[bad[0]])
-            raise ValueError(f"data row {row + 1} (t = {time[row]:g} s): {cpg}.r_{g}_eff = {values[bad[0]]!r}: a "
+            raise ValueError(f"data row {row + 1} (t = {time[row]:g} s): {cpg}.r_{g}_eff = {float(values[bad[0]])!r}: a "
                              f"reversibility is a whole number >= 1")
     r0 = net.reversibilities({g: int(values[0]) for g, values in groups.items()})
     transitions, previous = {}, r0

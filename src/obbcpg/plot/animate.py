@@ -15,6 +15,10 @@ from __future__ import annotations
 
 import math
 import shutil
+import signal
+import threading
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Sequence
 
@@ -28,6 +32,9 @@ from ..analysis.replay import Frame, Replay  # noqa: E402
 from ..core.legs import LEGS  # noqa: E402
 from ..core.stability import HIP_OF, convex_hull, feet  # noqa: E402
 from ..cosim.recorder import replace_atomically, temporary_beside  # noqa: E402
+
+# An animation stopped by Ctrl-C before its first frame is deleted unrendered: not a mistake here.
+warnings.filterwarnings("ignore", "Animation was deleted without rendering anything", UserWarning)
 
 def _layout(neurons: Sequence[str]) -> dict[str, tuple[float, float]]:
     """Neuron -> (x, y) in the network picture: flexors inside, extensors outside, legs 1-3 top down."""
@@ -155,8 +162,33 @@ def write_animation(replay: Replay, path: Path, fps: float) -> list[Path]:
         movies.append((path.with_suffix(".mp4"), FFMpegWriter(fps=fps)))
     try:
         for movie, writer in movies:
-            with temporary_beside(movie) as tmp:
+            with temporary_beside(movie) as tmp, _interrupt_kept():
                 animation.save(tmp, writer=writer)
     finally:
         plt.close(fig)
     return [movie for movie, _ in movies]
+
+
+@contextmanager
+def _interrupt_kept():
+    """Ctrl-C or SIGTERM in the block raises KeyboardInterrupt even when matplotlib's writer,
+    cleaning up after it, raises another error (an IndexError when no frame was grabbed yet)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted = []
+
+    def stop(signum, frame):
+        noted.append(signum)
+        raise KeyboardInterrupt
+
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    except Exception:
+        if noted:
+            raise KeyboardInterrupt from None
+        raise
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)

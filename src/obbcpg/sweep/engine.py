@@ -1,8 +1,9 @@
 """Running a sweep's missing runs on Dask (`distributed`), or in a plain loop.
 
 With no scheduler address a LocalCluster starts on this machine: one single-threaded
-worker process per core, on the loopback interface, without the dashboard unless asked
-for (its HTTP server then takes a free port: no warning that 8787 is taken). The sweep, the gait names and the
+worker process per core, on the loopback interface, with its scratch space in a temporary
+folder removed at the end, and without the dashboard unless asked for (its HTTP server
+then takes a free port: no warning that 8787 is taken). The sweep, the gait names and the
 bytes of the base's FMUs travel to each worker once, in a worker plugin that the
 scheduler hands to every worker that joins (also one restarted after a crash); a worker
 keeps the FMUs in its temporary folder under their SHA-256, so workers need the obbcpg
@@ -17,6 +18,7 @@ import hashlib
 import logging
 import math
 import os
+import shutil
 import signal
 import tempfile
 import threading
@@ -161,11 +163,17 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
     payload = fmu_payload(sweep)
     digest = hashlib.sha256(repr((str(sweep.path), sorted((k, h) for k, (h, _) in payload.items()))).encode())
     plugin = f"obbcpg-sweep-{digest.hexdigest()[:16]}"
-    cluster = None
+    cluster = scratch = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=dashboard or ":0",
-                               scheduler_kwargs={"dashboard": dashboard is not None}, silence_logs=logging.ERROR)
+        scratch = tempfile.mkdtemp(prefix="obbcpg-dask-")  # the workers' scratch space, removed at the end
+        try:
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=dashboard or ":0",
+                                   scheduler_kwargs={"dashboard": dashboard is not None, "local_directory": scratch},
+                                   local_directory=scratch, silence_logs=logging.ERROR)
+        except BaseException:
+            shutil.rmtree(scratch, ignore_errors=True)
+            raise
         client = Client(cluster, timeout=TIMEOUT)
     else:
         client = Client(scheduler, timeout=TIMEOUT)
@@ -208,6 +216,7 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
             client.close(timeout=TIMEOUT)
             if cluster is not None:
                 cluster.close(timeout=TIMEOUT)
+                shutil.rmtree(scratch, ignore_errors=True)
 
 
 def execute_serial(sweep: Sweep, table: ResultsTable, batch: int = 1) -> Outcome:

@@ -181,11 +181,15 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
                                f"{(result.stderr or result.stdout).strip()}")
     fmu.parent.mkdir(parents=True, exist_ok=True)
     partial = fmu.with_suffix(".fmu.part")
-    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-        archive.write(generated[f"fmi{version}/modelDescription.xml"], "modelDescription.xml")
-        for _, binary, where in binaries:
-            archive.write(binary, where)
-    partial.replace(fmu)
+    try:  # an interrupted build leaves the previous FMU (or none), never a partial one
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.write(generated[f"fmi{version}/modelDescription.xml"], "modelDescription.xml")
+            for _, binary, where in binaries:
+                archive.write(binary, where)
+        partial.replace(fmu)
+    except BaseException:
+        partial.unlink(missing_ok=True)
+        raise
     stamp.write_text(fingerprint)
     return NativeBuild(name, version, fmu, True)
 
