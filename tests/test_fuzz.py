@@ -1,7 +1,7 @@
-"""Fuzzing the scenario reader and `obbcpg check --result` with generated files (hypothesis,
-derandomized: the same few hundred files every run). Whatever the file, the answer is a
-scenario, a report (exit 0 or 1) or one line naming the file (exit 2): never a traceback,
-never another exception, never a crash."""
+"""Fuzzing the scenario and sweep readers and `obbcpg check --result` with generated files
+(hypothesis, derandomized: the same few hundred files every run). Whatever the file, the
+answer is a scenario, a sweep, a report (exit 0 or 1) or one line naming the file (exit 2):
+never a traceback, never another exception, never a crash."""
 
 import contextlib
 import io
@@ -13,8 +13,9 @@ from hypothesis import strategies as st
 
 from obbcpg import cli
 from obbcpg.cosim.scenario import load_scenario
+from obbcpg.sweep.spec import MAX_RUNS, load_sweep
 
-from conftest import BUILT, SCENARIOS
+from conftest import BUILT, REPO, SCENARIOS
 
 FUZZ = settings(max_examples=300, derandomize=True, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
@@ -69,6 +70,55 @@ def test_the_scenario_reader_answers_every_file_with_a_scenario_or_one_line(fmus
             load_scenario(path)
         except ValueError as error:
             one_line_naming(error, path)
+
+
+#: The shipped sweeps, their base named by an absolute path (the fuzzed copy lives elsewhere).
+SWEEPS = {path.name: path.read_text().replace('"../hexapod_wave.toml"', f'"{SCENARIOS / "hexapod_wave.toml"}"')
+          .replace('"../../models/hexapod.toml"', f'"{REPO / "models" / "hexapod.toml"}"')
+          for path in sorted((SCENARIOS / "sweeps").glob("*.toml"))}
+#: Values a key of a sweep file is given instead of its own.
+SWEEP_VALUES = ['"x"', '""', "[]", "{}", "[1, 2]", "[[1]]", "[1, 1]", '["wave", 1]', "{ uniform = [0, 1] }",
+                "{ uniform = [1, 0] }", "{ integers = [1, 5] }", "{ choice = [] }", '{ choice = ["wave"] }',
+                "{ normal = [0, 1] }", "true", "-1", "0", "3", "0.5", "1e309", "nan", "100001", "1000000000000",
+                "2147483648", "[" * 40 + "]" * 40, '"cpg.gait"', '"r_flexor"', '"outcomes"', '"gait_map"',
+                '"../hexapod_wave.toml"', '"/dev/null"', "1979-05-27"]
+
+
+def value_edits(text: str):
+    """`text` with the value of one `key = value` line replaced by one of SWEEP_VALUES: every such file."""
+    lines = text.splitlines()
+    for n, line in enumerate(lines):
+        if " = " in line and not line.startswith(("#", "description")):
+            for value in SWEEP_VALUES:
+                yield "\n".join(lines[:n] + [line.split(" = ")[0] + " = " + value] + lines[n + 1:]) + "\n"
+
+
+def answers_with_a_sweep_or_one_line(path: Path) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            sweep = load_sweep(path)
+        except ValueError as error:
+            one_line_naming(error, path)
+        else:
+            assert 1 <= sweep.count <= MAX_RUNS
+
+
+def test_the_sweep_reader_answers_every_value_of_every_key_with_a_sweep_or_one_line(fmus, tmp_path):
+    path = tmp_path / "edited.toml"
+    for source in SWEEPS.values():
+        for text in value_edits(source):
+            path.write_text(text)
+            answers_with_a_sweep_or_one_line(path)
+
+
+@FUZZ
+@given(data=st.data())
+def test_the_sweep_reader_answers_every_file_with_a_sweep_or_one_line(fmus, tmp_path, data):
+    source = data.draw(st.sampled_from(sorted(SWEEPS)), label="sweep")
+    path = tmp_path / "fuzz.toml"
+    path.write_bytes(edited(SWEEPS[source], data).encode("utf-8", "surrogatepass"))
+    answers_with_a_sweep_or_one_line(path)
 
 
 #: Small reference traces: the result files are edits of these.
