@@ -8,11 +8,15 @@ import io
 import warnings
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from obbcpg import cli
+from obbcpg.core.legs import load_leg_params
+from obbcpg.core.network import load
 from obbcpg.cosim.scenario import load_scenario
+from obbcpg.fmi.declarations import load_declaration
 from obbcpg.sweep.spec import MAX_RUNS, load_sweep
 
 from conftest import BUILT, REPO, SCENARIOS
@@ -160,3 +164,31 @@ def test_check_answers_every_result_file_with_a_verdict_or_one_line(tmp_path, da
         assert err.getvalue().count("\n") == 1 and str(path) in err.getvalue(), err.getvalue()
     else:
         assert f"{scenario.stem}: {'PASS' if code == 0 else 'FAIL'}" in out.getvalue()
+
+
+#: Values for the model and manifest files: one of each TOML type, and awkward ones.
+MODEL_VALUES = ['"x"', '"{nosuch}"', "[]", "{}", "[[1]]", '["x", 1]', "{ a = 1 }", "true", "-1", "0.5", "nan",
+                "2147483648", "1979-05-27"]
+
+
+@pytest.mark.parametrize("source, read", [
+    ("models/hexapod.toml", lambda path: load(path)),
+    ("models/legs.toml", lambda path: load_leg_params(path)),
+    ("fmu_src/ObbCpg/fmu.toml", lambda path: load_declaration(path.parent, REPO)),
+    ("fmu_src/LegDynamics/fmu.toml", lambda path: load_declaration(path.parent, REPO)),
+])
+def test_model_and_manifest_readers_answer_every_value_of_every_key_with_one_line(tmp_path, source, read):
+    path = tmp_path / Path(source).name
+    lines = (REPO / source).read_text().splitlines()
+    seen = set()  # each key once: the first line that gives it
+    for n, line in enumerate(lines):
+        key = line.split(" = ")[0].strip()
+        if " = " not in line or line.lstrip().startswith("#") or key in seen:
+            continue
+        seen.add(key)
+        for value in MODEL_VALUES:
+            path.write_text("\n".join(lines[:n] + [line.split(" = ")[0] + " = " + value] + lines[n + 1:]) + "\n")
+            try:
+                read(path)
+            except ValueError as error:
+                assert "\n" not in str(error) and str(tmp_path) in str(error) or "no such" in str(error), str(error)

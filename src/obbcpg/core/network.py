@@ -145,7 +145,7 @@ class NetworkModel:
                 raise ValueError(self._where(f"legs.{leg}: no edge between {spec['flexor']!r} and {spec['extensor']!r}"))
         if reference is None:
             reference = next(iter(table))
-        if reference not in table:
+        if not isinstance(reference, str) or reference not in table:
             raise ValueError(self._where(f"legs.reference = {reference!r}: not a leg (legs: {', '.join(table)})"))
         return tuple(table), flexor, extensor, reference
 

@@ -145,12 +145,15 @@ def _leg_parameter_entries(path: Path) -> list[dict]:
             for name, value in params.as_dict().items()]
 
 
-def _fill(entry: dict, words: dict[str, str]) -> dict:
+def _fill(entry: dict, words: dict[str, str], at: str) -> dict:
     """The entry with the network's words put into its name, description and String start."""
     out = dict(entry)
     for key in ("name", "description", "start"):
         if isinstance(out.get(key), str):
-            out[key] = out[key].format(**words)
+            try:
+                out[key] = out[key].format(**words)
+            except (KeyError, IndexError, ValueError) as error:
+                raise _fail(at, f"{key} = {out[key]!r}: {{...}} names one of {', '.join(words)} ({error})") from None
     return out
 
 
@@ -171,11 +174,11 @@ def _expand(entries: list, legs: tuple[str, ...] | None, words: dict[str, str], 
         elif "{leg}" in str(entry.get("name", "")):
             if legs is None:
                 raise _fail(at, "{leg} in a name needs a network in the manifest")
-            out.extend(_fill(entry, {**words, "leg": leg}) for leg in legs)
+            out.extend(_fill(entry, {**words, "leg": leg}, at) for leg in legs)
         elif "each" in entry:
             raise _fail(at, f"each = {entry['each']!r}: only 'leg_parameter' is known")
         else:
-            out.append(_fill(entry, words))
+            out.append(_fill(entry, words, at))
     return out
 
 
@@ -184,12 +187,12 @@ def _variable(entry: dict, vr: int, where: str) -> Variable:
     name, causality, kind = entry.get("name"), entry.get("causality"), entry.get("type")
     if not isinstance(name, str) or not name.isidentifier():
         raise _fail(at, f"name = {name!r}: must be an identifier")
-    if causality not in CAUSALITIES:
+    if not isinstance(causality, str) or causality not in CAUSALITIES:
         raise _fail(at, f"causality = {causality!r}: must be one of {', '.join(CAUSALITIES)}")
-    if kind not in TYPES:
+    if not isinstance(kind, str) or kind not in TYPES:
         raise _fail(at, f"type = {kind!r}: must be one of {', '.join(TYPES)}")
     unit = entry.get("unit")
-    if unit is not None and (kind != "Real" or unit not in UNITS):
+    if unit is not None and (kind != "Real" or not isinstance(unit, str) or unit not in UNITS):
         raise _fail(at, f"unit = {unit!r}: only Reals carry a unit, one of {', '.join(UNITS)}")
     check = entry.get("check")
     if causality == "output" and check not in CHECKS:
@@ -215,8 +218,16 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     if not isinstance(name, str) or not name.isidentifier():
         raise _fail(where, f"model_name = {name!r}: must be an identifier")
     kind = data.get("kind")
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         raise _fail(where, f"kind = {kind!r}: must be one of {', '.join(KINDS)}")
+    for key in ("network", "variables_from", "leg_parameters"):
+        if not isinstance(data.get(key, ""), str):
+            raise _fail(where, f"{key} = {data[key]!r}: give a file name")
+    carried = data.get("data", [])
+    if not isinstance(carried, list) or not all(isinstance(x, str) for x in carried):
+        raise _fail(where, f"data = {carried!r}: give a list of file names")
+    if not isinstance(data.get("variables", []), list):
+        raise _fail(where, f"variables = {data['variables']!r}: give [[variables]] tables")
     network = data.get("network")
     legs = leg_model.LEGS if kind == "legs" else None  # the leg model's own six legs
     words = {}
@@ -227,7 +238,10 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     entries = list(data.get("variables", []))
     shared = data.get("variables_from")
     if shared:
-        entries = read_toml(folder / shared, "shared variables").get("variables", []) + entries
+        more = read_toml(folder / shared, "shared variables").get("variables", [])
+        if not isinstance(more, list):
+            raise _fail(str(folder / shared), f"variables = {more!r}: give [[variables]] tables")
+        entries = more + entries
     leg_parameters = data.get("leg_parameters")
     entries = _expand(entries, legs, words, root / leg_parameters if leg_parameters else None, where)
     variables = tuple(_variable(entry, vr, where) for vr, entry in enumerate(entries))
@@ -235,7 +249,7 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate:
         raise _fail(where, f"variable {duplicate!r} is declared twice")
-    carried = tuple(data.get("data", ()))
+    carried = tuple(carried)
     for needed in (network, leg_parameters):
         if needed and needed not in carried:
             raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
