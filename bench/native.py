@@ -16,7 +16,8 @@ import warnings
 from pathlib import Path
 
 from obbcpg.cosim.adapter import Fmi2Adapter, Fmi3Adapter
-from obbcpg.cosim.scenario import flavour_fmu, load_scenario
+from obbcpg.cosim.fmu_ref import flavour_fmu
+from obbcpg.cosim.scenario import load_scenario
 
 NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics")
 H = 0.01  #: communication step of every scenario (s)

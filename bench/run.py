@@ -415,7 +415,7 @@ def main(argv=None) -> int:
         parser.error(f"--repeats {args.repeats}: must be >= 1")
     out = args.out if args.out or args.smoke else BENCH / "results.md"
     if not args.no_build:
-        done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "--dest", str(args.fmus)],
+        done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "--build-dir", str(args.fmus)],
                               capture_output=True, text=True)
         if done.returncode:
             print(done.stderr, file=sys.stderr, end="")

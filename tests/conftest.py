@@ -3,12 +3,13 @@
 The FMUs are built once per session, by `obbcpg build` in a separate process, into a
 temporary folder (never the checkout's build/): the `fmus` fixture (Python flavour), and
 in the same build the native flavour under its native/ (`native_build`; skipped without a
-C compiler). Beside that folder
-sits a copy of scenarios/ -- scenario files and reference traces -- so that a scenario's
-`fmu = "../build/X.fmu"` names the session's FMU. Tests read scenarios from SCENARIOS.
-The whole folder is removed when the session ends.
+C compiler). That folder is the session's build folder ($OBBCPG_BUILD_DIR, inherited by
+the commands the tests start), so a scenario's `fmu = "X"` names the session's FMU X.
+Beside it sits a copy of scenarios/ -- scenario files and reference traces -- that tests
+read (and may edit) as SCENARIOS. The whole folder is removed when the session ends.
 """
 
+import os
 import shutil
 import subprocess
 import sys
@@ -18,12 +19,14 @@ from pathlib import Path
 
 import pytest
 
-from obbcpg.paths import REPO
+from obbcpg.paths import BUILD_DIR_VARIABLE
 from obbcpg.paths import SCENARIOS as COMMITTED_SCENARIOS
 
+REPO = Path(__file__).resolve().parents[1]  #: the checkout
 WORK = Path(tempfile.mkdtemp(prefix="obbcpg-tests-"))
 BUILT = WORK / "build"  #: the session's FMUs (native flavour: BUILT / "native" / "fmi2" | "fmi3")
-SCENARIOS = WORK / "scenarios"  #: copies of scenarios/, whose ../build/ is BUILT
+os.environ[BUILD_DIR_VARIABLE] = str(BUILT)
+SCENARIOS = WORK / "scenarios"  #: copies of scenarios/
 shutil.copytree(COMMITTED_SCENARIOS, SCENARIOS)
 
 NATIVE_NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics")  #: the FMUs with a native model
@@ -39,7 +42,7 @@ def pytest_sessionfinish(session, exitstatus):
 @pytest.fixture(scope="session")
 def fmus() -> dict[str, Path]:
     """Build every FMU of fmu_src/ into BUILT; model name -> path."""
-    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "--dest", str(BUILT)],
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "--build-dir", str(BUILT)],
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return {p.stem: p for p in sorted(BUILT.glob("*.fmu"))}

@@ -24,7 +24,7 @@ TOKENS = ["=", "[", "]", "[[", "]]", "{", "}", ",", '"', "'", ".", "*", "->", "#
           "[experiment]", "[[schedule]]", "[record]", "[instances.x]", "time = ", "set = ", "stop = ", "step = ",
           "cpg.", "legs.", "obb.", "r_flexor", "s_flexor", "update_period", "interval = ", "variables = ",
           "1e309", "-1e309", "nan", "inf", "-0.0", "0", "1e-300", "2147483648", "-2147483649", "4294967297",
-          "99999999999999999999999", "true", "false", '"../build/ObbCpg.fmu"', '"/dev/null"', '"."', "é", "\udc80"]
+          "99999999999999999999999", "true", "false", '"ObbCpg"', '"../build/ObbCpg.fmu"', '"/dev/null"', '"."', "é", "\udc80"]
 
 
 def edited(text: str, data) -> str:
@@ -58,7 +58,7 @@ SOURCES = sorted(SCENARIOS.glob("*.toml"))
 @given(data=st.data())
 def test_the_scenario_reader_answers_every_file_with_a_scenario_or_one_line(fmus, tmp_path, data):
     source = data.draw(st.sampled_from(SOURCES), label="scenario")
-    text = edited(source.read_text().replace("../build/", f"{BUILT}/"), data)
+    text = edited(source.read_text(), data)
     path = tmp_path / "fuzz.toml"
     raw = data.draw(st.booleans(), label="raw bytes")
     path.write_bytes(data.draw(st.binary(max_size=64)) + text.encode("utf-8", "surrogatepass") if raw else

@@ -33,9 +33,9 @@ WAVE = (SCENARIOS / "hexapod_wave.toml").read_text().replace("stop = 20.0", "sto
 
 
 def scenario(folder: Path, name: str, text: str) -> Path:
-    """A scenario file in `folder` whose FMUs are the session's."""
+    """A scenario file in `folder` (its FMUs named by model: the session's build)."""
     path = folder / name
-    path.write_text(text.replace("../build/", f"{BUILT}/"))
+    path.write_text(text)
     return path
 
 
@@ -110,7 +110,7 @@ def test_a_run_survives_names_a_file_uri_must_encode(fmus, tmp_path, file_name, 
 ])
 def test_a_damaged_fmu_is_refused_before_it_is_loaded(fmus, tmp_path, what, change, message):
     fmu = damaged(fmus["ObbCpg"], tmp_path, "Damaged", change)
-    path = scenario(tmp_path, "damaged.toml", FIG3.replace("../build/ObbCpg.fmu", str(fmu)))
+    path = scenario(tmp_path, "damaged.toml", FIG3.replace('"ObbCpg"', f'"{fmu}"'))
     code, _, err = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path)
     assert code == 2
     assert re.fullmatch(rf"obbcpg run: {re.escape(str(path))}: instances.obb.fmu = '.*Damaged.fmu': {message}.*",
@@ -272,7 +272,7 @@ def test_an_fmu_without_its_model_description_is_rebuilt(fmus, tmp_path):
     dest.mkdir()
     cut = damaged(fmus["ObbCpg"], dest, "ObbCpg", lambda n, d: None if n == "modelDescription.xml" else d)
     assert built_fingerprint(fmus["ObbCpg"]) is not None and built_fingerprint(cut) is None
-    code, out, err = obbcpg(["build", "ObbCpg", "--dest", dest], tmp_path)  # a fresh process, as the builder needs
+    code, out, err = obbcpg(["build", "ObbCpg", "--build-dir", dest], tmp_path)  # a fresh process, as the builder needs
     assert code == 0 and f"built {cut}" in out, err
     assert "modelDescription.xml" in zipfile.ZipFile(cut).namelist()
     assert sorted(p.name for p in dest.iterdir() if p.suffix != ".fingerprint" and p.name != "native") == \

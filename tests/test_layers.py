@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from obbcpg.paths import REPO
+REPO = Path(__file__).resolve().parents[1]  # the checkout
 
 PACKAGE = REPO / "src" / "obbcpg"
 #: Layer -> the project's layers it may import (besides itself), bottom up.

@@ -17,4 +17,6 @@ Layers, each importing only those listed before it (docs/design.md):
 - `cli`: one module per command.
 """
 
-__version__ = "0.1.0"
+from importlib.metadata import version as _version
+
+__version__ = _version("obbcpg")  #: from the package metadata (pyproject.toml)

@@ -63,7 +63,7 @@ def first_change(path: Path, signal: str) -> float:
 
 def scenario_copy(tmp_path: Path, name: str, edit=lambda text: text) -> Path:
     """The scenario, edited, under its own name in tmp_path, with the committed references beside it."""
-    text = edit((SCENARIOS / f"{name}.toml").read_text()).replace("../build/", f"{BUILT}/")
+    text = edit((SCENARIOS / f"{name}.toml").read_text())
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     for ref in SCENARIOS.glob(f"{name}_*"):
@@ -158,8 +158,8 @@ def test_a_leg_parameter_off_by_5_percent_fails(fmus, tmp_path, capsys):
     with open(REPO / "models" / "legs.toml", "rb") as stream:
         torque = tomllib.load(stream)["parameters"]["protractor_torque"]["value"]
     path = scenario_copy(tmp_path, "hexapod_wave", lambda t: t.replace(
-        '[instances.legs]\nfmu = "../build/LegDynamics.fmu"',
-        f'[instances.legs]\nfmu = "../build/LegDynamics.fmu"\nparameters = {{ protractor_torque = {1.05 * torque!r} }}'))
+        '[instances.legs]\nfmu = "LegDynamics"',
+        f'[instances.legs]\nfmu = "LegDynamics"\nparameters = {{ protractor_torque = {1.05 * torque!r} }}'))
     code, out, _ = check(capsys, path)
     assert code == 1
     for leg in LEGS:

@@ -114,7 +114,7 @@ for name in ("paper_fig3", "hexapod_wave"):
 
 def short_walk(tmp_path: Path, algorithm: str, initial_exchange: bool) -> Path:
     """hexapod_transitions compressed to 3 s (changes at 1 s and 2 s) with the given master."""
-    text = (SCENARIOS / "hexapod_transitions.toml").read_text().replace("../build/", f"{BUILT}/")
+    text = (SCENARIOS / "hexapod_transitions.toml").read_text()
     text = text.replace("stop = 60.0", "stop = 3.0").replace("time = 20.0", "time = 1.0").replace("time = 40.0", "time = 2.0")
     text = text.replace('algorithm = "gauss-seidel"',
                         f'algorithm = "{algorithm}"\ninitial_exchange = {str(initial_exchange).lower()}')

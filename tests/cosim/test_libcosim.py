@@ -24,7 +24,7 @@ CASES = ["paper_fig2a", "paper_fig3", "hexapod_wave", "hexapod_tripod", "hexapod
 
 def scenario_in(folder: Path, name: str) -> Path:
     """The scenario in `folder` with its references: shortened ones with references made for them."""
-    text = (SCENARIOS / f"{name}.toml").read_text().replace("../build/", f"{BUILT}/")
+    text = (SCENARIOS / f"{name}.toml").read_text()
     for old, new in SHORTEN.get(name, {}).items():
         assert old in text
         text = text.replace(old, new)

@@ -31,9 +31,9 @@ def need(fmus, name: str) -> Path:
 
 
 def scenario_file(tmp_path: Path, name: str, text: str) -> Path:
-    """A scenario in tmp_path whose FMU paths point at the repository's build/."""
+    """A scenario in tmp_path (its FMUs named by model: the session's build)."""
     path = tmp_path / f"{name}.toml"
-    path.write_text(text.replace("../build/", f"{BUILT}/"))
+    path.write_text(text)
     return path
 
 
@@ -204,10 +204,10 @@ connections = ["cpg.flexor_* -> legs.flexor_*", "cpg.extensor_* -> legs.extensor
 stop = 40.0
 step = 0.01
 [instances.cpg]
-fmu = "../build/HexapodCpg.fmu"
+fmu = "HexapodCpg"
 parameters = { dr_flexor = 0, s_flexor = false }
 [instances.legs]
-fmu = "../build/LegDynamics.fmu"
+fmu = "LegDynamics"
 [[schedule]]
 time = 30.0
 set = { cpg.s_extensor = true, cpg.dr_extensor = -1 }
@@ -244,7 +244,7 @@ def test_failing_fmu_mid_run_exits_1_with_its_message_and_partial_results(fmus, 
 
 def test_failure_is_raised_with_the_rows_so_far(fmus, tmp_path):
     text = FAILING.replace('connections = ["cpg.flexor_* -> legs.flexor_*", "cpg.extensor_* -> legs.extensor_*"]', "")
-    text = text.replace('[instances.legs]\nfmu = "../build/LegDynamics.fmu"\n', "")
+    text = text.replace('[instances.legs]\nfmu = "LegDynamics"\n', "")
     scenario = load_scenario(scenario_file(tmp_path, "cpg_fails", text))
     messages = []
     with pytest.raises(CoSimulationError, match=r"cpg: fmi2DoStep in the step from t = 30.09 s returned discard: "

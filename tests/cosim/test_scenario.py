@@ -97,7 +97,7 @@ BAD = {
     "schedule value of the wrong type": (("cpg.s_flexor = true", "cpg.s_flexor = 1"),
                                          r"schedule\[0\].set.cpg.s_flexor = 1: cpg.s_flexor is Boolean, give true or false"),
     "missing FMU": (("ObbCpg.fmu", "NoSuch.fmu"),
-                    r"instances.obb.fmu = '.*NoSuch.fmu': no such file .*; run `obbcpg build` first"),
+                    r"instances.obb.fmu = '.*NoSuch.fmu': no such file \(.*NoSuch.fmu\); FMUs there: .*ObbCpg.fmu"),
     "unknown flavour": (("connections = []", 'connections = []\nfmus = "rust"'),
                         r"fmus = 'rust': must be one of python, native, native-fmi2, native-fmi3"),
     "zero step": (("step = 0.01", "step = 0"), r"experiment.step = 0: the communication step must be > 0 s"),

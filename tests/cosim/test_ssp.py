@@ -88,7 +88,7 @@ def simulate_ssp_csv(scenario, ssp: Path, out: Path) -> Path:
 
 
 def test_fmpy_simulate_ssp_matches_the_jacobi_reference_without_initial_exchange(fmus, tmp_path, capsys):
-    text = (SCENARIOS / "hexapod_transitions.toml").read_text().replace("../build/", f"{BUILT}/")
+    text = (SCENARIOS / "hexapod_transitions.toml").read_text()
     text = text.replace("stop = 60.0", "stop = 3.0").replace("time = 20.0", "time = 1.0").replace("time = 40.0", "time = 2.0")
     path = tmp_path / "walk.toml"
     path.write_text(text)

@@ -16,7 +16,7 @@ from obbcpg.paths import FMU_SRC, REPO
 
 
 def build(dest, *extra, flavour="python"):
-    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(dest),
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--build-dir", str(dest),
                            "--flavour", flavour, *extra], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return done.stdout.strip()
@@ -60,7 +60,7 @@ def test_an_fmu_without_fingerprint_is_rebuilt(tmp_path):
 
 
 def test_an_unknown_fmu_name_is_bad_input(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "Quadcopter", "--dest", str(tmp_path)],
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "Quadcopter", "--build-dir", str(tmp_path)],
                           capture_output=True, text=True)
     assert done.returncode == 2
     assert done.stderr.strip() == ("obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, ObbCpg, "
@@ -80,7 +80,7 @@ def test_both_flavours_are_built_and_an_unchanged_native_fmu_is_not_rebuilt(tmp_
 def test_without_a_c_compiler_the_python_flavour_still_builds(tmp_path):
     """One line on stderr, exit 0, the Python FMU built and no native one."""
     env = {**os.environ, "PATH": str(tmp_path / "nothing"), "CC": ""}
-    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(tmp_path)],
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--build-dir", str(tmp_path)],
                           capture_output=True, text=True, env=env)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == f"built {tmp_path / 'ObbCpg.fmu'}"
@@ -88,7 +88,7 @@ def test_without_a_c_compiler_the_python_flavour_still_builds(tmp_path):
                            "the native FMUs are not built\n")
     assert not (tmp_path / "native").exists()
     env["CC"] = "no-such-cc"
-    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--dest", str(tmp_path),
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--build-dir", str(tmp_path),
                            "--flavour", "native"], capture_output=True, text=True, env=env)
     assert done.returncode == 1 and done.stdout == ""
     assert done.stderr == "obbcpg build: CC = 'no-such-cc' is not on PATH: the native FMUs are not built\n"

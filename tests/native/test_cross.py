@@ -35,7 +35,7 @@ def exported(path) -> set[str]:
 
 def test_cross_compiled_binaries_export_the_fmi_functions_of_the_linux_one(tmp_path):
     done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "ObbCpg", "--flavour", "native", "--cross",
-                           "--dest", str(tmp_path)], capture_output=True, text=True, timeout=600)
+                           "--build-dir", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     for version in (2, 3):
         with zipfile.ZipFile(tmp_path / "native" / f"fmi{version}" / "ObbCpg.fmu") as archive:

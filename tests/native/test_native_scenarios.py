@@ -52,8 +52,7 @@ def test_native_runs_match_the_python_flavour(native_build, name):
 def test_the_scenario_file_chooses_the_flavour_and_the_command_line_overrides_it(native_build, tmp_path):
     text = (SCENARIOS / "paper_fig2a.toml").read_text()
     path = tmp_path / "paper_fig2a.toml"
-    path.write_text(text.replace('description', 'fmus = "native-fmi3"\ndescription', 1)
-                    .replace("../build/", f"{SCENARIOS.parent / 'build'}/"))
+    path.write_text(text.replace('description', 'fmus = "native-fmi3"\ndescription', 1))
     native = load_scenario(path)
     assert {i.fmi_version for i in native.instances.values()} == {3}
     assert all("/native/fmi3/" in str(i.fmu) for i in native.instances.values())

@@ -27,7 +27,7 @@ from ..core.simulate import simulate
 from ..core.timing import TIME_TOLERANCE
 from ..cosim.system import Scenario
 from ..fmi.catalog import declaration_of, network_of
-from ..paths import REPO
+from ..paths import DATA
 from .smerlink import potentials_to_held
 
 
@@ -66,7 +66,7 @@ def _instances(scenario: Scenario) -> tuple[str, str]:
 
 def _leg_params(scenario: Scenario, legs: str) -> LegParams:
     inst = scenario.instances[legs]
-    params = load_leg_params(REPO / declaration_of(inst.model_name).leg_parameters)
+    params = load_leg_params(DATA / declaration_of(inst.model_name).leg_parameters)
     overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
     return params.replace(**overrides) if overrides else params
 

@@ -1,24 +1,39 @@
 """The `obbcpg` command line: one module per command, each with `register(subparsers)`;
 a command parses its arguments, calls the library and prints. This file only dispatches.
 
-Exit codes: 0 success, 1 a check or a run failed, 2 bad input (one line on stderr).
+Exit codes: 0 success, 1 a check, a run or a build failed, 2 bad input (one line on stderr).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import warnings
 from pathlib import Path
 
-#: Modules that each define `register(subparsers)`, in the order `--help` lists them.
-COMMAND_MODULES = ("paper", "gait", "build", "run", "animate", "sweep", "export_ssp", "walk", "refs", "check")
+#: Command -> what `obbcpg --help` says of it, in the order it lists them. Each is the module
+#: of its name (`-` as `_`) defining `register(subparsers)`; only the command run is imported
+#: (with what it needs: numpy, fmpy, matplotlib, Dask), so `--help` and `--version` start fast.
+COMMANDS = {
+    "init": "write a folder of your own: example scenarios, model files, a README",
+    "paper": "compare every number the paper states with the model",
+    "gait": "run a legged CPG network through gait transitions; metrics and diagram",
+    "build": "build the FMUs into build/ (Python flavour) and build/native/ (C)",
+    "run": "co-simulate a scenario (FMUs, connections, schedule); CSV, picture, summary",
+    "animate": "animate a hexapod run: body, feet, network (GIF/MP4)",
+    "sweep": "many runs of a scenario or of the network core on Dask; CSV row per run, picture",
+    "export-ssp": "write a scenario as an SSP 1.0 package (.ssp)",
+    "walk": "drive the leg model with the CPG's gait presets; speeds and figure",
+    "refs": "write a scenario's reference traces (exact core and leg model, no FMI)",
+    "check": "compare a run (through the FMUs, or --result FILE) with the reference traces",
+}
 
 
-def command(subparsers, name: str, help: str, description: str | None, run) -> argparse.ArgumentParser:
+def command(subparsers, name: str, description: str | None, run) -> argparse.ArgumentParser:
     """Add command `name` (its --help shows `description` as written) that calls `run(args)`."""
-    parser = subparsers.add_parser(name, help=help, description=description,
+    parser = subparsers.add_parser(name, help=COMMANDS[name], description=description,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.set_defaults(func=run)
     return parser
@@ -30,11 +45,19 @@ def file_argument(parser: argparse.ArgumentParser, name: str, what: str) -> argp
     return parser
 
 
+def build_dir_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Add --build-dir DIR, the build folder the command's FMUs are found and built in; returns the parser."""
+    parser.add_argument("--build-dir", type=Path, metavar="DIR",
+                        help="build folder (default: $OBBCPG_BUILD_DIR, else build/ of the current directory)")
+    return parser
+
+
 def network_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add --model FILE, the network file a command runs (default: the hexapod's); returns the parser."""
     from ..paths import HEXAPOD
 
-    parser.add_argument("--model", type=Path, default=HEXAPOD, help="network file (default %(default)s)")
+    parser.add_argument("--model", type=Path, default=HEXAPOD,
+                        help="network file (default: the package's models/hexapod.toml)")
     return parser
 
 
@@ -43,12 +66,24 @@ def _warning_line(message, category, filename, lineno, file=None, line=None):
 
 
 def main(argv: list[str] | None = None) -> int:
+    from importlib.metadata import version
+
+    argv = sys.argv[1:] if argv is None else list(argv)
     parser = argparse.ArgumentParser(prog="obbcpg", description="OBB central pattern generator: FMUs, co-simulation, checks.")
+    parser.add_argument("--version", action="version", version=f"obbcpg {version('obbcpg')}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMAND_MODULES:
-        importlib.import_module(f"{__name__}.{name}").register(sub)
+    chosen = next((word for word in argv if not word.startswith("-")), None)
+    for name, help in COMMANDS.items():
+        if name == chosen:
+            importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
+        else:
+            sub.add_parser(name, help=help)
     args = parser.parse_args(argv)
     warnings.showwarning = _warning_line
+    if getattr(args, "build_dir", None) is not None:  # for every layer, and for the processes it starts
+        from ..paths import BUILD_DIR_VARIABLE
+
+        os.environ[BUILD_DIR_VARIABLE] = str(args.build_dir.resolve())
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # the reader (e.g. `| head`) stopped reading: not an error of ours
@@ -57,6 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as error:
         print(f"obbcpg {args.command}: {error}", file=sys.stderr)
         return 2
+    except RuntimeError as error:  # a build that failed (a C compiler, pythonfmu's builder): not the input
+        print(f"obbcpg {args.command}: {error}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"obbcpg {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -15,8 +15,8 @@ from pathlib import Path
 from ..analysis.replay import default_windows, frame_times, replay
 from ..conformance.crosscheck import read_table
 from ..cosim.scenario import load_scenario
-from ..paths import SCENARIOS
-from . import command
+from ..paths import scenario_folder
+from . import build_dir_option, command
 
 
 def _window(text: str) -> tuple[float, float]:
@@ -54,7 +54,7 @@ def animate(result: Path, scenario_path: Path, out: Path, windows=None, frame_st
 
 
 def _command(args: argparse.Namespace) -> int:
-    scenario = args.scenario or SCENARIOS / f"{args.result.stem}.toml"
+    scenario = args.scenario or scenario_folder() / f"{args.result.stem}.toml"
     if not scenario.is_file():
         raise ValueError(f"{args.result}: give --scenario (no {scenario} to take it from)")
     out = args.out or args.result.with_suffix(".gif")
@@ -64,7 +64,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "animate", "animate a hexapod run: body, feet, network (GIF/MP4)", __doc__, _command)
+    p = command(subparsers, "animate", __doc__, _command)
     p.add_argument("result", type=Path, metavar="RESULT.csv", help="a result of `obbcpg run`")
     p.add_argument("--scenario", type=Path, help="its scenario (default scenarios/<RESULT name>.toml)")
     p.add_argument("--out", type=Path, help="GIF to write (default RESULT.gif)")
@@ -73,3 +73,4 @@ def register(subparsers) -> None:
     p.add_argument("--frame-step", type=float, help="simulated seconds per frame (default half an update)")
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of the GIF (default %(default)s)")
     p.add_argument("--still", type=float, metavar="T", help="also write the frame at T s as <GIF name>_still.png")
+    build_dir_option(p)

@@ -11,19 +11,21 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from ..fmi import build
 from ..fmi.catalog import discover
 from ..fmi.native import build as native
-from ..paths import BUILD
-from . import command
+from ..paths import FMU_SRC, build_folder
+from . import build_dir_option, command
 
 FLAVOURS = ("python", "native", "all")
 
 
 def _command(args: argparse.Namespace) -> int:
-    dest = Path(args.dest)
+    dest = build_folder()
+    known = discover()
+    if not known:
+        raise ValueError(f"{FMU_SRC}: no FMU sources (no folder with an fmu.toml); reinstall obbcpg")
     if args.flavour in ("python", "all"):
         for path, built in build.build(args.fmus, dest, args.force):
             print(f"{'built' if built else 'up to date'} {path}")
@@ -31,6 +33,10 @@ def _command(args: argparse.Namespace) -> int:
         with_model = {f.name for f in native.native_folders()}
         names = [n for n in args.fmus if n in with_model] if args.fmus else None
         if args.fmus and not names:
+            missing = f"{', '.join(args.fmus)} {'has' if len(args.fmus) == 1 else 'have'} no native model (model.c)"
+            if args.flavour == "native":
+                raise ValueError(f"{missing}; native: {', '.join(sorted(with_model))}")
+            print(f"obbcpg build: {missing}: Python flavour only", file=sys.stderr)
             return 0
         try:
             for made in native.build_native(names, args.force, out_root=dest / "native", cross=args.cross):
@@ -45,13 +51,11 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = command(sub, "build", "build the FMUs into build/ (Python flavour) and build/native/ (C)",
-                __doc__, _command)
+    p = command(sub, "build", __doc__, _command)
     p.add_argument("fmus", nargs="*", metavar="FMU", help=f"which ({', '.join(discover())}); default all")
     p.add_argument("--flavour", choices=FLAVOURS, default="all",
                    help="python (pythonfmu), native (C, FMI 2 and FMI 3) or all (default)")
-    p.add_argument("--dest", default=str(BUILD), help="output folder (default: build/ of the repository; "
-                   "the native flavour goes to its native/)")
+    build_dir_option(p)
     p.add_argument("--cross", action="store_true", help="native FMUs also with win64 and darwin binaries, "
                    "cross-compiled by zig (pip install ziglang); they are not run here")
     p.add_argument("--force", action="store_true", help="rebuild even the FMUs that are up to date")

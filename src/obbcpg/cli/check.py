@@ -1,4 +1,13 @@
-"""`obbcpg check [SCENARIO ...] [--result FILE]`: compare runs with the reference traces."""
+"""`obbcpg check [SCENARIO ...] [--result FILE]`: does a run match the scenario's reference traces?
+
+Runs each scenario through its FMUs (or reads --result, a CSV another FMI tool wrote) and
+compares every recorded signal with the reference traces beside the scenario file
+(NAME_ref.csv, NAME_ref.opt; one per coupling semantics for coupled scenarios). Prints a
+verdict per signal and which coupling semantics the run matches; exit 0 only when every
+signal of one passes, 1 when a scenario fails. Without SCENARIO: every scenario in
+scenarios/ of the current directory (a folder of `obbcpg init`), else the package's.
+The rules (tolerances, sample and hold, interpolation) are in docs/conformance.md.
+"""
 
 from __future__ import annotations
 
@@ -7,14 +16,12 @@ from pathlib import Path
 
 from ..conformance import check
 from ..cosim.scenario import FLAVOURS
-from ..paths import SCENARIOS
-from . import command
+from ..paths import scenario_folder
+from . import build_dir_option, command
 
 
 def _command(args: argparse.Namespace) -> int:
-    scenarios = args.scenarios or sorted(SCENARIOS.glob("*.toml"))
-    if not scenarios:
-        raise ValueError(f"{SCENARIOS}: no scenario files")
+    scenarios = args.scenarios or sorted(scenario_folder().glob("*.toml"))
     if args.result is not None and len(scenarios) != 1:
         raise ValueError(f"--result {args.result}: give exactly one scenario to check it against")
     if (args.map or args.instance or args.rows_after_step) and args.result is None:
@@ -32,10 +39,10 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "check", "compare a run (through the FMUs, or --result FILE) with the reference traces",
-                check.__doc__, _command)
+    p = command(subparsers, "check", __doc__, _command)
     p.add_argument("scenarios", type=Path, nargs="*", metavar="SCENARIO",
-                   help=f"scenario file(s) (.toml); default: every scenario in {SCENARIOS}")
+                   help="scenario file(s) (.toml); default: every scenario in scenarios/ (of the current "
+                        "directory if it has one, else the package's)")
     p.add_argument("--result", type=Path, metavar="FILE",
                    help="a CSV another tool wrote (time first, a header of names) instead of running the FMUs")
     p.add_argument("--map", action="append", metavar="COLUMN=SIGNAL",
@@ -46,3 +53,4 @@ def register(subparsers) -> None:
     p.add_argument("--rows-after-step", action="store_true",
                    help="the result's row labelled t holds the values after the step from t (fmpy's simulate_ssp): "
                         "relabel each to t + step and judge from StartTime + StepSize")
+    build_dir_option(p)

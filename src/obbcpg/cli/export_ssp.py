@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..cosim import ssp
 from ..cosim.scenario import load_scenario
-from . import command, file_argument
+from . import build_dir_option, command, file_argument
 
 
 def _command(args: argparse.Namespace) -> int:
@@ -18,6 +18,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "export-ssp", "write a scenario as an SSP 1.0 package (.ssp)", ssp.__doc__, _command)
+    p = command(subparsers, "export-ssp", ssp.__doc__, _command)
     file_argument(p, "scenario", "scenario file (.toml)")
     p.add_argument("--out", type=Path, help="the .ssp to write (default results/<scenario>/<scenario>.ssp)")
+    build_dir_option(p)

@@ -37,8 +37,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "gait", "run a legged CPG network through gait transitions; metrics and diagram",
-                __doc__, _command)
+    p = command(subparsers, "gait", __doc__, _command)
     network_option(p)
     p.add_argument("--preset", default="wave", help="initial-state preset (default %(default)s)")
     p.add_argument("--at", action="append", default=[], metavar="K:F/E",

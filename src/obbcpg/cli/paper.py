@@ -38,5 +38,5 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = command(sub, "paper", "compare every number the paper states with the model", __doc__, run)
+    p = command(sub, "paper", __doc__, run)
     p.add_argument("--out", default="results/paper", help="folder for the pictures (default: results/paper)")

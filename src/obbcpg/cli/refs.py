@@ -1,4 +1,4 @@
-"""`obbcpg refs --update SCENARIO ...` / `obbcpg refs --fmu-sets`: regenerate reference traces (maintainers)."""
+"""`obbcpg refs --update SCENARIO ...` / `obbcpg refs --fmu-sets`: write reference traces."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ from pathlib import Path
 
 from ..conformance import fmusets, reference
 from ..cosim.scenario import load_scenario
-from ..paths import SCENARIOS
-from . import command
+from ..paths import scenario_folder
+from . import build_dir_option, command
 
 
 def _report(paths) -> None:
@@ -23,8 +23,8 @@ def _report(paths) -> None:
 def _command(args: argparse.Namespace) -> int:
     if args.fmu_sets:
         if args.scenarios or args.out is not None:
-            raise ValueError("--fmu-sets writes scenarios/fmus/ from the committed scenarios; give no SCENARIO or --out")
-        _report(fmusets.write_fmu_sets(SCENARIOS))
+            raise ValueError("--fmu-sets writes scenarios/fmus/ from the scenarios beside it; give no SCENARIO or --out")
+        _report(fmusets.write_fmu_sets(scenario_folder()))
         return 0
     if not args.scenarios:
         raise ValueError("give SCENARIO files, or --fmu-sets")
@@ -36,10 +36,11 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "refs", "write a scenario's reference traces (exact core and leg model, no FMI)",
-                reference.__doc__, _command)
+    p = command(subparsers, "refs", reference.__doc__, _command)
     p.add_argument("scenarios", type=Path, nargs="*", metavar="SCENARIO", help="scenario file(s) (.toml)")
     p.add_argument("--update", action="store_true", help="write NAME_ref.csv (and NAME_<semantics>_ref.csv), NAME_ref.opt, NAME_in.csv beside each scenario")
     p.add_argument("--out", type=Path, metavar="DIR", help="write them into DIR instead")
     p.add_argument("--fmu-sets", action="store_true",
-                   help=f"write the per-FMU Cross-Check sets {SCENARIOS}/fmus/<CASE>/ (each FMU alone) and their references")
+                   help="write the per-FMU Cross-Check sets scenarios/fmus/<CASE>/ (each FMU alone) and their references "
+                        "(scenarios/ of the current directory if it has one, else the package's)")
+    build_dir_option(p)

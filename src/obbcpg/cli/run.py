@@ -1,7 +1,8 @@
 """`obbcpg run SCENARIO`: co-simulate a scenario with fmpy (docs/scenarios.md).
 
 Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
-Booleans 0/1) and <scenario>.png (gait diagram, body speed, reversibilities in force),
+Booleans 0/1) and, unless --no-plots, <scenario>.png (gait diagram, body speed,
+reversibilities in force),
 and prints the gait, mean body speed and stability margin per segment between transitions;
 with --animate also <scenario>.gif (`obbcpg animate`). When an FMU fails mid-run, the rows
 up to the failure are written and the exit code is 1; a failed or interrupted run never
@@ -19,7 +20,7 @@ from pathlib import Path
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
-from . import command, file_argument
+from . import build_dir_option, command, file_argument
 
 
 class ProgressBar:
@@ -74,14 +75,15 @@ def _command(args: argparse.Namespace) -> int:
     print(f"{len(scenario.instances)} FMU instance(s), {algorithm}, step {scenario.step:g} s, "
           f"{scenario.start:g}..{scenario.stop:g} s")
     if result.rows >= 2:
-        from ..plot.run import plot_result, plot_transitions
-
         reports = segment_reports(result)
         print(format_summary(result, reports))
-        print(f"picture: {plot_result(result, out / f'{stem}.png', reports)}")
-        close_up = plot_transitions(result, out / f"{stem}_transitions.png")
-        if close_up is not None:
-            print(f"picture: {close_up}")
+        if not args.no_plots:
+            from ..plot.run import plot_result, plot_transitions
+
+            print(f"picture: {plot_result(result, out / f'{stem}.png', reports)}")
+            close_up = plot_transitions(result, out / f"{stem}_transitions.png")
+            if close_up is not None:
+                print(f"picture: {close_up}")
     print(f"results: {csv} ({result.rows} rows)")
     if args.animate and result.rows >= 2:
         from .animate import animate
@@ -96,12 +98,13 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "run", "co-simulate a scenario (FMUs, connections, schedule); CSV, picture, summary",
-                __doc__, _command)
+    p = command(subparsers, "run", __doc__, _command)
     file_argument(p, "scenario", "scenario file (.toml), e.g. scenarios/hexapod_transitions.toml")
     p.add_argument("--fmus", choices=FLAVOURS, help="which flavour of the FMUs: python (pythonfmu, build/), native "
                    "(C, FMI 2, build/native/fmi2/), native-fmi2, native-fmi3 (default: the scenario's fmus, else python)")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="master algorithm (default: the scenario's)")
     p.add_argument("--out", type=Path, help="results folder (default results/<scenario>)")
+    p.add_argument("--no-plots", action="store_true", help="write the CSV and print the summary, no pictures")
     p.add_argument("--animate", action="store_true",
                    help="also write <scenario>.gif, the animation of `obbcpg animate` (a hexapod with legs)")
+    build_dir_option(p)

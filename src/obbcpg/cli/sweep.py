@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import command, file_argument
+from . import build_dir_option, command, file_argument
 
 
 class RunsBar:
@@ -77,11 +77,11 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    runs = "many runs of a scenario or of the network core on Dask; CSV row per run, picture"
-    p = file_argument(command(subparsers, "sweep", runs, __doc__, _command), "sweep",
+    p = file_argument(command(subparsers, "sweep", __doc__, _command), "sweep",
                       "sweep file (.toml), e.g. scenarios/sweeps/gait_map.toml")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                                                          "(default: a LocalCluster on this machine)")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
     p.add_argument("--batch", type=int, help="runs per Dask task (default: about 8 tasks per worker, at most 64 runs)")
     p.add_argument("--out", type=Path, help="results file (default results/sweeps/<sweep>.csv)")
+    build_dir_option(p)

@@ -38,8 +38,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = network_option(command(subparsers, "walk", "drive the leg model with the CPG's gait presets; speeds and figure",
-                               __doc__, _command))
+    p = network_option(command(subparsers, "walk", __doc__, _command))
     p.add_argument("gaits", nargs="*", default=["wave", "tetrapod", "tripod"], metavar="PRESET",
                    help="network presets to walk (default: wave tetrapod tripod)")
     p.add_argument("--legs", type=Path, default=LEG_PARAMS, help="leg parameter file (default %(default)s)")

@@ -12,9 +12,9 @@ the FMU), `<Model>_ref.csv` and `<Model>_ref.opt`.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
+from ..cosim.fmu_ref import entry_text
 from ..cosim.scenario import load_scenario
 from ..cosim.system import Scenario
 from .reference import leg_commands, write_references
@@ -59,7 +59,7 @@ def set_text(source: Scenario, name: str, folder: Path) -> str:
             moved = {k: v for k, v in steps[n].items() if v != steps[n - 1][k]}
             if moved:
                 changes.setdefault(source.time(n), {}).update(moved)
-    fmu = Path(os.path.relpath(inst.fmu, folder)).as_posix()
+    fmu = entry_text(inst.fmu, inst.model_name, folder)
     lines = [f"# {inst.model_name} alone, from scenarios/{source.name}.toml (written by `obbcpg refs --fmu-sets`).",
              f"description = {_toml(f'{inst.model_name} alone: instance {name} of {source.name}')}", "",
              "[experiment]", f"start = {source.start!r}", f"stop = {source.stop!r}", f"step = {source.step!r}", "",

@@ -38,7 +38,7 @@ from ..cosim.schedule import InputSchedule
 from ..cosim.system import Instance, Scenario
 from ..fmi.catalog import declaration_of
 from ..fmi.declarations import FmuDeclaration
-from ..paths import REPO
+from ..paths import DATA
 from . import crosscheck
 from .crosscheck import Files, Options, Table
 
@@ -106,7 +106,7 @@ def _obb_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration
 
 def _network_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration) -> tuple[np.ndarray, dict]:
     """A network CPG: (K per point, outputs per update) from the exact network core and its preset."""
-    net = load(REPO / declaration.network)
+    net = load(DATA / declaration.network)
     preset = net.preset(_parameter(inst, "gait"))
     groups = {"flexor": _parameter(inst, "r_flexor"), "extensor": _parameter(inst, "r_extensor")}
     r0 = net.reversibilities(groups)
@@ -158,7 +158,7 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
                   cpgs: dict) -> list[dict[str, float]]:
     """The leg model: its outputs at every communication point, stepped by hand with the
     commands the master would pass."""
-    params = load_leg_params(REPO / declaration.leg_parameters)
+    params = load_leg_params(DATA / declaration.leg_parameters)
     overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
     model = LegModel(params.replace(**overrides) if overrides else params)
     out = [model.outputs()]

@@ -21,6 +21,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from .fmu_ref import resolve_fmu
 from .system import Change, Connection, Instance, Scenario, Variable
 
 #: Master algorithms (docs/scenarios.md explains the one-step delay of Jacobi).
@@ -40,9 +41,8 @@ MAX_RECORD_BYTES = 2 * 2**30
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record", "fmus"}
-#: Which flavour of the FMUs a scenario runs (`fmus = ...` in the file, `--fmus` on the command line):
-#: the file's own paths (python), or the native build of the same FMUs beside them,
-#: <folder>/native/fmi2/<Name>.fmu (native, native-fmi2) or <folder>/native/fmi3/<Name>.fmu.
+#: Which flavour of the FMUs a scenario runs (`fmus = ...` in the file, `--fmus` on the command line;
+#: where each is found: cosim.fmu_ref).
 FLAVOURS = ("python", "native", "native-fmi2", "native-fmi3")
 _EXPERIMENT_KEYS = {"start", "stop", "step", "algorithm", "initial_exchange"}
 _INSTANCE_KEYS = {"fmu", "parameters"}
@@ -122,13 +122,6 @@ def coerce(variable: Variable, value: Any, where: str) -> Any:
 
 #: FMI 3 value types as the runner names them (FMI 2 names).
 _FMI3_TYPES = {"Float64": "Real", "Int32": "Integer"}
-
-
-def flavour_fmu(fmu: Path, flavour: str) -> Path:
-    """The FMU file a scenario's `fmu` path means in a flavour (FLAVOURS)."""
-    if flavour == "python":
-        return fmu
-    return fmu.parent / "native" / ("fmi3" if flavour == "native-fmi3" else "fmi2") / fmu.name
 
 
 def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
@@ -251,12 +244,13 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
             raise reader.fail(f"{where} = {spec!r}: must be a table with fmu = PATH")
         reader.check_keys(spec, _INSTANCE_KEYS, where)
         fmu_text = spec.get("fmu")
-        if not isinstance(fmu_text, str):
-            raise reader.fail(f"{where}.fmu = {fmu_text!r}: give the FMU file (relative to the scenario's folder)")
-        fmu = flavour_fmu((reader.path.parent / fmu_text).resolve(), flavour)
-        if not fmu.is_file():
-            flavoured = "" if flavour == "python" else f", its {flavour} flavour; that needs a C compiler"
-            raise reader.fail(f"{where}.fmu = {fmu_text!r}: no such file ({fmu}{flavoured}); run `obbcpg build` first")
+        if not isinstance(fmu_text, str) or not fmu_text:
+            raise reader.fail(f"{where}.fmu = {fmu_text!r}: give a model name (e.g. \"HexapodCpg\") or the FMU "
+                              f"file (relative to the scenario's folder)")
+        try:
+            fmu = resolve_fmu(fmu_text, reader.path, flavour, f"{where}.fmu")
+        except ValueError as error:
+            raise reader.fail(str(error)) from None
         guid, identifier, model_name, variables, fmi_version = read_variables(name, fmu, reader, f"{where}.fmu")
         parameters = spec.get("parameters", {})
         if not isinstance(parameters, dict):

@@ -24,7 +24,7 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ..paths import BUILD, REPO
+from .. import paths
 from .catalog import discover
 from .declarations import MANIFEST, FmuDeclaration
 from .pythonfmu_fixes import REQUIREMENTS
@@ -178,7 +178,7 @@ def flat_manifest(declaration: FmuDeclaration) -> str:
     return text[:match.start()] + text[match.end():] + "\n" + shared
 
 
-def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = REPO) -> list[Path]:
+def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = paths.DATA) -> list[Path]:
     """Write what an FMU's slave reads at run time into `folder` (its resources/): the manifest,
     standing alone, and the data files under data/. Returns the top-level entries written."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -190,7 +190,7 @@ def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = REPO
     return [folder / MANIFEST] + ([folder / DATA] if declaration.data else [])
 
 
-def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force: bool = False) -> tuple[Path, bool]:
+def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = paths.DATA, force: bool = False) -> tuple[Path, bool]:
     """Build one FMU into `dest` unless it is up to date; return its path and whether it was built."""
     from pythonfmu.builder import FmuBuilder
 
@@ -235,7 +235,7 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force:
         return target, True
 
 
-def build(names: list[str] | None = None, dest: Path = BUILD, force: bool = False) -> list[tuple[Path, bool]]:
+def build(names: list[str] | None = None, dest: Path = paths.BUILD, force: bool = False) -> list[tuple[Path, bool]]:
     """Build the named FMUs (default: every folder of fmu_src/); (path, built) for each."""
     known = discover()
     for name in names or ():

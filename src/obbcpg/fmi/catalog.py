@@ -10,7 +10,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..core.network import NetworkModel
-from ..paths import FMU_SRC, REPO
+from ..paths import DATA, FMU_SRC
 from .declarations import MANIFEST, FmuDeclaration, load_declaration, network_file
 
 
@@ -40,4 +40,4 @@ def network_of(model_name: str) -> NetworkModel | None:
     declaration = declaration_of(model_name)
     if declaration is None or declaration.network is None:
         return None
-    return network_file(str(REPO / declaration.network))
+    return network_file(str(DATA / declaration.network))

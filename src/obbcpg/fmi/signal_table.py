@@ -33,6 +33,8 @@ def build_signal_table(signals: list[tuple[str, str]], times: list[float], rows:
         raise ValueError("signal table: need increasing times and one value per signal in each row")
     table = {"signals": [{"name": n, "type": k} for n, k in signals], "times": [float(t) for t in times],
              "values": [[TYPES[k](v) for v, (_, k) in zip(row, signals)] for row in rows]}
+    if not SCRIPT.is_file():
+        raise FileNotFoundError(f"{SCRIPT}: the SignalTable FMU's script is missing from the package; reinstall obbcpg")
     dest.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="obbcpg_table_") as tmp:
         (Path(tmp) / TABLE).write_text(json.dumps(table, indent=1) + "\n")

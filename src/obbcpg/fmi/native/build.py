@@ -25,7 +25,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...paths import BUILD, REPO
+from ...paths import BUILD, DATA
 from ..declarations import FmuDeclaration, load_declaration
 from . import codegen
 
@@ -69,9 +69,9 @@ def compiler() -> str | None:
     return None
 
 
-def native_folders(root: Path = REPO) -> list[Path]:
+def native_folders(root: Path = DATA) -> list[Path]:
     """The FMU folders that have a native model (fmu.toml and model.c), by name."""
-    return sorted(p.parent for p in (root / "fmu_src").glob("*/model.c") if (p.parent / "fmu.toml").exists())
+    return sorted(p.parent for p in (root / "fmu_src").resolve().glob("*/model.c") if (p.parent / "fmu.toml").exists())
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
     return files
 
 
-def generate(declaration: FmuDeclaration, out: Path, root: Path = REPO) -> dict[str, Path]:
+def generate(declaration: FmuDeclaration, out: Path, root: Path = DATA) -> dict[str, Path]:
     """Write the generated headers and both modelDescription.xml files into `out`."""
     out.mkdir(parents=True, exist_ok=True)
     token = codegen.instantiation_token(declaration, _dependencies(declaration, root))
@@ -125,7 +125,7 @@ def zig() -> list[str] | None:
 
 
 def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output: Path, cc: list[str],
-                    root: Path = REPO) -> list[str]:
+                    root: Path = DATA) -> list[str]:
     size = codegen.cpg_size(declaration, root)
     defines = [f"-DCPG_MAX_NEURONS={size[0]}", f"-DCPG_MAX_EDGES={size[1]}"] if size else []
     includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_DIR}", f"-I{fmi_headers()}"]
@@ -153,7 +153,7 @@ def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cro
 
 
 def build_one(folder: Path, version: int, force: bool = False, out_root: Path = NATIVE_BUILD,
-              root: Path = REPO, cross: bool = False) -> NativeBuild:
+              root: Path = DATA, cross: bool = False) -> NativeBuild:
     """Build one native FMU for FMI `version` (2 or 3), with `cross` its win64 and darwin
     binaries too; NoCompiler if there is no compiler (or no zig for `cross`)."""
     cc = compiler()
@@ -191,7 +191,7 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
 
 
 def build_native(names: list[str] | None = None, force: bool = False, versions=VERSIONS,
-                 out_root: Path = NATIVE_BUILD, root: Path = REPO, cross: bool = False) -> list[NativeBuild]:
+                 out_root: Path = NATIVE_BUILD, root: Path = DATA, cross: bool = False) -> list[NativeBuild]:
     """Build every native FMU (or those named) for FMI 2.0 and 3.0 (`cross`: see build_one)."""
     folders = native_folders(root)
     if names:

@@ -1,0 +1,115 @@
+"""A scenario's `fmu = ...`: an FMU file, relative to the scenario's folder, or one of the
+package's FMUs by model name (`fmu = "HexapodCpg"`), found in the build folder in force
+(`paths.build_folder()`: ./build, or `--build-dir`) in the flavour asked for:
+
+    python        <build>/<Name>.fmu
+    native(-fmi2) <build>/native/fmi2/<Name>.fmu
+    native-fmi3   <build>/native/fmi3/<Name>.fmu
+
+A model-named FMU that is not built yet is built there once (one line on stderr). A file
+path in a flavour other than python means the native build beside it:
+<folder>/native/fmi2|fmi3/<Name>.fmu. Every failure is one ValueError line with the advice
+that fits: the command that builds it, or what is wrong with the path.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from .. import paths
+from ..fmi.catalog import discover
+
+
+def is_model_name(text: str) -> bool:
+    """Whether a scenario's fmu entry names a model (no folder, no .fmu) rather than a file."""
+    return text.isidentifier()
+
+
+def flavour_fmu(fmu: Path, flavour: str) -> Path:
+    """The FMU file a scenario's `fmu` path means in a flavour (scenario.FLAVOURS)."""
+    if flavour == "python":
+        return fmu
+    return fmu.parent / "native" / ("fmi3" if flavour == "native-fmi3" else "fmi2") / fmu.name
+
+
+def build_command(name: str, flavour: str) -> str:
+    """The command that builds model `name` in `flavour` into the build folder in force."""
+    folder = paths.build_folder()
+    where = "" if folder == paths.BUILD else f" --build-dir {folder}"
+    kind = "python" if flavour == "python" else "native"
+    return f"obbcpg build {name} --flavour {kind}{where}"
+
+
+def _build(name: str, flavour: str, target: Path, where: str) -> None:
+    """Build model `name` in `flavour` into the build folder, in a fresh process (pythonfmu's
+    builder must not run where a pythonfmu FMU ran: fmi.signal_table), or ValueError saying why not."""
+    folder = paths.build_folder()
+    print(f"building {target} (first use of {name} in {folder}/)", file=sys.stderr)
+    kind = "python" if flavour == "python" else "native"
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", name, "--flavour", kind,
+                           "--build-dir", str(folder)], capture_output=True, text=True)
+    if done.returncode or not target.is_file():
+        why = (done.stderr.strip().splitlines() or ["no FMU written"])[0].removeprefix("obbcpg build: ")
+        raise ValueError(f"{where} = {name!r}: {target} is not built ({why}); build it with "
+                         f"`{build_command(name, flavour)}`")
+
+
+def model_fmu(name: str, flavour: str, where: str) -> Path:
+    """The built FMU of model `name` in `flavour`, built first if missing; `where` names the
+    entry in messages."""
+    folder = paths.build_folder()
+    python = folder / f"{name}.fmu"
+    target = flavour_fmu(python, flavour)
+    if target.is_file():
+        return target.resolve()
+    known = discover()
+    if name not in known:
+        raise ValueError(f"{where} = {name!r}: no model of that name (models: {', '.join(known)}); "
+                         f"give a model name or the path of an .fmu file")
+    _build(name, flavour, target, where)
+    return target.resolve()
+
+
+def file_fmu(text: str, scenario: Path, flavour: str, where: str) -> Path:
+    """The FMU file a path entry means (relative to the scenario's folder) in `flavour`, or
+    ValueError with the advice that fits."""
+    given = (scenario.parent / text).resolve()
+    fmu = flavour_fmu(given, flavour)
+    if fmu.is_file():
+        return fmu
+    if fmu != given and given.is_file():
+        return _fail(where, text, f"no {flavour} flavour of it ({fmu} does not exist): build the native "
+                     f"flavour beside it (`obbcpg build --flavour native`, needs a C compiler)")
+    model = Path(text).stem if Path(text).suffix == ".fmu" else None
+    by_name = (f"; or name the model, fmu = {model!r}, to use {paths.build_folder()}/"
+               if model in discover() else "")
+    if not given.parent.is_dir():
+        return _fail(where, text, f"no such file: the folder {given.parent} does not exist (the path is "
+                     f"relative to the scenario's folder {scenario.parent.resolve()}){by_name}")
+    beside = sorted(p.name for p in given.parent.glob("*.fmu"))
+    there = f"; FMUs there: {', '.join(beside)}" if beside else "; no .fmu files there"
+    return _fail(where, text, f"no such file ({given}){there}{by_name}")
+
+
+def _fail(where: str, text: str, message: str):
+    raise ValueError(f"{where} = {text!r}: {message}")
+
+
+def resolve_fmu(text: str, scenario: Path, flavour: str, where: str) -> Path:
+    """The FMU file of a scenario's `fmu` entry `text` (a model name or a path) in `flavour`."""
+    if is_model_name(text):
+        return model_fmu(text, flavour, where)
+    return file_fmu(text, scenario, flavour, where)
+
+
+def entry_text(fmu: Path, model_name: str, folder: Path) -> str:
+    """What a scenario file in `folder` writes as `fmu = ...` for the FMU file `fmu` of model
+    `model_name`: the model name when `fmu` is that model's build (any flavour) in the build
+    folder in force, else the path relative to `folder`."""
+    built = paths.build_folder() / f"{model_name}.fmu"
+    if fmu.resolve() in {flavour_fmu(built, f).resolve() for f in ("python", "native-fmi2", "native-fmi3")}:
+        return model_name
+    return Path(os.path.relpath(fmu, folder)).as_posix()
