@@ -18,7 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import command, file_argument, output_file
+from . import build_dir_option, command, file_argument, output_file
 
 
 class RunsBar:
@@ -83,8 +83,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    runs = "many runs of a scenario or of the network core on Dask; CSV row per run, picture"
-    p = file_argument(command(subparsers, "sweep", runs, __doc__, _command), "sweep",
+    p = file_argument(command(subparsers, "sweep", __doc__, _command), "sweep",
                       "sweep file (.toml), e.g. scenarios/sweeps/gait_map.toml")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                                                          "(default: a LocalCluster on this machine)")
@@ -95,3 +94,4 @@ def register(subparsers) -> None:
     p.add_argument("--dashboard", nargs="?", const=":8787", metavar="ADDRESS",
                    help="serve the LocalCluster's Dask dashboard (needs bokeh) at ADDRESS (default :8787); "
                         "off unless given")
+    build_dir_option(p)
