@@ -15,6 +15,29 @@ Layers, each importing only those listed before it (docs/design.md):
 - `sweep`: sweep files, one run's row, the resumable results table, Dask execution.
 - `plot`: pictures and the animation (matplotlib, imported only when a picture is drawn).
 - `cli`: one module per command.
+
+The Python API (docs/api.md) is at the top: `obbcpg.run`, `obbcpg.check`,
+`obbcpg.load_scenario` and the types they return, `Result`, `Scenario`, `CheckReport`,
+`CoSimulationError`. They are imported at first use, so `import obbcpg` imports no numpy,
+fmpy nor matplotlib.
 """
 
 __version__ = "0.1.0"
+
+#: The API's names, each imported from `obbcpg.api` at first use (module __getattr__).
+_API = ("run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError")
+__all__ = ["__version__", *_API]
+
+
+def __getattr__(name: str):
+    if name in _API:
+        from . import api
+
+        value = getattr(api, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'obbcpg' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_API))

@@ -87,9 +87,9 @@ BAD = {
                                  r"cpg.dr_flexor is an input; a connection starts at an output"),
     "input driven twice": (("connections = []", 'connections = ["obb.r_i_eff -> cpg.dr_flexor"]'),
                            r"cpg.dr_flexor is driven by connections\[0\]"),
-    "schedule of a parameter": (("cpg.dr_flexor = -2", "cpg.r_flexor = 3"),
-                                r"schedule\[0\].set.cpg.r_flexor = 3: cpg.r_flexor is a parameter; only inputs can "
-                                r"change during a run; set it once in \[instances.NAME.parameters\]"),
+    "schedule of a parameter": (("cpg.dr_flexor = -2", "cpg.update_period = 0.2"),
+                                r"schedule\[0\].set.cpg.update_period = 0.2: cpg.update_period is a parameter; only "
+                                r"inputs can change during a run; set it once in \[instances.NAME.parameters\]"),
     "schedule after the stop": (("time = 1.0", "time = 2.5"),
                                 r"schedule\[0\].time = 2.5: outside the time span \(0.0 s, 2.0 s\)"),
     "schedule at the start": (("time = 1.0", "time = 0.0"), r"schedule\[0\].time = 0.0: outside the time span"),

@@ -327,10 +327,10 @@ def judge(path: Path, result: Table, rows_after_step: bool = False) -> tuple[Att
 
 def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str, str] | None = None,
                    instance: str | None = None, rows_after_step: bool = False,
-                   fmus: str | None = None) -> CheckReport:
-    """Check one scenario: a run through the FMUs by our master, or the CSV `result_file`
+                   fmus: str | None = None, run=None) -> CheckReport:
+    """Check one scenario: a run through the FMUs by our master, the CSV `result_file`
     (its columns renamed by `rename`, bare names prefixed with `instance`; `rows_after_step`:
-    see `judge`)."""
+    see `judge`), or `run`, a `recorder.Result` of our master already made."""
     from ..cosim.scenario import read_scenario_file
 
     path = Path(path)
@@ -344,13 +344,17 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
         from ..cosim.master import CoSimulationError, run_scenario
         from ..cosim.scenario import load_scenario
 
-        scenario = load_scenario(path, fmus=fmus)
-        try:
-            run = run_scenario(scenario, log=None)
-        except CoSimulationError as error:
-            return CheckReport(path, "the FMUs run by obbcpg", span, (), str(error))
+        what = "the FMUs run by obbcpg"
+        if run is None:
+            scenario = load_scenario(path, fmus=fmus)
+            try:
+                run = run_scenario(scenario, log=None)
+            except CoSimulationError as error:
+                return CheckReport(path, what, span, (), str(error))
+        elif not run.complete:
+            return CheckReport(path, what, span, (), run.error)
         result = result_table(run)
-        what = f"the FMUs run by obbcpg ({scenario.algorithm})"
+        what = f"{what} ({run.algorithm or run.scenario.algorithm})"
     if rows_after_step:
         span = (span[0] + reference.options.step, span[1])
     return CheckReport(path, what, span, judge(path, result, rows_after_step))

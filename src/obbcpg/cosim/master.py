@@ -315,7 +315,7 @@ class Master:
         names = tuple(v.path for v in s.record)
         times = np.array([s.time(r * s.record_every) for r in range(s.rows)])
         self.result = Result(s, names, tuple(v.type for v in s.record), times, np.zeros((s.rows, len(names))),
-                             messages=self.messages)
+                             messages=self.messages, algorithm=self.algorithm)
         # Each record copies the stores whole (one copy per type); the columns are picked out at the end.
         self._raw = [(store, np.zeros((s.rows, len(store))), slots, columns) for store, slots, columns in self.columns]
         every = s.record_every
@@ -443,7 +443,8 @@ class Master:
         message = (f"{failure.instance}: {failure.function}{where} returned {status}"
                    + (f": {own[-1]}" if own else " (the FMU logged no message)"))
         if result is None:
-            result = Result(s, (), (), np.zeros(0), np.zeros((0, 0)), messages=self.messages)
+            result = Result(s, (), (), np.zeros(0), np.zeros((0, 0)), messages=self.messages,
+                            algorithm=self.algorithm)
         result.error = message
         return CoSimulationError(message, result)
 

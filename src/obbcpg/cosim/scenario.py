@@ -18,6 +18,7 @@ import math
 import re
 import tomllib
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +40,7 @@ MAX_STEPS = 10**9
 MAX_RECORD_BYTES = 2 * 2**30
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_FILE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
 _TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record", "fmus"}
 #: Which flavour of the FMUs a scenario runs (`fmus = ...` in the file, `--fmus` on the command line):
 #: the file's own paths (python), or the native build of the same FMUs beside them,
@@ -52,13 +54,16 @@ _RECORD_KEYS = {"variables", "interval"}
 
 # -- reading ---------------------------------------------------------------------------
 class _Reader:
-    """Reads one scenario file; every error names the file and the entry."""
+    """Reads one scenario (a file, or a dict made in Python); every error names the file (or
+    the dict) and the entry. Relative FMU paths are relative to `folder`."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, label: str | None = None, folder: Path | None = None):
         self.path = path
+        self.label = str(path) if label is None else label
+        self.folder = path.parent if folder is None else folder
 
     def fail(self, message: str) -> ValueError:
-        return ValueError(f"{self.path}: {message}")
+        return ValueError(f"{self.label}: {message}")
 
     def check_keys(self, table: dict, allowed: set[str], where: str) -> None:
         for key in table:
@@ -171,11 +176,16 @@ def read_toml(path: Path, kind: str, top_keys: set[str]) -> tuple[_Reader, dict,
         raise reader.fail(f"not a {kind} file: not UTF-8 text (byte {error.start})") from None
     except tomllib.TOMLDecodeError as error:
         raise reader.fail(f"not valid TOML: {error}") from None
+    return reader, data, _description(reader, data, top_keys)
+
+
+def _description(reader: _Reader, data: dict, top_keys: set[str]) -> str:
+    """The description of a file's top-level table, whose keys must be among `top_keys`."""
     reader.check_keys(data, top_keys, "")
     description = data.get("description", "")
     if not isinstance(description, str):
         raise reader.fail(f"description = {description!r}: must be a text")
-    return reader, data, description
+    return description
 
 
 def read_scenario_file(path: Path) -> tuple[_Reader, dict, str]:
@@ -183,17 +193,36 @@ def read_scenario_file(path: Path) -> tuple[_Reader, dict, str]:
     return read_toml(path, "scenario", _TOP_KEYS)
 
 
-def load_scenario(path: str | Path, fmus: str | None = None) -> Scenario:
-    """Read and check a scenario file (format: docs/scenarios.md). No FMU is instantiated.
+def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
+                  name: str = "scenario") -> Scenario:
+    """Read and check a scenario (format: docs/scenarios.md). No FMU is instantiated.
 
-    `fmus` (python, native, native-fmi2, native-fmi3) overrides the file's `fmus` (default
-    python): which flavour of its FMUs to run (FLAVOURS).
+    `source` is a scenario file, or a dict of the same tables and values as the file
+    (`{"experiment": {"stop": 20.0, "step": 0.01}, "instances": {...}, ...}`). A file's
+    relative FMU paths are relative to its folder; a dict's to `base` (default: the current
+    directory). A dict's scenario is called `name` (its results folder, its messages);
+    its `path` is `base/<name>.toml`, where its reference traces would be.
 
-    Raises ValueError (one line: file, entry, value) on any problem; warns (UserWarning)
-    about inputs that nothing drives.
+    `fmus` (python, native, native-fmi2, native-fmi3) overrides the scenario's `fmus`
+    (default python): which flavour of its FMUs to run (FLAVOURS).
+
+    Raises ValueError (one line: file or dict, entry, value) on any problem; warns
+    (UserWarning) about inputs that nothing drives.
     """
-    path = Path(path)
-    reader, data, description = read_scenario_file(path)
+    if isinstance(source, dict):
+        if not isinstance(name, str) or not _FILE_NAME.match(name):
+            raise ValueError(f"name = {name!r}: a scenario's name must be letters, digits, '_' or '-'")
+        folder = Path.cwd() if base is None else Path(base)
+        path = folder / f"{name}.toml"
+        reader = _Reader(path, f"scenario {name!r} (a dict)", folder)
+        data, description = source, _description(reader, source, _TOP_KEYS)
+    elif isinstance(source, (str, Path)):
+        if base is not None:
+            raise ValueError(f"base = {str(base)!r}: a scenario file's FMU paths are relative to its own folder")
+        path = Path(source)
+        reader, data, description = read_scenario_file(path)
+    else:
+        raise ValueError(f"scenario = {source!r}: give a scenario file (a path) or a dict of its tables")
     start, stop, step, steps, algorithm, initial_exchange = _read_experiment(reader, data.get("experiment"))
     flavour = data.get("fmus", "python") if fmus is None else fmus
     if flavour not in FLAVOURS:
@@ -203,7 +232,7 @@ def load_scenario(path: str | Path, fmus: str | None = None) -> Scenario:
     schedule = _read_schedule(reader, data.get("schedule", []), instances, connections, start, stop, step)
     record, every = _read_record(reader, data.get("record", {}), instances, schedule, step, steps)
     _check_size(reader, steps, every, record)
-    _warn_undriven(path, instances, connections, schedule)
+    _warn_undriven(reader.label, instances, connections, schedule)
     order = _stepping_order(instances, connections)
     return Scenario(path, path.stem, description, instances, connections, schedule, start, stop, step, steps,
                     algorithm, initial_exchange, record, every, order)
@@ -253,7 +282,7 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
         fmu_text = spec.get("fmu")
         if not isinstance(fmu_text, str):
             raise reader.fail(f"{where}.fmu = {fmu_text!r}: give the FMU file (relative to the scenario's folder)")
-        fmu = flavour_fmu((reader.path.parent / fmu_text).resolve(), flavour)
+        fmu = flavour_fmu((reader.folder / fmu_text).resolve(), flavour)
         if not fmu.is_file():
             flavoured = "" if flavour == "python" else f", its {flavour} flavour; that needs a C compiler"
             raise reader.fail(f"{where}.fmu = {fmu_text!r}: no such file ({fmu}{flavoured}); run `obbcpg build` first")
@@ -366,7 +395,7 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
         raise reader.fail(f"schedule = {entries!r}: write each entry as a [[schedule]] table")
     connected = {c.target.path: c.entry for c in connections}
     changes: list[Change] = []
-    seen: dict[tuple[int, str], int] = {}
+    seen: dict[tuple[int, str], str] = {}  #: (point, input) -> the entry that sets it
     for i, entry in enumerate(entries):
         where = f"schedule[{i}]"
         if not isinstance(entry, dict):
@@ -389,7 +418,7 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
         label = entry.get("label", "")
         if not isinstance(label, str):
             raise reader.fail(f"{where}.label = {label!r}: must be a text")
-        values = []
+        values, targets = [], []
         for name, value in _flatten(table):
             item = f"{where}.set.{name}"
             instance, variable_name = _split(reader, name, instances, item)
@@ -397,25 +426,99 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
                 raise reader.fail(f"{item}: {instance.model_name} ({instance.name}) has no variable {variable_name!r}"
                                   f"{_suggest(variable_name, instance.variables)}")
             v = instance.variables[variable_name]
-            if v.causality != "input":
-                hint = "; set it once in [instances.NAME.parameters]" if v.causality == "parameter" else ""
-                raise reader.fail(f"{item} = {value!r}: {v.path} is {_causality(v)}; only inputs can change "
-                                  f"during a run{hint}")
-            if v.type not in CONNECTABLE:
-                raise reader.fail(f"{item} = {value!r}: {v.path} is {v.type}; only {', '.join(CONNECTABLE)} inputs "
-                                  f"can be scheduled")
-            if v.path in connected:
-                raise reader.fail(f"{item} = {value!r}: {v.path} is driven by {connected[v.path]}")
-            if (point, v.path) in seen:
-                raise reader.fail(f"{item}: {v.path} is set twice at t = {time!r} s (also in schedule[{seen[point, v.path]}])")
-            seen[point, v.path] = i
             try:
-                values.append((v, coerce(v, value, item)))
+                if transition_inputs(instance, v) is not None:  # a reversibility asked for: r_X = target
+                    target = coerce(v, value, item)
+                    if target < 1:
+                        raise ValueError(f"{item} = {value!r}: a reversibility in force must be at least 1")
+                    targets.append((v, target))
+                    pairs = [(s, coerce(s, x, item)) for s, x in target_values(instance, v, target)]
+                else:
+                    _check_scheduled(v, value, item)
+                    pairs = [(v, coerce(v, value, item))]
             except ValueError as error:
                 raise reader.fail(str(error)) from None
-        changes.append(Change(time, point, tuple(values), label))
+            for variable, typed in pairs:
+                if variable.path in connected:
+                    raise reader.fail(f"{item} = {value!r}: {variable.path} is driven by {connected[variable.path]}")
+                if (point, variable.path) in seen:
+                    raise reader.fail(f"{item}: {variable.path} is set twice at t = {time!r} s (also by "
+                                      f"{seen[point, variable.path]})")
+                seen[point, variable.path] = item
+                values.append((variable, typed))
+        changes.append(Change(time, point, tuple(values), label, tuple(targets)))
     changes.sort(key=lambda c: c.point)
+    _check_in_force(reader, changes, instances, connected, seen)
     return tuple(changes)
+
+
+def _check_scheduled(v: Variable, value: Any, item: str) -> None:
+    """ValueError unless `v` is an input a schedule can set."""
+    if v.causality != "input":
+        hint = "; set it once in [instances.NAME.parameters]" if v.causality == "parameter" else ""
+        raise ValueError(f"{item} = {value!r}: {v.path} is {_causality(v)}; only inputs can change during a run{hint}")
+    if v.type not in CONNECTABLE:
+        raise ValueError(f"{item} = {value!r}: {v.path} is {v.type}; only {', '.join(CONNECTABLE)} inputs can be "
+                         f"scheduled")
+
+
+def transition_inputs(instance: Instance, variable: Variable) -> tuple[Variable, Variable] | None:
+    """(s_X, dr_X) when `variable` is a reversibility parameter r_X that the instance's FMU
+    changes by the paper's transition signal (eq. 3: r_X + s_X * dr_X is in force), a
+    Boolean input s_X and an Integer input dr_X; else None."""
+    if variable.causality != "parameter" or variable.type != "Integer" or not variable.name.startswith("r_"):
+        return None
+    group = variable.name.removeprefix("r_")
+    s, dr = instance.variables.get(f"s_{group}"), instance.variables.get(f"dr_{group}")
+    if s is None or dr is None or (s.causality, s.type, dr.causality, dr.type) != ("input", "Boolean", "input",
+                                                                                   "Integer"):
+        return None
+    return s, dr
+
+
+def target_values(instance: Instance, variable: Variable, target: int) -> tuple[tuple[Variable, Any], ...]:
+    """The transition signal that puts reversibility `target` of r_X `variable` in force:
+    s_X = true, dr_X = target - the start value of r_X."""
+    s, dr = transition_inputs(instance, variable)
+    return (s, True), (dr, target - instance.start_value(variable))
+
+
+def with_targets(scenario: Scenario) -> Scenario:
+    """The scenario with the transition signal of each reversibility its schedule asks for
+    worked out again from the instances' start values (after a sweep changed them)."""
+    schedule = []
+    for change in scenario.schedule:
+        values = dict(change.values)
+        for variable, target in change.targets:
+            values.update(target_values(scenario.instances[variable.instance], variable, target))
+        schedule.append(replace(change, values=tuple(values.items())))
+    return replace(scenario, schedule=tuple(schedule))
+
+
+def _check_in_force(reader: _Reader, changes: list[Change], instances: dict[str, Instance],
+                    connected: dict[str, str], seen: dict[tuple[int, str], str]) -> None:
+    """Refuse a scheduled dr_X != 0 that is never in force: its s_X is false from the change
+    until dr_X changes again (or the run ends), so r_X + s_X * dr_X never uses it."""
+    for instance in instances.values():
+        for r in instance.variables.values():
+            pair = transition_inputs(instance, r)
+            if pair is None or pair[0].path in connected:
+                continue
+            s, dr = pair
+            s_changes = [(c.point, x) for c in changes for v, x in c.values if v == s]
+            dr_changes = [(c, x) for c in changes for v, x in c.values if v == dr]
+            for k, (change, value) in enumerate(dr_changes):
+                following = dr_changes[k + 1][0] if k + 1 < len(dr_changes) else None
+                end = math.inf if following is None else following.point
+                held = [x for p, x in s_changes if p <= change.point]
+                in_force = held[-1] if held else instance.start_value(s)
+                if value == 0 or in_force or any(x for p, x in s_changes if change.point < p < end):
+                    continue
+                until = "the end of the run" if following is None else f"t = {following.time!r} s"
+                raise reader.fail(f"{seen[change.point, dr.path]} = {value!r}: never in force: {s.path} is false from "
+                                  f"t = {change.time!r} s to {until} (in force: {r.name} + {s.name} * {dr.name}, "
+                                  f"eq. 3); set {s.path} = true too, or ask for the reversibility: "
+                                  f"{r.path} = {instance.start_value(r) + value}")
 
 
 def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple[Variable, ...], int]:
@@ -475,13 +578,13 @@ def _check_size(reader: _Reader, steps: int, every: int, record) -> None:
                           f"{MAX_RECORD_BYTES / 2**30:g} GiB (record fewer variables or a longer record.interval)")
 
 
-def _warn_undriven(path: Path, instances, connections, schedule) -> None:
+def _warn_undriven(label: str, instances, connections, schedule) -> None:
     driven = {c.target.path for c in connections} | {v.path for change in schedule for v, _ in change.values}
     for inst in instances.values():
         given = {v.path for v, _ in inst.parameters}
         for v in inst.inputs():
             if v.path not in driven and v.path not in given:
-                warnings.warn(f"{path}: input {v.path} is not connected nor scheduled: it keeps its start value "
+                warnings.warn(f"{label}: input {v.path} is not connected nor scheduled: it keeps its start value "
                               f"{v.start!r}", stacklevel=3)
 
 

@@ -70,6 +70,9 @@ class Change:
     point: int
     values: tuple[tuple[Variable, Any], ...]
     label: str
+    #: reversibilities asked for (r_X = target, as written); `values` holds the transition
+    #: signal that puts each in force (s_X = true, dr_X = target - r_X; scenario.target_values)
+    targets: tuple[tuple[Variable, int], ...] = ()
 
 
 @dataclass(frozen=True)

@@ -18,15 +18,13 @@ import shutil
 from pathlib import Path
 from typing import Sequence
 
-import matplotlib
+from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter  # noqa: E402
-
-from ..analysis.replay import Frame, Replay  # noqa: E402
-from ..core.legs import LEGS  # noqa: E402
-from ..core.stability import HIP_OF, convex_hull, feet  # noqa: E402
+from ..analysis.replay import Frame, Replay
+from ..core.legs import LEGS
+from ..core.stability import HIP_OF, convex_hull, feet
 
 def _layout(neurons: Sequence[str]) -> dict[str, tuple[float, float]]:
     """Neuron -> (x, y) in the network picture: flexors inside, extensors outside, legs 1-3 top down."""
@@ -44,14 +42,14 @@ def _body(ax, replay: Replay, frame: Frame) -> None:
     def to_plot(point):
         return -point[1] * 1000, point[0] * 1000
 
-    ax.add_patch(matplotlib.patches.FancyBboxPatch((-p.hip_y * 1000, (p.hip_x_hind - 0.004) * 1000),
+    ax.add_patch(FancyBboxPatch((-p.hip_y * 1000, (p.hip_x_hind - 0.004) * 1000),
                                                    2 * p.hip_y * 1000, (p.hip_x_front - p.hip_x_hind + 0.008) * 1000,
                                                    boxstyle="round,pad=0,rounding_size=2.5", fc="0.85", ec="0.4"))
     positions = feet(p, LEGS, frame.angles)
     support = [to_plot(f) for f, down in zip(positions, frame.stance) if down]
     if len(support) >= 3:
         hull = convex_hull(support)
-        ax.add_patch(matplotlib.patches.Polygon(hull, closed=True, alpha=0.25,
+        ax.add_patch(Polygon(hull, closed=True, alpha=0.25,
                                                 fc="tab:green" if frame.margin > 0 else "tab:red", ec="none"))
     elif len(support) == 2:
         ax.plot(*zip(*support), color="tab:red", lw=3, alpha=0.4)
@@ -97,7 +95,7 @@ def _network(ax, replay: Replay, frame: Frame) -> None:
             ax.plot(xa + f * (xb - xa), ya + f * (yb - ya), "o", ms=5, mfc=face, mec=edge_colour, zorder=2)
     for name, (x, y) in place.items():
         fires = name in frame.firing
-        ax.add_patch(plt.Circle((x, y), 0.28, fc="k" if fires else "0.8", ec="k", zorder=3))
+        ax.add_patch(Circle((x, y), 0.28, fc="k" if fires else "0.8", ec="k", zorder=3))
         ax.text(x, y, name.replace("_", "\n"), color="white" if fires else "k", ha="center", va="center",
                 fontsize=7, zorder=4)
     ax.set_xlim(-2.6, 2.6)
@@ -129,7 +127,7 @@ def draw(fig, replay: Replay, frame: Frame) -> None:
 
 
 def _figure():
-    return plt.figure(figsize=(8.4, 4.2), dpi=80)
+    return Figure(figsize=(8.4, 4.2), dpi=80)
 
 
 def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
@@ -138,7 +136,6 @@ def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
     draw(fig, replay, frame)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
-    plt.close(fig)
     return path
 
 
@@ -153,5 +150,4 @@ def write_animation(replay: Replay, path: Path, fps: float) -> list[Path]:
         mp4 = path.with_suffix(".mp4")
         animation.save(mp4, writer=FFMpegWriter(fps=fps))
         written.append(mp4)
-    plt.close(fig)
     return written

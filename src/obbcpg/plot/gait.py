@@ -6,16 +6,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-from ..analysis.gait import latch  # noqa: E402
-from ..cosim.recorder import replace_atomically  # noqa: E402
-from ..analysis.gaitrun import ratio  # noqa: E402
+from ..analysis.gait import latch
+from ..cosim.recorder import replace_atomically
+from ..analysis.gaitrun import ratio
 
 STANCE_COLOUR = "#2b2b2b"
 SWING_COLOUR = "#f2c14e"
@@ -23,16 +20,21 @@ SILENT_COLOUR = "#d1495b"
 
 
 def save_figure(fig, path: str | Path) -> Path:
-    """Lay out, write (PNG, 110 dpi) and close a figure; create its folder. Returns the path.
+    """Lay out and write (PNG, 110 dpi) a figure; create its folder. Returns the path.
     The file is written whole or not at all (see `recorder.replace_atomically`)."""
     fig.tight_layout()
     path = Path(path)
-    try:
-        with replace_atomically(path, "wb") as out:
-            fig.savefig(out, dpi=110, format="png")
-    finally:
-        plt.close(fig)
+    with replace_atomically(path, "wb") as out:
+        fig.savefig(out, dpi=110, format="png")
     return path
+
+
+def subplots(*grid, figsize=None, dpi=None, **options):
+    """(figure, axes) as pyplot's `subplots` makes them, but of a figure outside pyplot: the
+    pictures never touch pyplot's figure list nor the user's backend (a notebook's inline
+    plots stay as they are). `grid` and `options` go to `Figure.subplots`."""
+    fig = Figure(figsize=figsize, dpi=dpi)
+    return fig, fig.subplots(*grid, **options)
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -76,7 +78,7 @@ def gait_diagram(
     swing, stance = np.asarray(swing).astype(bool), np.asarray(stance).astype(bool)
     latched = latch(swing, stance)
     n_updates, n_legs = latched.shape
-    fig, ax = plt.subplots(figsize=(min(4 + n_updates / 12, 16), 1.4 + 0.5 * n_legs), dpi=110)
+    fig, ax = subplots(figsize=(min(4 + n_updates / 12, 16), 1.4 + 0.5 * n_legs), dpi=110)
     draw_gait(ax, latched, legs, silent=~swing & ~stance)
     for k, label in transitions:
         ax.axvline(k, color="#1f5fa8", linestyle="--", linewidth=1.2)

@@ -6,15 +6,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .gait import save_figure  # noqa: E402
-from ..core.params import EdgeParams  # noqa: E402
-from ..core.simulate import Trace  # noqa: E402
+from .gait import save_figure, subplots
+from ..core.params import EdgeParams
+from ..core.simulate import Trace
 
 
 def plot_obb(trace: Trace, path: Path, title: str, transitions: Sequence[int] = ()) -> Path:
@@ -22,7 +19,7 @@ def plot_obb(trace: Trace, path: Path, title: str, transitions: Sequence[int] = 
     k = np.arange(len(trace.v))
     params = [EdgeParams.derive(int(ri), int(rj)) for ri, rj in trace.r]
     theta = np.array([[float(p.theta_a), float(p.theta_b)] for p in params])
-    fig, axes = plt.subplots(4, 1, figsize=(9, 7), sharex=True, height_ratios=(1, 1, 2, 2))
+    fig, axes = subplots(4, 1, figsize=(9, 7), sharex=True, height_ratios=(1, 1, 2, 2))
     for side, name in enumerate("ij"):
         ax = axes[side]
         ax.step(k, trace.v[:, side].astype(int), where="post", color=f"C{side}")
@@ -49,7 +46,7 @@ def plot_obb(trace: Trace, path: Path, title: str, transitions: Sequence[int] = 
 def plot_state_space(runs: Sequence, path: Path, title: str) -> Path:
     """Fig. 2B: each run (analysis.paper.Fig2bRun) in the state space (M_i, M_j, v_j), and beside it
     the clearer projection M_i over the updates, the limit cycle's states marked."""
-    fig = plt.figure(figsize=(12, 5))
+    fig = Figure(figsize=(12, 5))
     space = fig.add_subplot(1, 2, 1, projection="3d")
     flat = fig.add_subplot(1, 2, 2)
     cycle = sorted(float(m[0]) for m in runs[0].cycle)

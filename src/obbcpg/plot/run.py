@@ -4,18 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
-
-from ..analysis.gait import latch  # noqa: E402
-from ..analysis.segments import SegmentReport, find_signals, segment_reports  # noqa: E402
-from ..cosim.master import Result  # noqa: E402
-from .gait import STANCE_COLOUR, SWING_COLOUR, draw_gait, save_figure  # noqa: E402
+from ..analysis.gait import latch
+from ..analysis.segments import SegmentReport, find_signals, segment_reports
+from ..cosim.master import Result
+from .gait import STANCE_COLOUR, SWING_COLOUR, draw_gait, save_figure, subplots
 
 TRANSITION_COLOUR = "#1f5fa8"
 
@@ -43,7 +39,7 @@ def plot_result(result: Result, path: str | Path, reports: list[SegmentReport] |
     if sig.reversibilities:
         panels.append("r")
     heights = {"gait": 2.4, "neurons": 1.2, "potentials": 2.0, "speed": 1.8, "r": 1.4}
-    fig, axes = plt.subplots(len(panels), 1, sharex=True, dpi=110,
+    fig, axes = subplots(len(panels), 1, sharex=True, dpi=110,
                              figsize=(12, 0.9 + sum(heights[p] for p in panels)),
                              gridspec_kw={"height_ratios": [heights[p] for p in panels]}, squeeze=False)
     axes = axes[:, 0]
@@ -135,7 +131,7 @@ def plot_transitions(result: Result, path: str | Path) -> Path | None:
     dt = float(t[1] - t[0])
     stance = np.column_stack([result.column(c) for c in sig.contact]).astype(bool)
     speed = result.column(sig.velocity)
-    fig, axes = plt.subplots(2, len(changes), figsize=(4.6 * len(changes) + 1.6, 4.6), dpi=110,
+    fig, axes = subplots(2, len(changes), figsize=(4.6 * len(changes) + 1.6, 4.6), dpi=110,
                              sharey="row", squeeze=False, gridspec_kw={"height_ratios": [2.2, 1.2]})
     before, after = CLOSE_UP_WINDOW
     for col, change in enumerate(changes):

@@ -13,12 +13,9 @@ from collections import Counter
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .gait import save_figure  # noqa: E402
+from .gait import save_figure, subplots
 
 
 def _value(text: str):
@@ -48,7 +45,7 @@ def plot_gait_map(rows, x: str, y: str, panels: str | None, path, title: str = "
     top = max(speeds, default=1.0)
     columns = min(2, len(groups))
     lines = -(-len(groups) // columns)
-    fig, axes = plt.subplots(lines, columns, figsize=(2.0 + 0.75 * len(xs) * columns, 0.8 + (0.9 + 0.5 * len(ys)) * lines),
+    fig, axes = subplots(lines, columns, figsize=(2.0 + 0.75 * len(xs) * columns, 0.8 + (0.9 + 0.5 * len(ys)) * lines),
                              squeeze=False)
     for ax, group in zip(axes.ravel(), groups):
         grid = np.full((len(ys), len(xs)), np.nan)
@@ -81,9 +78,9 @@ def plot_outcomes(rows, by: str, path, title: str = "") -> Path:
     values = _sorted_values(rows, by)
     outcomes = Counter(r["s0.gait"] if r["status"] == "ok" else "failed" for r in rows)
     order = [name for name, _ in outcomes.most_common()]
-    colours = dict(zip(order, plt.get_cmap("tab10").colors * 3))
+    colours = dict(zip(order, matplotlib.colormaps["tab10"].colors * 3))
     colours["deadlock"] = "black"
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.6))
+    fig, (left, right) = subplots(1, 2, figsize=(12, 4.6))
     labelled = set()
     for i, value in enumerate(values):
         mine = [r for r in rows if _value(r[by]) == value]

@@ -5,24 +5,21 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
+from matplotlib.patches import Patch
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-from ..analysis.walking import Walk  # noqa: E402
-from ..core.legs import LEGS  # noqa: E402
-from .gait import STANCE_COLOUR, SWING_COLOUR, draw_gait, save_figure  # noqa: E402
+from ..analysis.walking import Walk
+from ..core.legs import LEGS
+from .gait import STANCE_COLOUR, SWING_COLOUR, draw_gait, save_figure, subplots
 
 
 def plot_walks(walks: list[Walk], path: str | Path, seconds: float = 1.8) -> Path:
     """Gait diagrams (from the foot contacts), the L1 hip angle and the body position of `walks`, as a PNG."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig, axes = plt.subplots(len(walks) + 2, 1, figsize=(9, 2.0 * len(walks) + 5.0), sharex=True,
+    fig, axes = subplots(len(walks) + 2, 1, figsize=(9, 2.0 * len(walks) + 5.0), sharex=True,
                              gridspec_kw={"height_ratios": [1] * len(walks) + [1.2, 1.6]})
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colours = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, w in zip(axes, walks):
         t = w.trace.time
         shown = int(np.searchsorted(t, t[0] + seconds + 1e-12))

@@ -23,13 +23,14 @@ import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
-
-from distributed import Client, LocalCluster, WorkerPlugin, wait
+from typing import TYPE_CHECKING, Any, Callable
 
 from .runner import SEGMENT_FIELDS, names_for, run_batch, segment_labels
 from .spec import Sweep
 from .table import ResultsTable
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 #: Batches per worker the runs are cut into (when no batch size is given): enough to
 #: balance the load, few enough that scheduling costs little next to the runs.
@@ -46,26 +47,43 @@ Progress = Callable[[int, int, float], None]
 _CONTEXT: dict[str, tuple[Sweep, dict, dict[str, Path]]] = {}
 
 
-class SweepPlugin(WorkerPlugin):
-    """Carries a sweep and its FMUs (bytes by SHA-256) to each worker, once."""
+def _plugin_class() -> type:
+    """The class SweepPlugin, made at first use (module `__getattr__`, also where a worker
+    unpickles it): distributed sets up its loggers when it is imported, which importing this
+    module must not do."""
+    from distributed import WorkerPlugin
 
-    def __init__(self, name: str, sweep: Sweep, names: dict, fmus: dict[str, tuple[str, bytes]]):
-        self.name, self.sweep, self.names, self.fmus = name, sweep, names, fmus
+    class SweepPlugin(WorkerPlugin):
+        """Carries a sweep and its FMUs (bytes by SHA-256) to each worker, once."""
 
-    def setup(self, worker=None) -> None:
-        import fmpy.fmi2  # noqa: F401 -- what the first run would import, paid at start-up
+        __qualname__ = "SweepPlugin"  # pickled by reference: a worker finds it through __getattr__
 
-        folder = Path(tempfile.gettempdir()) / "obbcpg-fmus"
-        folder.mkdir(exist_ok=True)
-        local = {}
-        for instance, (digest, data) in self.fmus.items():
-            path = folder / f"{digest}.fmu"
-            if not path.is_file():
-                part = folder / f".{digest}.{os.getpid()}.part"
-                part.write_bytes(data)
-                os.replace(part, path)
-            local[instance] = path
-        _CONTEXT[self.name] = (self.sweep, self.names, local)
+        def __init__(self, name: str, sweep: Sweep, names: dict, fmus: dict[str, tuple[str, bytes]]):
+            self.name, self.sweep, self.names, self.fmus = name, sweep, names, fmus
+
+        def setup(self, worker=None) -> None:
+            import fmpy.fmi2  # noqa: F401 -- what the first run would import, paid at start-up
+
+            folder = Path(tempfile.gettempdir()) / "obbcpg-fmus"
+            folder.mkdir(exist_ok=True)
+            local = {}
+            for instance, (digest, data) in self.fmus.items():
+                path = folder / f"{digest}.fmu"
+                if not path.is_file():
+                    part = folder / f".{digest}.{os.getpid()}.part"
+                    part.write_bytes(data)
+                    os.replace(part, path)
+                local[instance] = path
+            _CONTEXT[self.name] = (self.sweep, self.names, local)
+
+    return SweepPlugin
+
+
+def __getattr__(name: str):
+    if name == "SweepPlugin":
+        globals()[name] = _plugin_class()
+        return globals()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _remote_batch(plugin: str, batch: list) -> list[list[Any]]:
@@ -159,6 +177,8 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
     payload = fmu_payload(sweep)
     digest = hashlib.sha256(repr((str(sweep.path), sorted((k, h) for k, (h, _) in payload.items()))).encode())
     plugin = f"obbcpg-sweep-{digest.hexdigest()[:16]}"
+    from distributed import Client, LocalCluster, wait
+
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
@@ -169,7 +189,7 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
     futures = []
     failed = done = 0
     try:
-        client.register_plugin(SweepPlugin(plugin, sweep, names, payload), name=plugin)
+        client.register_plugin(__getattr__("SweepPlugin")(plugin, sweep, names, payload), name=plugin)
         count = sum(client.nthreads().values())
         startup = time.perf_counter() - t0
         size = batch or batch_size(len(todo), count)

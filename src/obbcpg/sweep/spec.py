@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..core.network import NetworkModel, load
-from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml
+from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml, with_targets
 from ..cosim.system import Scenario
 from ..fmi.catalog import network_of
 
@@ -260,7 +260,8 @@ def _read_plot(reader: _Reader, table: Any, axes: list[str]) -> dict[str, Any]:
 
 
 def run_scenario_for(scenario: Scenario, values: dict[str, Any], fmus: dict[str, Path] | None = None) -> Scenario:
-    """The base scenario with a run's start values set (and each instance's FMU at `fmus[instance]`, if given)."""
+    """The base scenario with a run's start values set (and each instance's FMU at `fmus[instance]`, if given);
+    the transition signal of each reversibility its schedule asks for follows the new start values."""
     instances = {}
     for name, inst in scenario.instances.items():
         given = {v.name: (v, x) for v, x in inst.parameters}
@@ -270,4 +271,4 @@ def run_scenario_for(scenario: Scenario, values: dict[str, Any], fmus: dict[str,
                 given[variable] = (inst.variables[variable], value)
         fmu = inst.fmu if fmus is None else fmus[name]
         instances[name] = replace(inst, parameters=tuple(given.values()), fmu=fmu)
-    return replace(scenario, instances=instances)
+    return with_targets(replace(scenario, instances=instances))

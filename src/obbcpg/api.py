@@ -1,0 +1,84 @@
+"""The Python API, what `import obbcpg` offers (docs/api.md): load a scenario, run it, check a run.
+
+    import obbcpg
+    result = obbcpg.run("scenarios/hexapod_wave.toml", fmus="native")
+    result.times(), result.column("legs.body_velocity")     # s, m/s
+    report = obbcpg.check("scenarios/hexapod_wave.toml", result=result)
+    report.passed, report.text()
+
+These three names, `Result`, `Scenario`, `CheckReport` and `CoSimulationError` are the
+stable surface; the modules below them (`obbcpg.cosim`, `obbcpg.conformance`, ...) may
+change between versions.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+from .conformance.check import CheckReport, check_scenario
+from .cosim.master import CoSimulationError, LogSink, print_log, run_scenario
+from .cosim.recorder import Result
+from .cosim.scenario import load_scenario
+from .cosim.system import Scenario
+
+__all__ = ["run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError"]
+
+
+def _scenario(scenario: str | Path | dict | Scenario, fmus: str | None, base, name) -> Scenario:
+    if isinstance(scenario, Scenario):
+        if fmus is not None or base is not None:
+            raise ValueError(f"{scenario.path}: fmus= and base= apply when loading; give them to load_scenario")
+        return scenario
+    return load_scenario(scenario, fmus, base=base, name=name)
+
+
+def run(scenario: str | Path | dict | Scenario, fmus: str | None = None, *, algorithm: str | None = None,
+        initial_exchange: bool | None = None, log: LogSink | None = print_log,
+        progress: Callable[[float], None] | None = None, base: str | Path | None = None,
+        name: str = "scenario") -> Result:
+    """Co-simulate a scenario with obbcpg's master and return what it recorded.
+
+    `scenario`: a scenario file (.toml), a dict of the same tables (relative FMU paths
+    relative to `base`, default the current directory; called `name`), or a `Scenario`
+    from `load_scenario`. `fmus`: the flavour of its FMUs (python, native, native-fmi2,
+    native-fmi3; default the scenario's `fmus`, else python). `algorithm` (gauss-seidel,
+    jacobi) and `initial_exchange` override the scenario's [experiment]. FMU messages go
+    to `log(instance, status, category, message)` (default: stderr; None keeps them only in
+    `Result.messages`); `progress(fraction)` is called about a hundred times.
+
+    Writes no file (`Result.write_csv` does). Raises ValueError (one line) on a bad
+    scenario, CoSimulationError when an FMU refuses a step: its `result` holds the rows
+    up to the failure.
+    """
+    return run_scenario(_scenario(scenario, fmus, base, name), algorithm, initial_exchange, log, progress)
+
+
+def check(scenario: str | Path | Scenario, result: Result | str | Path | None = None, fmus: str | None = None, *,
+          rename: dict[str, str] | None = None, instance: str | None = None,
+          rows_after_step: bool = False) -> CheckReport:
+    """Compare a run with the scenario's reference traces, as `obbcpg check` does
+    (docs/conformance.md); return the report (`passed`, `matched`, `text()`).
+
+    `scenario`: a scenario file, or a `Scenario` loaded from one (the references are the
+    files beside it, written by `obbcpg refs --update FILE`). `result`: a `Result` of
+    `run`; a CSV file another tool wrote (`rename` maps its column names to signals,
+    `instance` prefixes bare names, `rows_after_step` as `check --rows-after-step`); or
+    None to run the scenario's FMUs of flavour `fmus` now. Raises ValueError (one line)
+    when the scenario, its references or the CSV are missing or bad.
+    """
+    path = scenario.path if isinstance(scenario, Scenario) else Path(scenario)
+    if not path.is_file():
+        how = ("a scenario made from a dict has no reference traces: write it to a file, then "
+               f"`obbcpg refs --update FILE`" if isinstance(scenario, Scenario) else "no such scenario file")
+        raise ValueError(f"{path}: {how}")
+    csv = None
+    if isinstance(result, (str, Path)):
+        csv, result = Path(result), None
+    elif result is not None and not isinstance(result, Result):
+        raise ValueError(f"result = {result!r}: give a Result of obbcpg.run, a CSV file, or None")
+    if result is not None and fmus is not None:
+        raise ValueError(f"fmus = {fmus!r}: the result is already run; give fmus only to run the FMUs now")
+    if csv is None and (rename or instance or rows_after_step):
+        raise ValueError("rename, instance and rows_after_step describe a CSV result; give result=FILE")
+    return check_scenario(path, csv, rename, instance, rows_after_step, fmus, result)
