@@ -45,8 +45,10 @@ class Reference:
         NAME_ref.csv); ValueError naming a missing or bad one."""
         files = Files.beside(scenario)
         trace = trace or files.ref
-        if not trace.is_file():
-            raise ValueError(f"{trace}: no reference trace for {scenario}; run `obbcpg refs --update {scenario}`")
+        for needed, what in ((trace, "trace"), (files.opt, "options file")):
+            if not needed.is_file():
+                raise ValueError(f"{needed}: no reference {what} for {scenario}; write them with "
+                                 f"`obbcpg refs --update {scenario}`")
         options = read_options(files.opt)
         table = read_table(trace)
         kinds = signal_kinds(scenario)
