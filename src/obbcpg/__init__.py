@@ -22,7 +22,9 @@ The Python API (docs/api.md) is at the top: `obbcpg.run`, `obbcpg.check`,
 fmpy nor matplotlib.
 """
 
-__version__ = "0.1.0"
+from importlib.metadata import version as _version
+
+__version__ = _version("obbcpg")  #: from the package metadata (pyproject.toml)
 
 #: The API's names, each imported from `obbcpg.api` at first use (module __getattr__).
 _API = ("run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError")
