@@ -47,8 +47,10 @@ def set_text(source: Scenario, name: str, folder: Path) -> str:
     parameters = {v.name: value for v, value in inst.parameters}
     changes: dict[float, dict] = {}
     labels = {}
-    for change in source.schedule:
-        mine = {v.name: value for v, value in change.values if v.instance == name}
+    in_force = {v.name: inst.start_value(v) for v in inst.inputs()}
+    for change in source.schedule:  # the inputs it changes (a reversibility asked for sets s_X again)
+        mine = {v.name: value for v, value in change.values if v.instance == name and value != in_force[v.name]}
+        in_force.update(mine)
         if mine:
             changes.setdefault(change.time, {}).update(mine)
             labels[change.time] = change.label

@@ -473,7 +473,11 @@ def target_values(instance: Instance, variable: Variable, target: int) -> tuple[
     """The transition signal that puts reversibility `target` of r_X `variable` in force:
     s_X = true, dr_X = target - the start value of r_X."""
     s, dr = transition_inputs(instance, variable)
-    return (s, True), (dr, target - instance.start_value(variable))
+    start = instance.start_value(variable)
+    if start is None:
+        raise ValueError(f"{variable.path} = {target!r}: {variable.path} has no start value to change from; give "
+                         f"it one in [instances.{instance.name}.parameters]")
+    return (s, True), (dr, target - start)
 
 
 def with_targets(scenario: Scenario) -> Scenario:
