@@ -22,8 +22,10 @@ ALLOWED = {
     "cli": {"core", "fmi", "cosim", "conformance", "analysis", "plot", "sweep"},
 }
 #: Outside packages a layer may import; the standard library is always allowed. fmi takes
-#: fmpy only for the FMI headers it ships (fmi/native/build.py compiles against them).
-EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
+#: fmpy only for the FMI headers it ships (fmi/native/build.py compiles against them); cosim
+#: pandas only in Result.to_pandas (no dependency: the user's own).
+EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"},
+            "cosim": {"numpy", "fmpy", "libcosimpy", "pandas"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
             "sweep": {"numpy", "fmpy", "distributed"}, "cli": set()}
 
