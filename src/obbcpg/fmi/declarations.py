@@ -4,10 +4,11 @@ The pythonfmu flavour registers them at instantiation; the native flavour's
 modelDescription.xml and generated C header come from the same list. A manifest holds:
 
     model_name = "HexapodCpg"
-    kind = "network_cpg"               # obb | network_cpg | legs: which model it is
+    kind = "network_cpg"               # obb | network_cpg | legs | mujoco: which model it is
     description = "..."
     network = "models/hexapod.toml"   # a CPG's network; its legs expand {leg} (kind "legs": the leg model's)
     leg_parameters = "models/legs.toml" # optional: expands each = "leg_parameter"
+    mjcf = "models/mujoco_hexapod.xml" # kind "mujoco": the MuJoCo model (MJCF) it simulates
     data = ["models/hexapod.toml"]     # files the FMU carries under resources/data/
     variables_from = "../_shared/network_cpg.toml"  # optional: [[variables]] of a shared file
 
@@ -17,7 +18,7 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     type = "Real"                      # Real | Integer | Boolean | String
     start = 0.0
     unit = "1"                         # Real only; a unit of UNITS
-    check = "discrete"                 # outputs: discrete | held | continuous (the checker's rule)
+    check = "discrete"                 # outputs: discrete | held | continuous | contact (the checker's rule)
     description = "flexor neuron of leg {leg}: 1.0 firing, 0.0 silent"
 
     [[variables]]
@@ -55,12 +56,14 @@ UNITS: dict[str, dict[str, int]] = {
     "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
     "N.m": {"kg": 1, "m": 2, "s": -2},
     "kg": {"kg": 1},
+    "J": {"kg": 1, "m": 2, "s": -2},
 }
 TYPES = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
 CAUSALITIES = ("parameter", "input", "output")
-CHECKS = ("discrete", "held", "continuous")
-#: The models an FMU can hold: one OBB, a network CPG of a network file, the leg model.
-KINDS = ("obb", "network_cpg", "legs")
+CHECKS = ("discrete", "held", "continuous", "contact")
+#: The models an FMU can hold: one OBB, a network CPG of a network file, the leg model, a
+#: MuJoCo body (the six legs of the leg model, its physics from an MJCF file).
+KINDS = ("obb", "network_cpg", "legs", "mujoco")
 _KEYS = {"name", "causality", "type", "start", "unit", "check", "description", "each"}
 
 
@@ -91,6 +94,7 @@ class FmuDeclaration:
     network: str | None  #: repository-relative network file of a CPG
     leg_parameters: str | None
     variables: tuple[Variable, ...]
+    mjcf: str | None = None  #: repository-relative MJCF file of a MuJoCo body
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:
@@ -196,7 +200,7 @@ def _variable(entry: dict, vr: int, where: str) -> Variable:
         raise _fail(at, f"check = {check!r}: an output needs one of {', '.join(CHECKS)}")
     if causality != "output" and check is not None:
         raise _fail(at, "check is for outputs only")
-    if check in ("held", "continuous") and kind != "Real":
+    if check in ("held", "continuous", "contact") and kind != "Real":
         raise _fail(at, f"check = {check!r} needs a Real")
     return Variable(name=name, type=kind, causality=causality, variability=_variability(causality, kind, check),
                     start=_typed(entry.get("start"), kind, at), unit=unit,
@@ -222,7 +226,7 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     if kind not in KINDS:
         raise _fail(where, f"kind = {kind!r}: must be one of {', '.join(KINDS)}")
     network = data.get("network")
-    legs = leg_model.LEGS if kind == "legs" else None  # the leg model's own six legs
+    legs = leg_model.LEGS if kind in ("legs", "mujoco") else None  # the leg model's own six legs
     words = {}
     if network:
         net = network_file(str(root / network))
@@ -241,8 +245,12 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     if duplicate:
         raise _fail(where, f"variable {duplicate!r} is declared twice")
     carried = tuple(data.get("data", ()))
-    for needed in (network, leg_parameters):
+    mjcf = data.get("mjcf")
+    if kind == "mujoco" and not isinstance(mjcf, str):
+        raise _fail(where, f"mjcf = {mjcf!r}: kind 'mujoco' needs its MJCF file")
+    for needed in (network, leg_parameters, mjcf):
         if needed and needed not in carried:
             raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
     return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
-                          data=carried, network=network, leg_parameters=leg_parameters, variables=variables)
+                          data=carried, network=network, leg_parameters=leg_parameters, variables=variables,
+                          mjcf=mjcf)
