@@ -68,8 +68,15 @@
     <default class="hip">
       <!-- yaw: legs.toml angle_min/angle_max, stiffness, damping, neutral_angle 0 -->
       <joint type="hinge" stiffness="1.5e-5" damping="6.0e-7" solreflimit="0.002 1"/>
+      <!--
+        lift: the joint that carries the body. Stiffness 4e-4 N.m/rad (1.8 N/m at the foot per
+        leg) and damping 1e-5 N.m.s/rad (about critical for the body on a tripod: 2 sqrt(k m L^2)
+        with a third of 0.83 g at 15 mm): chosen in short trials of the three gaits for a body
+        that neither bounces off its feet nor sinks onto the floor (docs/physics.md). Reasoned
+        and tuned values, not measurements.
+      -->
       <default class="lift">
-        <joint stiffness="2e-4" damping="2e-6"/>
+        <joint stiffness="4e-4" damping="1e-5"/>
       </default>
     </default>
     <!--
@@ -102,9 +109,8 @@
         bottom is 6 mm below the hip (the floor when standing). Leg mass 20 mg (legs.toml):
         femur 12 mg, tibia 7 mg, foot 1 mg (about the proportions of a cockroach leg's
         segments, reasoned). Joint ranges: yaw +-0.5 rad (legs.toml angle_min, angle_max);
-        lift -0.15 .. 0.45 rad: up to 7 mm of foot clearance in swing, and a depression stop
-        that leaves the hips 8 mm up when the stance muscles press the body up.
-        Lift stiffness and damping as the yaw joint's (the same soft passive joint).
+        lift -0.3 .. 0.45 rad: room for a few mm of foot clearance in swing, and a depression
+        stop that the stance muscles do not reach under the body's weight.
       -->
       <body name="leg_L1" pos="0.016 0.003 0">
         <joint name="yaw_L1" class="hip" axis="0 0 -1" range="-0.5 0.5"/>
@@ -155,38 +161,38 @@
   <!--
     Gains (N.m at full activation):
       protract/retract 1.2e-5: legs.toml protractor_torque / retractor_torque;
-      lift 3e-5: lifts a 20 mg leg (2e-6 N.m about the hip) against the lift stiffness to
-        the 0.45 rad stop (1.5e-5 * 0.45 = 7e-6 N.m) within ~30 ms, well inside a swing;
-      depress 1.2e-4: three stance legs (a tripod) carry the 8.1 mN weight at 15 mm, 4.1e-5
-        N.m each; three times that, as insect legs press with ground reaction forces of up to
-        several body weights per tripod in fast walking (Full & Tu 1991), keeps the body up
-        when fewer legs are down.
+      lift 1e-4: lifts a 20 mg leg (2e-6 N.m about the hip) against the lift stiffness by
+        about 0.25 rad (4 mm at the foot) within a 0.1 s swing;
+      depress 5e-5: three stance legs (a tripod) carry the 8.1 mN weight at 15 mm with 4.1e-5
+        N.m each; 5e-5 holds it with a margin and, with the lift stiffness, sets the standing
+        height. Lift and depress were tuned with the lift joint (see there): stronger levators
+        or depressors make the body hop off its feet at every change of the swing group.
     Order: per leg protract, retract, lift, depress; legs L1 L2 L3 R1 R2 R3 (the FMU's order).
   -->
   <actuator>
     <general name="protract_L1" joint="yaw_L1" gear="1" gainprm="1.2e-5"/>
     <general name="retract_L1" joint="yaw_L1" gear="-1" gainprm="1.2e-5"/>
-    <general name="lift_L1" joint="lift_L1" gear="1" gainprm="1.5e-4"/>
-    <general name="depress_L1" joint="lift_L1" gear="-1" gainprm="8e-5"/>
+    <general name="lift_L1" joint="lift_L1" gear="1" gainprm="1e-4"/>
+    <general name="depress_L1" joint="lift_L1" gear="-1" gainprm="5e-5"/>
     <general name="protract_L2" joint="yaw_L2" gear="1" gainprm="1.2e-5"/>
     <general name="retract_L2" joint="yaw_L2" gear="-1" gainprm="1.2e-5"/>
-    <general name="lift_L2" joint="lift_L2" gear="1" gainprm="1.5e-4"/>
-    <general name="depress_L2" joint="lift_L2" gear="-1" gainprm="8e-5"/>
+    <general name="lift_L2" joint="lift_L2" gear="1" gainprm="1e-4"/>
+    <general name="depress_L2" joint="lift_L2" gear="-1" gainprm="5e-5"/>
     <general name="protract_L3" joint="yaw_L3" gear="1" gainprm="1.2e-5"/>
     <general name="retract_L3" joint="yaw_L3" gear="-1" gainprm="1.2e-5"/>
-    <general name="lift_L3" joint="lift_L3" gear="1" gainprm="1.5e-4"/>
-    <general name="depress_L3" joint="lift_L3" gear="-1" gainprm="8e-5"/>
+    <general name="lift_L3" joint="lift_L3" gear="1" gainprm="1e-4"/>
+    <general name="depress_L3" joint="lift_L3" gear="-1" gainprm="5e-5"/>
     <general name="protract_R1" joint="yaw_R1" gear="1" gainprm="1.2e-5"/>
     <general name="retract_R1" joint="yaw_R1" gear="-1" gainprm="1.2e-5"/>
-    <general name="lift_R1" joint="lift_R1" gear="1" gainprm="1.5e-4"/>
-    <general name="depress_R1" joint="lift_R1" gear="-1" gainprm="8e-5"/>
+    <general name="lift_R1" joint="lift_R1" gear="1" gainprm="1e-4"/>
+    <general name="depress_R1" joint="lift_R1" gear="-1" gainprm="5e-5"/>
     <general name="protract_R2" joint="yaw_R2" gear="1" gainprm="1.2e-5"/>
     <general name="retract_R2" joint="yaw_R2" gear="-1" gainprm="1.2e-5"/>
-    <general name="lift_R2" joint="lift_R2" gear="1" gainprm="1.5e-4"/>
-    <general name="depress_R2" joint="lift_R2" gear="-1" gainprm="8e-5"/>
+    <general name="lift_R2" joint="lift_R2" gear="1" gainprm="1e-4"/>
+    <general name="depress_R2" joint="lift_R2" gear="-1" gainprm="5e-5"/>
     <general name="protract_R3" joint="yaw_R3" gear="1" gainprm="1.2e-5"/>
     <general name="retract_R3" joint="yaw_R3" gear="-1" gainprm="1.2e-5"/>
-    <general name="lift_R3" joint="lift_R3" gear="1" gainprm="1.5e-4"/>
-    <general name="depress_R3" joint="lift_R3" gear="-1" gainprm="8e-5"/>
+    <general name="lift_R3" joint="lift_R3" gear="1" gainprm="1e-4"/>
+    <general name="depress_R3" joint="lift_R3" gear="-1" gainprm="5e-5"/>
   </actuator>
 </mujoco>

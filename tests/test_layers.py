@@ -26,6 +26,9 @@ ALLOWED = {
 EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
             "sweep": {"numpy", "fmpy", "distributed"}, "cli": set()}
+#: Modules that may import one outside package more than their layer: MuJoCo is the import of
+#: the module that drives it, and of no other (the rest of core stays numpy only).
+MODULE_EXTERNAL = {"core/mujoco_body.py": {"mujoco"}}
 
 
 def imports(path: Path) -> list[tuple[str, int]]:
@@ -54,7 +57,8 @@ def violations(layer: str) -> list[str]:
                 used = module.split(".")[1] if module.count(".") else "__init__"
                 if used not in ALLOWED[layer] | {layer, "paths", "__init__"} or (layer == "core" and used == "paths"):
                     bad.append(f"{path.relative_to(REPO)}:{line} imports {module}")
-            elif top not in sys.stdlib_module_names and top not in EXTERNAL[layer]:
+            elif top not in sys.stdlib_module_names and top not in EXTERNAL[layer] | \
+                    MODULE_EXTERNAL.get(str(path.relative_to(PACKAGE)), set()):
                 bad.append(f"{path.relative_to(REPO)}:{line} imports {module}")
     return bad
 

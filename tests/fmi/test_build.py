@@ -23,7 +23,7 @@ def build(dest, *extra, flavour="python"):
 
 
 def test_every_folder_with_a_manifest_is_an_fmu():
-    assert list(discover()) == ["HexapodCpg", "LegDynamics", "ObbCpg", "QuadrupedCpg"]
+    assert list(discover()) == ["HexapodCpg", "LegDynamics", "MujocoHexapod", "ObbCpg", "QuadrupedCpg"]
     assert sorted(p.name for p in FMU_SRC.iterdir() if (p / "fmu.toml").is_file()) == list(discover())
 
 
@@ -63,8 +63,8 @@ def test_an_unknown_fmu_name_is_bad_input(tmp_path):
     done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "Quadcopter", "--dest", str(tmp_path)],
                           capture_output=True, text=True)
     assert done.returncode == 2
-    assert done.stderr.strip() == ("obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, ObbCpg, "
-                                   "QuadrupedCpg")
+    assert done.stderr.strip() == ("obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, MujocoHexapod, "
+                                   "ObbCpg, QuadrupedCpg")
 
 
 def test_both_flavours_are_built_and_an_unchanged_native_fmu_is_not_rebuilt(tmp_path):

@@ -258,6 +258,47 @@ class LegTrace:
         return float((self.body_position[-1] - self.body_position[i]) / (self.time[-1] - self.time[i]))
 
 
+def command_values(t: float, commands: Mapping[str, float]) -> list[float]:
+    """The muscle commands in COMMANDS order; ValueError naming a missing, unknown, non-numeric or
+    out-of-range one (each must be a finite number in [0, 1]) and t (s)."""
+    if len(commands) == len(COMMANDS):  # the usual case first: every command, each a float in [0, 1]
+        values = [commands.get(name) for name in COMMANDS]
+        if all(isinstance(value, float) and 0.0 <= value <= 1.0 for value in values):
+            return values
+    unknown = sorted(set(commands) - set(COMMANDS))
+    if unknown:
+        raise ValueError(f"unknown command {unknown[0]!r} at t = {t} s (known: flexor_<leg>, extensor_<leg>)")
+    values = []
+    for name in COMMANDS:
+        if name not in commands:
+            raise ValueError(f"command {name} missing at t = {t} s")
+        value = commands[name]
+        number = as_number(value, "{name} = {value!r} at t = {t} s: a muscle command must be a number in [0, 1]",
+                           name=name, t=t)
+        if not math.isfinite(number):
+            raise ValueError(f"{name} = {number} at t = {t} s: a muscle command must be finite, in [0, 1]")
+        if not 0.0 <= number <= 1.0:
+            raise ValueError(f"{name} = {number} at t = {t} s: a muscle command must lie in [0, 1] (no saturation)")
+        values.append(number)
+    return values
+
+
+def whole_steps(h: float, dt: float, name: str) -> int:
+    """round(h / dt): how many fixed steps of `dt` s (the parameter `name`) one communication step
+    of h s makes; ValueError when h is not a positive multiple of dt (within STEP_TOLERANCE)."""
+    if type(h) is not float:  # an FMI master passes floats: no call on the usual path
+        h = as_number(h, "communication step h = {value!r}: must be a number of seconds")
+    if not math.isfinite(h) or h <= 0:
+        raise ValueError(f"communication step h = {h} s: must be finite and > 0")
+    n = round(h / dt)
+    if n < 1 or abs(n * dt - h) > STEP_TOLERANCE * h:
+        raise ValueError(
+            f"communication step h = {h} s: not a multiple of {name} = {dt} s "
+            f"(within a relative {STEP_TOLERANCE})"
+        )
+    return n
+
+
 class LegModel:
     """Six identical legs and a body, stepped by `step(t, h, commands)`.
 
@@ -326,45 +367,11 @@ class LegModel:
 
     def check_commands(self, t: float, commands: Mapping[str, float]) -> np.ndarray:
         """The commands as a (2, 6) array [flexor, extensor]; ValueError naming a bad one and t."""
-        return np.array(self._command_values(t, commands)).reshape(2, len(LEGS))
-
-    def _command_values(self, t: float, commands: Mapping[str, float]) -> list[float]:
-        """The commands in COMMANDS order, checked (see check_commands)."""
-        if len(commands) == len(COMMANDS):  # the usual case first: every command, each a float in [0, 1]
-            values = [commands.get(name) for name in COMMANDS]
-            if all(isinstance(value, float) and 0.0 <= value <= 1.0 for value in values):
-                return values
-        unknown = sorted(set(commands) - set(COMMANDS))
-        if unknown:
-            raise ValueError(f"unknown command {unknown[0]!r} at t = {t} s (known: flexor_<leg>, extensor_<leg>)")
-        values = []
-        for name in COMMANDS:
-            if name not in commands:
-                raise ValueError(f"command {name} missing at t = {t} s")
-            value = commands[name]
-            number = as_number(value, "{name} = {value!r} at t = {t} s: a muscle command must be a number in [0, 1]",
-                               name=name, t=t)
-            if not math.isfinite(number):
-                raise ValueError(f"{name} = {number} at t = {t} s: a muscle command must be finite, in [0, 1]")
-            if not 0.0 <= number <= 1.0:
-                raise ValueError(f"{name} = {number} at t = {t} s: a muscle command must lie in [0, 1] (no saturation)")
-            values.append(number)
-        return values
+        return np.array(command_values(t, commands)).reshape(2, len(LEGS))
 
     def internal_steps(self, h: float) -> int:
         """round(h / internal_step), or ValueError when h is not a positive multiple of it."""
-        dt = self.params.internal_step
-        if type(h) is not float:  # an FMI master passes floats: no call on the usual path
-            h = as_number(h, "communication step h = {value!r}: must be a number of seconds")
-        if not math.isfinite(h) or h <= 0:
-            raise ValueError(f"communication step h = {h} s: must be finite and > 0")
-        n = round(h / dt)
-        if n < 1 or abs(n * dt - h) > STEP_TOLERANCE * h:
-            raise ValueError(
-                f"communication step h = {h} s: not a multiple of internal_step = {dt} s "
-                f"(within a relative {STEP_TOLERANCE})"
-            )
-        return n
+        return whole_steps(h, self.params.internal_step, "internal_step")
 
     def step(self, t: float, h: float, commands: Mapping[str, float]) -> None:
         """Advance from t to t + h (s) with the commands held constant; refuses bad input unchanged.
@@ -375,7 +382,7 @@ class LegModel:
         at = t if type(t) is float else as_number(t, "t = {value!r}: must be a number of seconds")
         if not abs(at - self.time) <= STEP_TOLERANCE * max(abs(at), h):
             raise ValueError(f"t = {t} s: the model is at t = {self.time} s (restore a state to go back)")
-        u = self._command_values(t, commands)
+        u = command_values(t, commands)
         self._latch(u)
         self._input[:2].flat = u  # [u_f; u_e; 1]
         drive = self._gamma @ self._input

@@ -249,7 +249,7 @@ int legs_internal_steps(const LegState *s, double h, long long *n, char *msg, si
     return 0;
 }
 
-/* LegModel._command_values: the first bad command (COMMANDS order) is named with t */
+/* legs.command_values: the first bad command (COMMANDS order) is named with t */
 static int check_commands(double t, const double u[LEGS_N_COMMANDS], char *msg, size_t size)
 {
     char value[NUMFMT_SIZE], at[NUMFMT_SIZE];
