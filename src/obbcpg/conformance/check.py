@@ -9,6 +9,9 @@ The rules, per reference signal (kinds and tolerances: conformance.crosscheck):
 - discrete signals must equal the reference exactly at every reference sample and at
   every result sample (the reference held between its samples: it has a row at every
   change), so a change at the wrong time fails even between reference rows;
+- contact signals (0/1 foot contacts of a physics engine) are held, both the result and the
+  reference, and compared at every communication point of the span (StartTime + n *
+  StepSize): they may differ at no more than a fraction CONTACT_TOL of those points;
 - held and continuous signals must lie within the tube
   |result - reference| <= AbsTol + RangeTol * (max - min of the reference signal) at
   every reference sample.
@@ -22,13 +25,14 @@ by one communication step.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from .crosscheck import (SEMANTICS, Files, Options, Semantics, Table, read_options, read_table, scenario_semantics,
-                         signal_kinds)
+from .crosscheck import (CONTACT_TOL, SEMANTICS, Files, Options, Semantics, Table, read_options, read_table,
+                         scenario_semantics, signal_kinds)
 
 
 @dataclass(frozen=True)
@@ -62,7 +66,7 @@ class Verdict:
 
     signal: str
     kind: str
-    tolerance: float  #: tube half-width, 0 for discrete
+    tolerance: float  #: tube half-width, 0 for discrete, the most differing points for contact
     worst: float  #: largest |result - reference|
     at: float | None  #: time (s) of the worst deviation (first one, for discrete)
     result_value: float | None
@@ -73,16 +77,17 @@ class Verdict:
     first_bad: float | None = None  #: time (s) of the first sample outside the rules
 
     def line(self) -> str:
-        rule = "exact" if self.kind == "discrete" else f"tube {self.tolerance:.3g}"
+        rule = {"discrete": "exact", "contact": f"<= {self.tolerance:g} differ"}.get(self.kind,
+                                                                               f"tube {self.tolerance:.3g}")
         head = f"{self.signal:<22} {self.kind:<10} {rule:<15} {'pass' if self.passed else 'FAIL'}"
         if self.at is None:
             return f"{head}  worst deviation 0 over {self.samples} samples"
-        first = " first" if self.kind == "discrete" else ""
+        first = " first" if self.kind in ("discrete", "contact") else ""
         worst = (f"worst deviation {self.worst:.3g}{first} at t = {self.at:g} s (result {self.result_value:.10g}, "
                  f"reference {self.reference_value:.10g})")
         if self.passed:
             return f"{head}  {worst}"
-        how = "differ" if self.kind == "discrete" else "outside the tube"
+        how = "differ" if self.kind in ("discrete", "contact") else "outside the tube"
         return f"{head}  {self.failing} of {self.samples} samples {how}; {worst}"
 
 
@@ -105,6 +110,12 @@ def _linear(time: np.ndarray, values: np.ndarray, at: np.ndarray, options: Optio
     _, first_of_reversed = np.unique(time[::-1], return_index=True)
     last = len(time) - 1 - first_of_reversed  # one sample per time, the last, for np.interp
     return np.where(on_sample, values[index], np.interp(at, time[last], values[last]))
+
+
+def communication_points(options: Options) -> np.ndarray:
+    """The communication points StartTime + n * StepSize (s) of the reference span."""
+    count = round((options.stop - options.start) / options.step)
+    return options.start + np.arange(count + 1) * options.step
 
 
 def check_span(result: Table, options: Options) -> None:
@@ -149,6 +160,19 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
             deviation = np.abs(have - want)
             bad = deviation > 0
             worst = int(np.argmax(deviation))  # the first sample with the largest deviation
+        elif kind == "contact":
+            at = communication_points(options)
+            have, want = _hold(result.time, got, at, options), _hold(ref.time, expected, at, options)
+            deviation = np.abs(have - want)
+            tolerance = float(math.floor(CONTACT_TOL * len(at)))
+            differing = deviation > 0
+            worst = int(np.argmax(deviation))
+            bad = differing if differing.sum() > tolerance else np.zeros(len(at), dtype=bool)
+            verdicts.append(Verdict(name, kind, tolerance, float(deviation[worst]),
+                                    float(at[worst]) if differing.any() else None, float(have[worst]),
+                                    float(want[worst]), int(differing.sum()), len(at), not bad.any(),
+                                    float(at[bad][0]) if bad.any() else None))
+            continue
         else:
             at, want = ref.time[inside], expected[inside]
             have = (_hold if kind == "held" else _linear)(result.time, got, at, options)

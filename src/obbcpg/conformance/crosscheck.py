@@ -20,6 +20,9 @@ Signal kinds, declared per FMU output (`check` in fmu_src/<Name>/fmu.toml): `dis
 compared exactly and held between samples, `held` Reals (the CPG's potentials,
 thresholds and weights, which change only at updates) are held and compared within the
 tube, `continuous` Reals are interpolated linearly and compared within the tube.
+`contact` signals (a physics engine's 0/1 foot contacts, which may chatter at a touchdown)
+are held and compared at every communication point of the span: a run passes when they
+differ at no more than CONTACT_TOL of those points.
 """
 
 from __future__ import annotations
@@ -51,6 +54,10 @@ ABS_TOL = 1e-6
 RANGE_TOL = 1e-5
 #: Two times are the same when they differ by at most TimeTol * max(|t|, StepSize).
 TIME_TOL = 1e-9
+#: Contact signals: the largest fraction of communication points at which a run's contact
+#: may differ from the reference's. 2 %: a touchdown or lift-off one step early or late
+#: at one step in 50 passes; a leg stepping in another phase (half its points) fails.
+CONTACT_TOL = 0.02
 #: The Cross-Check RelTol: the relative tolerance a variable-step solver should use. Our
 #: FMUs integrate with fixed internal steps, so it changes nothing for them; the checker
 #: does not read it.
@@ -168,7 +175,8 @@ class Options:
 def write_table(table: Table, path: Path, kinds: dict[str, str]) -> Path:
     """The table as CSV (`recorder.write_csv`): discrete signals as whole numbers, the others as
     the shortest text that reads back to the same double. `kinds`: name -> signal kind."""
-    return write_csv(path, table.names, table.time, table.values, [kinds[n] == "discrete" for n in table.names])
+    return write_csv(path, table.names, table.time, table.values,
+                     [kinds[n] in ("discrete", "contact") for n in table.names])
 
 
 def write_options(options: Options, path: Path) -> Path:

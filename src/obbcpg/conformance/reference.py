@@ -3,7 +3,8 @@
 No FMU, no fmpy, no co-simulation master: the CPGs are the exact rational core
 (`simulate(..., exact=True)`: an OBB, paper Sections II.B and III.A-B; a network CPG such
 as HexapodCpg or QuadrupedCpg, Section III.C, from its network file and presets), the legs
-are `core.legs.LegModel` stepped by hand. Which model an instance holds, its signals and
+are `core.legs.LegModel` stepped by hand, a MuJoCo body is `core.mujoco_body.MujocoBody`
+stepped by hand (the same MuJoCo calls, no FMI). Which model an instance holds, its signals and
 its data files come from the FMU's declaration (fmu_src/<Name>/fmu.toml); only the
 scenario's settings are read from its file. The coupling is rebuilt here from the written
 contract (docs/design.md "Timing", docs/scenarios.md "The master"):
@@ -29,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.legs import COMMANDS, UNITS, LegModel, load_leg_params
+from ..core.mujoco_body import MujocoBody, PhysicsOptions
 from ..core.network import load
 from ..core.params import EdgeParams
 from ..core.simulate import simulate
@@ -168,8 +170,23 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
     return out
 
 
-#: How the independent path computes each kind of model.
+def _mujoco_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
+                   cpgs: dict) -> list[dict[str, float]]:
+    """A MuJoCo body: its outputs at every communication point, stepped by hand with the
+    commands the master would pass (its physics options: the instance's parameters)."""
+    options = PhysicsOptions(*(_parameter(inst, name) for name in
+                               ("physics_step", "solver_iterations", "solver_tolerance", "friction")))
+    model = MujocoBody(REPO / declaration.mjcf, options, scenario.start)
+    out = [model.outputs()]
+    for n, commands in enumerate(_leg_commands(scenario, inst, cpgs)):
+        model.step(scenario.time(n), scenario.step, commands)
+        out.append(model.outputs())
+    return out
+
+
+#: How the independent path computes each kind of model: CPGs, and the plants they drive.
 _CPGS = {"obb": _obb_outputs, "network_cpg": _network_outputs}
+_PLANTS = {"legs": _legs_outputs, "mujoco": _mujoco_outputs}
 
 
 def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
@@ -184,7 +201,7 @@ def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
         found[inst.name] = declaration
     for c in scenario.connections:
         source, target = found[c.source.instance], found[c.target.instance]
-        if source.kind not in _CPGS or target.kind != "legs":
+        if source.kind not in _CPGS or target.kind not in _PLANTS:
             raise ValueError(f"{scenario.path}: {c.entry}: the reference path couples CPG outputs to leg-model "
                              f"inputs only ({c.source.path} is {source.model_name}, {c.target.path} is "
                              f"{target.model_name})")
@@ -208,8 +225,8 @@ def reference_table(scenario: Scenario) -> Table:
     """Every reference signal the scenario records, at every recorded point (start included)."""
     declarations = _declarations(scenario)
     cpgs = _cpg_outputs(scenario, declarations)
-    legs = {name: _legs_outputs(scenario, inst, declarations[name], cpgs)
-            for name, inst in scenario.instances.items() if declarations[name].kind == "legs"}
+    legs = {name: _PLANTS[declarations[name].kind](scenario, inst, declarations[name], cpgs)
+            for name, inst in scenario.instances.items() if declarations[name].kind in _PLANTS}
     recorded = {v.path for v in scenario.record}
     points = np.arange(scenario.rows) * scenario.record_every
     names, columns = [], []
@@ -235,12 +252,12 @@ def input_kinds(scenario: Scenario) -> dict[str, str]:
 
 
 def decimate(table: Table, kinds_by_name: dict[str, str]) -> Table:
-    """Keep the rows where a discrete signal changes, the first and last, and every
+    """Keep the rows where a discrete or contact signal changes, the first and last, and every
     CONTINUOUS_EVERY-th row (all rows when there is no continuous signal)."""
     kinds = [kinds_by_name[n] for n in table.names]
     if "continuous" not in kinds:
         return table
-    discrete = table.values[:, [i for i, k in enumerate(kinds) if k == "discrete"]]
+    discrete = table.values[:, [i for i, k in enumerate(kinds) if k in ("discrete", "contact")]]
     rows = len(table.time)
     keep = np.arange(rows) % CONTINUOUS_EVERY == 0
     keep[[0, -1]] = True

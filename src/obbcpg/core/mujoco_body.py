@@ -12,7 +12,9 @@ leaves the state and the solver's warm start untouched). Outputs (docs/physics.m
 - contact_<leg>: 1.0 when foot <leg> has a contact with the floor at the end of the step;
 - angle_<leg>, lift_<leg> (rad): the leg's yaw (protraction) and lift (levation) hinges;
 - foot_{x,y,z}_<leg> (m): the foot's centre; body_{x,y,z} (m): the whole hexapod's centre
-  of mass; body_velocity (m/s): the change of body_x over the step divided by h;
+  of mass; body_position (m): the distance walked forward, the sum over steps of the centre
+  of mass's displacement along the body's heading at the step's end (cos yaw, sin yaw);
+  body_velocity (m/s): the last step's share of it divided by h;
 - roll, pitch, yaw (rad): Z-Y-X Euler angles of the body's orientation quaternion;
 - stability_margin (m): core.stability.signed_margin of the centre of mass to the contact
   points of the feet (horizontal plane); no foot down: minus the distance to the nearest foot;
@@ -22,7 +24,8 @@ leaves the state and the solver's warm start untouched). Outputs (docs/physics.m
 
 The state (`get_state`) is MuJoCo's full integration state (mj_getState with
 mjSTATE_INTEGRATION: time, qpos, qvel, activations, warm start, controls, ...) plus the
-step count, the energy and body_x at the last step, all as JSON numbers.
+step count, the energy, the distance walked, the last step's forward displacement and length and the centre of mass's (x, y) at its start
+and end, all as JSON numbers.
 """
 
 from __future__ import annotations
@@ -43,7 +46,7 @@ from .params import as_number
 OUTPUTS = (tuple(f"contact_{leg}" for leg in LEGS) + tuple(f"angle_{leg}" for leg in LEGS)
            + tuple(f"lift_{leg}" for leg in LEGS)
            + tuple(f"foot_{axis}_{leg}" for axis in "xyz" for leg in LEGS)
-           + ("body_x", "body_y", "body_z", "body_velocity", "roll", "pitch", "yaw", "stability_margin",
+           + ("body_x", "body_y", "body_z", "body_position", "body_velocity", "roll", "pitch", "yaw", "stability_margin",
               "energy", "body_contact"))
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -107,9 +110,11 @@ class MujocoBody:
                              f"foot_<leg>, yaw_<leg>, lift_<leg>, protract/retract/lift/depress_<leg>)")
         self.steps = 0  #: physics steps since start_time
         self.energy = 0.0  #: J
+        self.distance = 0.0  #: m walked forward (body_position)
+        self._advance = 0.0  #: m, forward displacement over the last step
         self._h = 0.0  #: s, the last communication step
         mujoco.mj_fwdPosition(m, self.data)
-        self._x_before = self._last_x = float(self.data.subtree_com[self._torso][0])  #: body_x, m
+        self._xy = self.data.subtree_com[self._torso][:2].tolist()  #: (x, y) of the centre of mass, m
 
     @property
     def time(self) -> float:
@@ -137,9 +142,20 @@ class MujocoBody:
         mujoco.mj_fwdPosition(m, d)
         self.energy = energy
         self.steps += n
-        self._x_before = self._last_x
-        self._last_x = float(d.subtree_com[self._torso][0])
+        (x0, y0), (x1, y1) = self._xy, d.subtree_com[self._torso][:2].tolist()
+        heading = self._euler()[2]
+        self._advance = (x1 - x0) * math.cos(heading) + (y1 - y0) * math.sin(heading)
+        self.distance += self._advance
+        self._xy = [x1, y1]
         self._h = float(h)
+
+    def _euler(self) -> tuple[float, float, float]:
+        """(roll, pitch, yaw) in rad: Z-Y-X Euler angles of the body's orientation quaternion."""
+        w, x, y, z = self.data.qpos[3:7].tolist()
+        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        return roll, pitch, yaw
 
     def _touching(self) -> tuple[list[bool], list[tuple[float, float]], bool]:
         """Per leg whether its foot touches the floor, the horizontal contact points of the feet,
@@ -167,18 +183,15 @@ class MujocoBody:
         feet = d.geom_xpos[self._feet]
         com = d.subtree_com[self._torso].tolist()
         qpos = d.qpos.tolist()
-        w, x, y, z = qpos[3:7]
-        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-        pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
-        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        roll, pitch, yaw = self._euler()
         centre = (com[0], com[1])
         if points:
             margin = stability.signed_margin(points, centre)
         else:
             margin = -min(math.hypot(fx - com[0], fy - com[1]) for fx, fy in feet[:, :2].tolist())
-        velocity = (self._last_x - self._x_before) / self._h if self.steps else 0.0
+        velocity = self._advance / self._h if self.steps else 0.0
         values = ([1.0 if c else 0.0 for c in down] + [qpos[i] for i in self._yaw] + [qpos[i] for i in self._lift]
-                  + feet.T.ravel().tolist() + com + [velocity, roll, pitch, yaw, margin, self.energy,
+                  + feet.T.ravel().tolist() + com + [self.distance, velocity, roll, pitch, yaw, margin, self.energy,
                                                      1.0 if body else 0.0])
         return dict(zip(OUTPUTS, values))
 
@@ -188,7 +201,7 @@ class MujocoBody:
         physics = np.empty(mujoco.mj_stateSize(m, _STATE))
         mujoco.mj_getState(m, d, physics, _STATE)
         return {"start_time": self.start_time, "steps": self.steps, "energy": self.energy,
-                "body_x": [self._x_before, self._last_x], "h": self._h,
+                "distance": self.distance, "advance": self._advance, "body_xy": self._xy, "h": self._h,
                 "physics": physics.tolist()}
 
     def set_state(self, state: Mapping) -> None:
@@ -197,7 +210,8 @@ class MujocoBody:
         size = mujoco.mj_stateSize(m, _STATE)
         try:
             start_time, steps, energy = float(state["start_time"]), int(state["steps"]), float(state["energy"])
-            before, last = (float(v) for v in state["body_x"])
+            distance, advance = float(state["distance"]), float(state["advance"])
+            x, y = (float(v) for v in state["body_xy"])
             h = float(state["h"])
             physics = np.array(state["physics"], dtype=float)
             if physics.shape != (size,) or not np.isfinite(physics).all():
@@ -207,4 +221,4 @@ class MujocoBody:
         mujoco.mj_setState(m, d, physics, _STATE)
         mujoco.mj_fwdPosition(m, d)
         self.start_time, self.steps, self.energy, self._h = start_time, steps, energy, h
-        self._x_before, self._last_x = before, last
+        self.distance, self._advance, self._xy = distance, advance, [x, y]
