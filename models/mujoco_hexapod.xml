@@ -11,7 +11,7 @@
   side by side in one table. tests/fmi/test_mujoco_model.py checks that the shared values
   equal the entries of models/legs.toml.
 
-  UNITS: SI throughout -- lengths m, masses kg, times s, angles rad (compiler angle="radian"),
+  UNITS: SI throughout: lengths m, masses kg, times s, angles rad (compiler angle="radian"),
   joint stiffness N.m/rad, damping N.m.s/rad, actuator gains N.m per unit activation.
   Frame: x forward, y to the left, z up; the body origin is midway between the middle
   legs' hips, at the height of the hips.
@@ -93,7 +93,7 @@
 
     <!--
       Body: hips 6 mm above the floor (pos z), the body 12 mm wide and 5 mm deep, so 3.5 mm
-      clear of the floor when standing -- a walking cockroach carries its body a few mm up
+      clear of the floor when standing; a walking cockroach carries its body a few mm up
       (Kram et al. 1997; reasoned to the nearest mm). Length 38 mm (35-40 mm, Full & Tu 1991).
       Mass: the 0.83 g animal of Full & Tu 1991 minus six legs of 20 mg (legs.toml inertia's
       source): 0.71 g, on the axis between the middle legs (legs.toml com_x = 0).

@@ -83,10 +83,10 @@ def test_every_scenario_passes_through_the_fmus(fmus, capsys):
     code, out, err = check(capsys, *sorted(SCENARIOS.glob("*.toml")))
     assert code == 0, out + err
     for name in ("paper_fig2a", "paper_fig3", "hexapod_wave", "hexapod_tripod", "hexapod_transitions",
-                 "quadruped_walk_trot"):
+                 "quadruped_walk_trot", "mujoco_wave", "mujoco_medium", "mujoco_tripod", "mujoco_transitions"):
         assert f"{name}: PASS" in out
     assert "FAIL" not in out
-    assert "6 of 6 scenarios pass" in out
+    assert "10 of 10 scenarios pass" in out
 
 
 def test_our_own_csv_passes_as_a_result_file(wave_csv, capsys):

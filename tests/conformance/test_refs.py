@@ -15,7 +15,8 @@ from obbcpg import cli
 from obbcpg.conformance.crosscheck import signal_kinds
 
 from conftest import BUILT, COMMITTED_SCENARIOS, SCENARIOS  # noqa: E402
-NAMES = ("paper_fig2a", "paper_fig3", "hexapod_wave", "hexapod_tripod", "hexapod_transitions", "quadruped_walk_trot")
+NAMES = ("paper_fig2a", "paper_fig3", "hexapod_wave", "hexapod_tripod", "hexapod_transitions", "quadruped_walk_trot",
+         "mujoco_tripod")  # one physics scenario: the others take MuJoCo as long each
 
 
 def read(path: Path) -> tuple[list[str], np.ndarray]:
@@ -47,11 +48,16 @@ def test_committed_refs_equal_what_refs_regenerates(fmus, tmp_path, capsys):
         assert header == old_header and new.shape == old.shape, name
         assert np.array_equal(new[:, 0], old[:, 0]), name
         for c, signal in enumerate(header[1:], start=1):
-            if kinds[signal] == "discrete":
+            if kinds[signal] in ("discrete", "contact"):
                 assert np.array_equal(new[:, c], old[:, c]), (name, signal)
             else:  # the same arithmetic; allow the last bit of another machine's libm
                 span = np.ptp(old[:, c])
                 np.testing.assert_allclose(new[:, c], old[:, c], rtol=0, atol=1e-12 * span + 1e-15, err_msg=signal)
+
+
+def test_every_committed_reference_trace_stays_under_1_mb():
+    for path in COMMITTED_SCENARIOS.glob("*_ref.csv"):
+        assert path.stat().st_size < 1_000_000, path.name
 
 
 def test_opt_files_are_read_by_fmpys_cross_check_reader():

@@ -4,6 +4,9 @@ Segments are cut at the schedule's transition times. The gait metrics are those 
 `analysis.gait` (docs/network.md), computed from the co-simulation trace sampled at
 the CPG's update instants t = k * update_period: from the legs' foot contacts when the
 scenario has legs (swing = not in contact), else from the CPG's flexor/extensor outputs.
+A physical body's contacts (check kind `contact`, MujocoHexapod) are sampled half an update
+later, at t = (k + 1/2) * update_period: a foot commanded down at an update touches the
+ground some ms later, so at the update instant itself it is still in the air.
 A lone OBB (ObbCpg) gets its period and the duty of each neuron instead (Section III.A).
 Mean body speed per segment is distance over time from `body_position`. With the legs'
 `stability_margin` (core.stability), each segment also gets its minimum margin and the
@@ -20,7 +23,7 @@ import numpy as np
 
 from ..core.timing import TIME_TOLERANCE
 from ..cosim.master import Result
-from ..fmi.catalog import network_of
+from ..fmi.catalog import declaration_of, network_of
 from .gait import GaitMetrics, gait_metrics, steady_period
 
 
@@ -40,6 +43,7 @@ class Signals:
     position: str | None
     margin: str | None  #: the legs' stability_margin column, or None
     reversibilities: tuple[str, ...]  #: r_*_eff columns
+    contact_offset: float = 0.0  #: contacts sampled at (k + contact_offset) * update_period
 
 
 def find_signals(result: Result) -> Signals:
@@ -71,10 +75,13 @@ def find_signals(result: Result) -> Signals:
     position = next((n for n in result.names if n.endswith(".body_position")), None)
     margin = next((n for n in result.names if n.endswith(".stability_margin")), None)
     reversibilities = tuple(n for n in result.names if re.fullmatch(r"[^.]+\.r_\w+_eff", n))
+    physical = any((d := declaration_of(s.instances[c.split(".")[0]].model_name)) is not None
+                   and d.checks.get(c.split(".", 1)[1]) == "contact" for c in contact.values())
     return Signals(cpg, period, legs, _reference_leg(s, cpg), tuple(contact[leg] for leg in legs if contact),
                    tuple(flexor[leg] for leg in legs if flexor and not contact),
                    tuple(extensor[leg] for leg in legs if extensor and not contact),
-                   neurons if len(neurons) == 2 else (), velocity, position, margin, reversibilities)
+                   neurons if len(neurons) == 2 else (), velocity, position, margin, reversibilities,
+                   0.5 if physical else 0.0)
 
 
 def _reference_leg(scenario, cpg: str | None) -> str | None:
@@ -85,13 +92,14 @@ def _reference_leg(scenario, cpg: str | None) -> str | None:
     return None if network is None else network.reference_leg
 
 
-def update_rows(result: Result, period: float) -> tuple[np.ndarray, np.ndarray]:
-    """(update indices k, row index per k): the last recorded row at or before t = k * period."""
+def update_rows(result: Result, period: float, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(update indices k, row index per k): the last recorded row at or before t = (k + offset) * period."""
     t = result.times()
-    first = int(np.ceil(t[0] / period - TIME_TOLERANCE))
-    last = int(np.floor(t[-1] / period + TIME_TOLERANCE))
+    first = int(np.ceil(t[0] / period - offset - TIME_TOLERANCE))
+    last = int(np.floor(t[-1] / period - offset + TIME_TOLERANCE))
     k = np.arange(first, last + 1)
-    rows = np.searchsorted(t, k * period * (1 + TIME_TOLERANCE) + TIME_TOLERANCE * period, side="right") - 1
+    at = (k + offset) * period
+    rows = np.searchsorted(t, at * (1 + TIME_TOLERANCE) + TIME_TOLERANCE * period, side="right") - 1
     return k, rows
 
 
@@ -131,7 +139,7 @@ def segment_reports(result: Result) -> list[SegmentReport]:
     reports = []
     measured = resolves_updates(result, sig)
     if measured:
-        k, rows = update_rows(result, sig.update_period)
+        k, rows = update_rows(result, sig.update_period, sig.contact_offset if sig.contact else 0.0)
     for i, label in enumerate(labels):
         t0, t1 = bounds[i], bounds[i + 1]
         gait = obb = None
@@ -177,9 +185,16 @@ def segment_reports(result: Result) -> list[SegmentReport]:
 
 def resolves_updates(result: Result, sig: Signals) -> bool:
     """Whether the record samples every CPG update (gait metrics need one row per update;
-    a record coarser than the updates would be sampled into long runs of repeated rows)."""
+    a record coarser than the updates would be sampled into long runs of repeated rows),
+    and mid-update for a physical body's contacts."""
     t = result.times()
-    return sig.update_period is not None and len(t) > 1 and sig.update_period >= (t[1] - t[0]) * (1 - TIME_TOLERANCE)
+    if sig.update_period is None or len(t) < 2:
+        return False
+    interval = t[1] - t[0]
+    if sig.contact and sig.contact_offset:  # a row at every mid-update instant
+        half = sig.update_period * sig.contact_offset
+        return half >= interval * (1 - TIME_TOLERANCE) and abs(half / interval - round(half / interval)) < 1e-6
+    return sig.update_period >= interval * (1 - TIME_TOLERANCE)
 
 
 def margin_summary(t: np.ndarray, margin: np.ndarray, t0: float, t1: float) -> tuple[float, float]:
@@ -245,7 +260,8 @@ def format_summary(result: Result, reports: list[SegmentReport]) -> str:
         lines.append(f"gait not measured: the CPG updates every {sig.update_period:g} s, more often than the "
                      f"record samples (every {result.times()[1] - result.times()[0]:g} s)")
     if reports and reports[0].source:
-        lines.append(f"gait from the {reports[0].source}, sampled at the CPG updates (every {sig.update_period:g} s); "
+        when = "half-way through each CPG update" if sig.contact and sig.contact_offset else "at the CPG updates"
+        lines.append(f"gait from the {reports[0].source}, sampled {when} (every {sig.update_period:g} s); "
                      f"steady = from the segment's convergence on")
     for row in rows:
         lines.append("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
