@@ -10,6 +10,8 @@ would hold them (analysis.smerlink.potentials_to_held): whole numbers while the 
 lies on the SMER lattice, fractions after a transition leaves it off.
 
 Update k's outputs are shown from t = k * update_period (within a relative 1e-9) until the next.
+A physical body (MujocoHexapod) also gives each frame its pose: the feet and the centre of
+mass in the world (m) and the body's roll, pitch and yaw (rad), as recorded.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from ..core.simulate import simulate
 from ..core.timing import TIME_TOLERANCE
 from ..cosim.system import Scenario
 from ..fmi.catalog import declaration_of, network_of
-from ..paths import REPO
+from ..paths import LEG_PARAMS, REPO
 from .smerlink import potentials_to_held
 
 
@@ -45,6 +47,18 @@ class Frame:
     reversibilities: tuple[int, ...]  #: per neuron, in force at `update`
     segment: str  #: label of the schedule segment
     since_transition: float | None  #: s since the last schedule entry (None before the first)
+    pose: "Pose | None" = None  #: a physical body's pose, None for the leg model
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A physical body at one frame, world frame (x forward at the start, z up), m and rad."""
+
+    feet: tuple[tuple[float, float, float], ...]  #: foot centres, LEGS order
+    com: tuple[float, float, float]  #: the whole body's centre of mass
+    roll: float
+    pitch: float
+    yaw: float
 
 
 @dataclass(frozen=True)
@@ -58,15 +72,18 @@ def _instances(scenario: Scenario) -> tuple[str, str]:
     """(network CPG instance, legs instance), or ValueError."""
     cpg = next((n for n, i in scenario.instances.items() if network_of(i.model_name) is not None), None)
     legs = next((n for n, i in scenario.instances.items()
-                 if (d := declaration_of(i.model_name)) is not None and d.kind == "legs"), None)
+                 if (d := declaration_of(i.model_name)) is not None and d.kind in ("legs", "mujoco")), None)
     if cpg is None or legs is None:
-        raise ValueError(f"{scenario.path}: an animation needs a network CPG and the legs (LegDynamics) instances")
+        raise ValueError(f"{scenario.path}: an animation needs a network CPG and a body (LegDynamics or "
+                         f"MujocoHexapod) instance")
     return cpg, legs
 
 
 def _leg_params(scenario: Scenario, legs: str) -> LegParams:
+    """The leg model's parameters (the physical body shares its geometry: models/mujoco_hexapod.xml)."""
     inst = scenario.instances[legs]
-    params = load_leg_params(REPO / declaration_of(inst.model_name).leg_parameters)
+    declaration = declaration_of(inst.model_name)
+    params = load_leg_params(REPO / declaration.leg_parameters if declaration.leg_parameters else LEG_PARAMS)
     overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
     return params.replace(**overrides) if overrides else params
 
@@ -110,6 +127,11 @@ def replay(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarra
     angle = np.column_stack([column(f"{legs}.angle_{leg}") for leg in LEGS])
     contact = np.column_stack([column(f"{legs}.contact_{leg}") for leg in LEGS]) > 0.5
     margin = column(f"{legs}.stability_margin")
+    physical = declaration_of(scenario.instances[legs].model_name).kind == "mujoco"
+    if physical:
+        feet = np.stack([np.column_stack([column(f"{legs}.foot_{a}_{leg}") for a in "xyz"]) for leg in LEGS], axis=1)
+        com = np.column_stack([column(f"{legs}.body_{a}") for a in "xyz"])
+        tilt = np.column_stack([column(f"{legs}.{a}") for a in ("roll", "pitch", "yaw")])
     neurons = net.topology.neurons
     frames = []
     for t in frame_times:
@@ -121,7 +143,9 @@ def replay(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarra
             frozenset(n for n, fires in zip(neurons, trace.v[k]) if fires),
             tuple(potentials_to_held(net.topology, trace.r[k], trace.exact_M[k])),
             tuple(int(r) for r in trace.r[k]),
-            past[-1][1] if past else "start", t - past[-1][0] if past else None))
+            past[-1][1] if past else "start", t - past[-1][0] if past else None,
+            Pose(tuple(map(tuple, feet[row].tolist())), tuple(com[row].tolist()), *tilt[row].tolist())
+            if physical else None))
     return Replay(net, _leg_params(scenario, legs), frames)
 
 

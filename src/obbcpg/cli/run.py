@@ -2,7 +2,8 @@
 
 Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
 Booleans 0/1) and <scenario>.png (gait diagram, body speed, reversibilities in force),
-and prints the gait, mean body speed and stability margin per segment between transitions;
+and prints the gait, mean body speed and stability margin per segment between transitions
+(for a physical body also the physics table of analysis.physics);
 with --animate also <scenario>.gif (`obbcpg animate`). When an FMU fails mid-run, the rows
 up to the failure are written and the exit code is 1; a failed or interrupted run never
 replaces an earlier result: when <scenario>.csv exists, its rows go to
@@ -16,6 +17,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..analysis.physics import format_physics, physics_reports
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
@@ -78,6 +80,9 @@ def _command(args: argparse.Namespace) -> int:
 
         reports = segment_reports(result)
         print(format_summary(result, reports))
+        physics = physics_reports(result, reports)
+        if physics:
+            print(format_physics(physics))
         print(f"picture: {plot_result(result, out / f'{stem}.png', reports)}")
         close_up = plot_transitions(result, out / f"{stem}_transitions.png")
         if close_up is not None:

@@ -8,6 +8,11 @@ r_a + r_b - 1 shared resources drawn as dots, each next to the neuron holding it
 SMER engine counts them. A transition can leave an edge's potentials off the SMER lattice
 (a fractional count, or one outside 0..r_a + r_b - 1): that edge is drawn red and dotted,
 its counts clipped to the range and a fraction shown as a hollow dot.
+A physical body (MujocoHexapod) is drawn as recorded, in a frame that follows it (origin
+under its centre of mass, x along its heading): from above and from the side, feet in
+contact filled and their support polygon, the centre of mass, body height, roll and pitch;
+the hips are placed from the centre of mass and the body's orientation (a picture, within
+about a mm of the torso's own origin).
 Frames come from analysis.replay.
 """
 
@@ -113,12 +118,87 @@ def _network(ax, replay: Replay, frame: Frame) -> None:
             ha="center", va="top", fontsize=7)
 
 
+def _rotation(roll: float, pitch: float, yaw: float) -> list[list[float]]:
+    """Body-to-world rotation of Z-Y-X Euler angles (rad)."""
+    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), \
+        math.sin(yaw)
+    return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr]]
+
+
+def _physical(top, side, replay: Replay, frame: Frame) -> None:
+    """A physical body from above and from the side, in the frame that follows it (mm)."""
+    p, pose = replay.params, frame.pose
+    cx, cy, cz = pose.com
+    cos, sin = math.cos(pose.yaw), math.sin(pose.yaw)
+
+    def local(point):  # world -> (forward, left, up) about the centre of mass's ground point, mm
+        dx, dy = point[0] - cx, point[1] - cy
+        return (1000 * (dx * cos + dy * sin), 1000 * (-dx * sin + dy * cos), 1000 * point[2])
+
+    turn = _rotation(pose.roll, pose.pitch, 0.0)  # the body's tilt, heading removed
+    def hip(leg):  # noqa: E306
+        row, s = HIP_OF[leg]
+        offset = (getattr(p, row), s * p.hip_y, 0.0)
+        return tuple(1000 * sum(turn[i][j] * offset[j] for j in range(3)) + (1000 * cz if i == 2 else 0.0)
+                     for i in range(3))
+
+    feet = [local(f) for f in pose.feet]
+    hips = [hip(leg) for leg in LEGS]
+    down = frame.stance
+    support = [(-f[1], f[0]) for f, d in zip(feet, down) if d]
+    if len(support) >= 3:
+        top.add_patch(matplotlib.patches.Polygon(convex_hull(support), closed=True, alpha=0.25,
+                                                 fc="tab:green" if frame.margin > 0 else "tab:red", ec="none"))
+    elif len(support) == 2:
+        top.plot(*zip(*support), color="tab:red", lw=3, alpha=0.4)
+    length = (p.hip_x_front - p.hip_x_hind + 0.006) * 1000
+    top.add_patch(matplotlib.patches.Ellipse((0, 0), 12, length, fc="0.85", ec="0.4"))
+    side.axhline(0, color="0.5", lw=1)
+    side.add_patch(matplotlib.patches.Ellipse((0, 1000 * cz), length, 5, angle=-math.degrees(pose.pitch),
+                                              fc="0.85", ec="0.4"))
+    for leg, h, f, d in zip(LEGS, hips, feet, down):
+        style = dict(color="k" if d else "tab:orange", lw=2, ls="-" if d else "--")
+        dot = dict(ms=7, mfc="k" if d else "white", mec="k" if d else "tab:orange", mew=1.5)
+        top.plot([-h[1], -f[1]], [h[0], f[0]], **style)
+        top.plot(-f[1], f[0], "o", **dot)
+        top.text(-f[1] + (3 if leg[0] == "R" else -3), f[0], leg, ha="left" if leg[0] == "R" else "right",
+                 va="center", fontsize=8)
+        if leg[0] == "L":  # the side seen from the left: the left legs in front
+            side.plot([h[0], f[0]], [h[2], f[2]], **style)
+            side.plot(f[0], f[2], "o", **dot)
+    colour = "tab:red" if frame.margin < 0 else "tab:blue"
+    top.plot(0, 0, marker="*", ms=13, color=colour)
+    side.plot(0, 1000 * cz, marker="*", ms=11, color=colour)
+    reach = (p.hip_y + p.leg_length) * 1000 + 8
+    top.set_xlim(-reach, reach)
+    top.set_ylim((p.hip_x_hind - p.leg_length) * 1000 - 4, (p.hip_x_front + p.leg_length) * 1000 + 4)
+    side.set_xlim((p.hip_x_hind - p.leg_length) * 1000 - 4, (p.hip_x_front + p.leg_length) * 1000 + 4)
+    side.set_ylim(-1.5, 14)
+    for ax in (top, side):
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+    swinging = [leg for leg, d in zip(LEGS, down) if not d]
+    top.set_title(f"from above (heading up)\nin the air: {', '.join(swinging) or 'none'};  "
+                  f"margin {frame.margin * 1000:+.2f} mm", fontsize=9)
+    side.set_title(f"left side: height {1000 * cz:.1f} mm, roll {math.degrees(pose.roll):+.1f}, "
+                   f"pitch {math.degrees(pose.pitch):+.1f} deg", fontsize=8)
+
+
 def draw(fig, replay: Replay, frame: Frame) -> None:
     """Draw one frame into `fig` (cleared first)."""
     fig.clear()
-    body, network = fig.subplots(1, 2, width_ratios=(1, 1.6))
-    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.08, top=0.84, wspace=0.05)
-    _body(body, replay, frame)
+    if frame.pose is None:
+        body, network = fig.subplots(1, 2, width_ratios=(1, 1.6))
+        fig.subplots_adjust(left=0.02, right=0.98, bottom=0.08, top=0.84, wspace=0.05)
+        _body(body, replay, frame)
+    else:
+        grid = fig.add_gridspec(2, 2, width_ratios=(1, 1.6), height_ratios=(2.2, 1.1), left=0.02, right=0.98,
+                                bottom=0.04, top=0.86, wspace=0.05, hspace=0.25)
+        network = fig.add_subplot(grid[:, 1])
+        _physical(fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0]), replay, frame)
     _network(network, replay, frame)
     text = f"t = {frame.t:.2f} s   segment: {frame.segment}"
     colour = "k"
@@ -128,13 +208,13 @@ def draw(fig, replay: Replay, frame: Frame) -> None:
     fig.suptitle(text, color=colour, fontsize=11)
 
 
-def _figure():
-    return plt.figure(figsize=(8.4, 4.2), dpi=80)
+def _figure(physical: bool = False):
+    return plt.figure(figsize=(8.4, 5.4 if physical else 4.2), dpi=80)
 
 
 def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
     """One frame as PNG."""
-    fig = _figure()
+    fig = _figure(frame.pose is not None)
     draw(fig, replay, frame)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
@@ -144,7 +224,7 @@ def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
 
 def write_animation(replay: Replay, path: Path, fps: float) -> list[Path]:
     """The frames as GIF at `path` (pillow) and, where ffmpeg is installed, as MP4 beside it."""
-    fig = _figure()
+    fig = _figure(replay.frames[0].pose is not None)
     animation = FuncAnimation(fig, lambda n: draw(fig, replay, replay.frames[n]), frames=len(replay.frames))
     path.parent.mkdir(parents=True, exist_ok=True)
     written = [path]
