@@ -23,6 +23,8 @@ that the load of a shared machine falls on all of them alike):
    Python; hexapod_transitions with our master on native FMI 2 and FMI 3 FMUs (interleaved
    with benchmark 1's runs on the Python FMUs) and with simulate_ssp on the same native FMI 2
    FMUs (traces checked identical); the native step taken apart as in 4.
+8. the physical plant (bench/physics.py): MujocoHexapod's doStep (Python flavour, and each
+   native flavour built) against LegDynamics', and the real-time factor of mujoco_transitions.
 A failed trace check exits 1.
 """
 
@@ -48,6 +50,7 @@ sys.path.insert(0, str(BENCH))
 
 import monolithic  # noqa: E402
 import native  # noqa: E402
+import physics  # noqa: E402
 import scaling  # noqa: E402
 import stepprofile  # noqa: E402
 import sweep as sweepbench  # noqa: E402
@@ -67,10 +70,7 @@ class CheckFailed(Exception):
 def scenario_for(stop: float | None, folder: Path, fmus: Path = REPO / "build", flavour: str = "python"):
     """hexapod_transitions with the FMUs of folder `fmus` in a flavour (python, native-fmi2,
     native-fmi3), or the same three gaits compressed to `stop` s (a third each)."""
-    text = SCENARIO.read_text()
-    if stop is not None:
-        text = text.replace("stop = 60.0", f"stop = {stop!r}")
-        text = text.replace("time = 20.0", f"time = {stop / 3!r}").replace("time = 40.0", f"time = {2 * stop / 3!r}")
+    text = physics.compressed(SCENARIO.read_text(), stop)
     path = folder / "hexapod_transitions_bench.toml"
     path.write_text(text.replace("../build/", f"{fmus}/"))
     return load_scenario(path, fmus=flavour)
@@ -310,7 +310,7 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
     return lines
 
 
-def report(args, info, cosim, scale, prof, lc, sweep, nat=None) -> str:
+def report(args, info, cosim, scale, prof, lc, sweep, nat=None, plant=None) -> str:
     c, g = cosim, GOALS
     ssp_ratio = c["fmpy"][0] / c["ours"][0]
     mono_ratio = c["ours"][0] / c["mono"][0]
@@ -399,6 +399,8 @@ def report(args, info, cosim, scale, prof, lc, sweep, nat=None) -> str:
               f"counted here; ours: {ncalls} per step in all). With Python FMUs the doSteps bound any master's gain: "
               f"none could run this scenario faster than {shared:.0f} us per step."]
     lines += native_report(cosim, nat, args.repeats)
+    if plant is not None:
+        lines += physics.report_lines(*plant, statistics.median)
     return "\n".join(lines) + "\n"
 
 
@@ -437,10 +439,12 @@ def main(argv=None) -> int:
                 "do_step": native.do_step_costs(args.fmus, 200 if args.smoke else 20000, args.repeats),
                 "profile": {f: call_profile(s, cosim[f"{f}_loop"][0], 200 if args.smoke else 20000)
                             for f, s in natives.items()}}
+            plant = (physics.do_step_costs(args.fmus, 50 if args.smoke else 2000, args.repeats),
+                     physics.real_time_factors(args.fmus, Path(folder), 0.6 if args.smoke else None))
         except (CheckFailed, sweepbench.RowsDiffer) as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
             return 1
-    text = report(args, info, cosim, scale, prof, lc, sweep, nat)
+    text = report(args, info, cosim, scale, prof, lc, sweep, nat, plant)
     print(text, end="")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

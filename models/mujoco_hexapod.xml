@@ -63,7 +63,7 @@
     -->
     <geom contype="0" conaffinity="0" solref="0.002 1" solimp="0.9 0.95 0.0001" friction="0.8 0.005 0.0001"/>
     <default class="foot">
-      <geom type="sphere" size="0.0005" contype="1" conaffinity="0" mass="1e-6"/>
+      <geom type="sphere" size="0.0005" contype="1" conaffinity="0"/>
     </default>
     <default class="hip">
       <!-- yaw: legs.toml angle_min/angle_max, stiffness, damping, neutral_angle 0 -->
@@ -92,13 +92,15 @@
     <light pos="0 0 0.3" dir="0 0 -1"/>
 
     <!--
-      Body: hips 6 mm above the floor (pos z), the body 12 mm wide and 5 mm deep, so 3.5 mm
+      Body: hips 6 mm above the floor (pos z: 5.98 mm, so that the feet start 0.02 mm into the
+      floor, about what they sink under the body's weight, and stand on it from t = 0), the
+      body 12 mm wide and 5 mm deep, so 3.5 mm
       clear of the floor when standing; a walking cockroach carries its body a few mm up
       (Kram et al. 1997; reasoned to the nearest mm). Length 38 mm (35-40 mm, Full & Tu 1991).
       Mass: the 0.83 g animal of Full & Tu 1991 minus six legs of 20 mg (legs.toml inertia's
       source): 0.71 g, on the axis between the middle legs (legs.toml com_x = 0).
     -->
-    <body name="torso" pos="0 0 0.006">
+    <body name="torso" pos="0 0 0.00598">
       <freejoint name="root"/>
       <geom name="torso" type="ellipsoid" size="0.019 0.006 0.0025" mass="0.00071" contype="1" conaffinity="0"
             rgba="0.45 0.3 0.2 1"/>
@@ -117,21 +119,21 @@
         <joint name="lift_L1" class="lift" axis="1 0 0" range="-0.3 0.45"/>
         <geom name="femur_L1" type="capsule" fromto="0 0 0 0 0.015 0" size="0.0004" mass="1.2e-5"/>
         <geom name="tibia_L1" type="capsule" fromto="0 0.015 0 0 0.015 -0.0055" size="0.0003" mass="7e-6"/>
-        <geom name="foot_L1" class="foot" pos="0 0.015 -0.0055"/>
+        <geom name="foot_L1" class="foot" pos="0 0.015 -0.0055" mass="1e-6"/>
       </body>
       <body name="leg_L2" pos="0 0.003 0">
         <joint name="yaw_L2" class="hip" axis="0 0 -1" range="-0.5 0.5"/>
         <joint name="lift_L2" class="lift" axis="1 0 0" range="-0.3 0.45"/>
         <geom name="femur_L2" type="capsule" fromto="0 0 0 0 0.015 0" size="0.0004" mass="1.2e-5"/>
         <geom name="tibia_L2" type="capsule" fromto="0 0.015 0 0 0.015 -0.0055" size="0.0003" mass="7e-6"/>
-        <geom name="foot_L2" class="foot" pos="0 0.015 -0.0055"/>
+        <geom name="foot_L2" class="foot" pos="0 0.015 -0.0055" mass="1e-6"/>
       </body>
       <body name="leg_L3" pos="-0.016 0.003 0">
         <joint name="yaw_L3" class="hip" axis="0 0 -1" range="-0.5 0.5"/>
         <joint name="lift_L3" class="lift" axis="1 0 0" range="-0.3 0.45"/>
         <geom name="femur_L3" type="capsule" fromto="0 0 0 0 0.015 0" size="0.0004" mass="1.2e-5"/>
         <geom name="tibia_L3" type="capsule" fromto="0 0.015 0 0 0.015 -0.0055" size="0.0003" mass="7e-6"/>
-        <geom name="foot_L3" class="foot" pos="0 0.015 -0.0055"/>
+        <geom name="foot_L3" class="foot" pos="0 0.015 -0.0055" mass="1e-6"/>
       </body>
       <!-- Right legs: mirrored (axes so that + is still forward and up). -->
       <body name="leg_R1" pos="0.016 -0.003 0">
@@ -139,21 +141,21 @@
         <joint name="lift_R1" class="lift" axis="-1 0 0" range="-0.3 0.45"/>
         <geom name="femur_R1" type="capsule" fromto="0 0 0 0 -0.015 0" size="0.0004" mass="1.2e-5"/>
         <geom name="tibia_R1" type="capsule" fromto="0 -0.015 0 0 -0.015 -0.0055" size="0.0003" mass="7e-6"/>
-        <geom name="foot_R1" class="foot" pos="0 -0.015 -0.0055"/>
+        <geom name="foot_R1" class="foot" pos="0 -0.015 -0.0055" mass="1e-6"/>
       </body>
       <body name="leg_R2" pos="0 -0.003 0">
         <joint name="yaw_R2" class="hip" axis="0 0 1" range="-0.5 0.5"/>
         <joint name="lift_R2" class="lift" axis="-1 0 0" range="-0.3 0.45"/>
         <geom name="femur_R2" type="capsule" fromto="0 0 0 0 -0.015 0" size="0.0004" mass="1.2e-5"/>
         <geom name="tibia_R2" type="capsule" fromto="0 -0.015 0 0 -0.015 -0.0055" size="0.0003" mass="7e-6"/>
-        <geom name="foot_R2" class="foot" pos="0 -0.015 -0.0055"/>
+        <geom name="foot_R2" class="foot" pos="0 -0.015 -0.0055" mass="1e-6"/>
       </body>
       <body name="leg_R3" pos="-0.016 -0.003 0">
         <joint name="yaw_R3" class="hip" axis="0 0 1" range="-0.5 0.5"/>
         <joint name="lift_R3" class="lift" axis="-1 0 0" range="-0.3 0.45"/>
         <geom name="femur_R3" type="capsule" fromto="0 0 0 0 -0.015 0" size="0.0004" mass="1.2e-5"/>
         <geom name="tibia_R3" type="capsule" fromto="0 -0.015 0 0 -0.015 -0.0055" size="0.0003" mass="7e-6"/>
-        <geom name="foot_R3" class="foot" pos="0 -0.015 -0.0055"/>
+        <geom name="foot_R3" class="foot" pos="0 -0.015 -0.0055" mass="1e-6"/>
       </body>
     </body>
   </worldbody>

@@ -80,3 +80,30 @@ def refused_initialisation(fmu: Path, start: dict, step: float) -> tuple[list[st
         refused = [m for status, m in inst.log if status == 3][len(at_init):]
         inst.free()
     return at_init, refused
+
+
+class Plant:
+    """A body FMU the CPG drives (LegDynamics, MujocoHexapod): the twelve commands set at once, the
+    outputs `outputs` read at once, its own clock."""
+
+    def __init__(self, folder, md, outputs, name="legs", start=None):
+        from obbcpg.core.legs import COMMANDS
+
+        self.inst = Instance(folder, md, name, start)
+        self.fmu, self.log = self.inst.fmu, self.inst.log
+        self.in_vr = [self.inst.vars[n].valueReference for n in COMMANDS]
+        self.out_vr = [self.inst.vars[n].valueReference for n in outputs]
+        self.t = 0.0
+
+    def outputs(self):
+        import numpy as np
+
+        return np.array(self.fmu.getReal(self.out_vr))
+
+    def step(self, h, commands):
+        self.fmu.setReal(self.in_vr, [float(c) for c in commands])
+        self.fmu.doStep(self.t, h)
+        self.t += h
+
+    def free(self):
+        self.inst.free()

@@ -1,32 +1,18 @@
 """MujocoHexapod.fmu: the CPG's commands walk a physical hexapod in MuJoCo (docs/physics.md).
 
 A thin wrapper over obbcpg.core.mujoco_body: the body is the MJCF file the FMU carries
-(models/mujoco_hexapod.xml, named by the manifest's `mjcf`); every step is MujocoBody.step.
+(models/mujoco_hexapod.xml, named by the manifest's `mjcf`); every step is MujocoBody.step (fmi.slave.PlantSlave).
 Needs the `mujoco` package (3.17.0) in the importing Python.
 """
 
 from obbcpg.core import mujoco_body
-from obbcpg.core.legs import COMMANDS
-from obbcpg.fmi import pythonfmu2
+from obbcpg.fmi import pythonfmu2, slave
 
 
-class MujocoHexapod(pythonfmu2.PythonFmu2Slave):
+class MujocoHexapod(slave.PlantSlave, pythonfmu2.PythonFmu2Slave):
     """Flexor/extensor commands in [0, 1] -> MuJoCo contacts, joint angles, body pose, margin and energy."""
 
     def start(self):
         options = mujoco_body.PhysicsOptions(self.physics_step, self.solver_iterations, self.solver_tolerance,
                                              self.friction)
         self.model = mujoco_body.MujocoBody(self.data_file(self.declaration.mjcf), options, self.start_time)
-
-    def advance(self, t, h):
-        self.model.step(t, h, {name: getattr(self, name) for name in COMMANDS})
-
-    def publish(self):
-        for name, value in self.model.outputs().items():
-            setattr(self, name, value)
-
-    def model_state(self):
-        return self.model.get_state()
-
-    def restore_model(self, state):
-        self.model.set_state(state)

@@ -28,7 +28,8 @@ def test_smoke_run_writes_the_table(fmus, tmp_path):
     text = out.read_text()
     for row in ("simulate_ssp / ours", "ours / monolithic", "growth exponent", "legs doStep", "master's own work",
                 "numpy", "pythonfmu", "libcosim / ours", "runs per second, 2 workers / 1", "overhead per run",
-                "| LegDynamics |", "our master, native FMI3", "simulate_ssp, native FMI 2"):
+                "| LegDynamics |", "our master, native FMI3", "simulate_ssp, native FMI 2",
+                "MujocoHexapod, python (20 MuJoCo steps of 0.5 ms)", "mujoco_transitions, our master"):
         assert row in text, row
 
 

@@ -11,7 +11,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-from fmuhelp import Instance, extracted, refused_initialisation
+from fmuhelp import Instance, Plant, extracted, refused_initialisation
 from obbcpg.core import network
 from obbcpg.core.legs import COMMANDS, LEGS, UNITS, LegModel, drive, load_leg_params
 from obbcpg.analysis.walking import cpg_commands, walk
@@ -22,35 +22,13 @@ NET = network.load(HEXAPOD)
 OUTPUTS = [f"angle_{leg}" for leg in LEGS] + [f"contact_{leg}" for leg in LEGS] + ["body_velocity", "body_position", "stability_margin"]
 
 
-class Legs:
-    """A LegDynamics instance with batched command setting and output reading, and its own clock."""
-
-    def __init__(self, folder, md, name="legs", start=None):
-        self.inst = Instance(folder, md, name, start)
-        self.fmu, self.log = self.inst.fmu, self.inst.log
-        self.in_vr = [self.inst.vars[n].valueReference for n in COMMANDS]
-        self.out_vr = [self.inst.vars[n].valueReference for n in OUTPUTS]
-        self.t = 0.0
-
-    def outputs(self):
-        return np.array(self.fmu.getReal(self.out_vr))
-
-    def step(self, h, commands):
-        self.fmu.setReal(self.in_vr, [float(c) for c in commands])
-        self.fmu.doStep(self.t, h)
-        self.t += h
-
-    def free(self):
-        self.inst.free()
-
-
 @pytest.fixture
 def legs_fmu(fmus):
     with extracted(fmus["LegDynamics"]) as (folder, md):
         made = []
 
         def make(name="legs", start=None):
-            made.append(Legs(folder, md, name, start))
+            made.append(Plant(folder, md, OUTPUTS, name, start))
             return made[-1]
         yield make
         for instance in made:

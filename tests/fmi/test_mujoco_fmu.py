@@ -14,7 +14,7 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from fmuhelp import Instance, extracted, refused_initialisation
+from fmuhelp import Plant, extracted, refused_initialisation
 from obbcpg.core.legs import COMMANDS
 from obbcpg.core.mujoco_body import OUTPUTS, MujocoBody, PhysicsOptions
 from obbcpg.paths import REPO
@@ -24,36 +24,17 @@ TRIPOD = [np.array([1, 0, 1, 0, 1, 0, 0, 1, 0, 1, 0, 1], dtype=float),  # flexor
           np.array([0, 1, 0, 1, 0, 1, 1, 0, 1, 0, 1, 0], dtype=float)]
 
 
-class Body:
-    """A MujocoHexapod instance with batched commands and outputs, and its own clock."""
-
-    def __init__(self, folder, md, name="legs", start=None):
-        self.inst = Instance(folder, md, name, start)
-        self.fmu, self.log = self.inst.fmu, self.inst.log
-        self.in_vr = [self.inst.vars[n].valueReference for n in COMMANDS]
-        self.out_vr = [self.inst.vars[n].valueReference for n in OUTPUTS]
-        self.t = 0.0
-
-    def outputs(self):
-        return np.array(self.fmu.getReal(self.out_vr))
-
-    def step(self, h, commands):
-        self.fmu.setReal(self.in_vr, [float(c) for c in commands])
-        self.fmu.doStep(self.t, h)
-        self.t += h
-
-
 @pytest.fixture
 def body_fmu(fmus):
     with extracted(fmus["MujocoHexapod"]) as (folder, md):
         made = []
 
         def make(name="legs", start=None):
-            made.append(Body(folder, md, name, start))
+            made.append(Plant(folder, md, OUTPUTS, name, start))
             return made[-1]
         yield make
         for instance in made:
-            instance.inst.free()
+            instance.free()
 
 
 def test_fmpy_validate_finds_no_problems_and_the_fmu_carries_its_mjcf(fmus):

@@ -75,8 +75,12 @@ class PhysicsReport:
 
 
 def mjcf_mass(path: str | Path) -> float:
-    """Total mass (kg) of an MJCF whose masses are all given as geom `mass` attributes."""
-    return sum(float(g.get("mass")) for g in ET.parse(path).getroot().iter("geom") if g.get("mass"))
+    """Total mass (kg) of an MJCF whose masses are all given as `mass` attributes of its geoms
+    (models/mujoco_hexapod.xml); ValueError for one that sets a mass in a default class."""
+    root = ET.parse(path).getroot()
+    if any(g.get("mass") for d in root.iter("default") for g in d.findall("geom")):
+        raise ValueError(f"{path}: a default class sets a geom mass; give each geom its mass")
+    return sum(float(g.get("mass")) for g in root.find("worldbody").iter("geom") if g.get("mass"))
 
 
 def plant_of(result: Result) -> str | None:

@@ -87,6 +87,10 @@ def _command(args: argparse.Namespace) -> int:
         close_up = plot_transitions(result, out / f"{stem}_transitions.png")
         if close_up is not None:
             print(f"picture: {close_up}")
+        if physics:
+            from ..plot.physics import plot_physics
+
+            print(f"picture: {plot_physics(result, out / f'{stem}_physics.png', reports)}")
     print(f"results: {csv} ({result.rows} rows)")
     if args.animate and result.rows >= 2:
         from .animate import animate

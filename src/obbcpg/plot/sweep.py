@@ -3,8 +3,10 @@
 - gait_map: mean body speed (colour) over two swept axes, the gait named in each cell,
   one panel per value of a third axis;
 - outcomes: per value of one axis, the share of runs reaching each gait or deadlocking,
-  and a histogram of the convergence times (updates).
-Both show segment s0 (the runs' first segment).
+  and a histogram of the convergence times (updates);
+- physics_map: a physical body's mean speed (the gait named), cost of transport, least
+  stability margin and falls over two swept axes, one panel each.
+All show segment s0 (the runs' first segment).
 """
 
 from __future__ import annotations
@@ -37,6 +39,8 @@ def plot_sweep(rows: list[dict[str, str]], plot: dict, path: str | Path, title: 
     """Draw the [plot] of a sweep file (kind gait_map or outcomes) from its rows, as a PNG."""
     if plot["kind"] == "gait_map":
         return plot_gait_map(rows, plot["x"], plot["y"], plot.get("panels"), path, title)
+    if plot["kind"] == "physics_map":
+        return plot_physics_map(rows, plot["x"], plot["y"], path, title)
     return plot_outcomes(rows, plot["by"], path, title)
 
 
@@ -73,6 +77,46 @@ def plot_gait_map(rows, x: str, y: str, panels: str | None, path, title: str = "
         ax.set_visible(False)
     if title:
         fig.suptitle(title, fontsize=10)
+    return save_figure(fig, Path(path))
+
+
+def _number(text: str) -> float:
+    return float(text) if text not in ("", None) else np.nan
+
+
+def plot_physics_map(rows, x: str, y: str, path, title: str = "") -> Path:
+    """Four maps over x and y of a physical body's runs: speed (gait named), cost of transport,
+    least stability margin (mm) and the time of a fall."""
+    xs, ys = _sorted_values(rows, x), _sorted_values(rows, y)
+    panels = [("s0.mean_speed", "mean speed (m/s)", "viridis", 1.0, "{:.3f}"),
+              ("s0.cost_of_transport", "cost of transport", "magma_r", 1.0, "{:.1f}"),
+              ("s0.min_margin", "least stability margin (mm)", "RdYlGn", 1000.0, "{:.0f}"),
+              ("s0.fell_at", "fell at (s); blank: never", "Reds_r", 1.0, "{:.1f}")]
+    fig, axes = plt.subplots(2, 2, figsize=(2.6 + 1.3 * len(xs), 1.6 + 0.9 * len(ys)), squeeze=False)
+    for ax, (column, label, cmap, scale, fmt) in zip(axes.ravel(), panels):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for r in rows:
+            i, j = ys.index(_value(r[y])), xs.index(_value(r[x]))
+            if r["status"] != "ok":
+                ax.text(j, i, "failed", ha="center", va="center", fontsize=6.5)
+                continue
+            grid[i, j] = _number(r[column]) * scale
+            text = ("never" if column == "s0.fell_at" else "") if np.isnan(grid[i, j]) else fmt.format(grid[i, j])
+            if column == "s0.mean_speed":
+                text = f"{r['s0.gait']}\n{text}"
+            ax.text(j, i, text, ha="center", va="center", fontsize=6.5)
+        finite = grid[np.isfinite(grid)]
+        image = ax.imshow(grid, origin="lower", aspect="auto", cmap=cmap, alpha=0.85,
+                          vmin=finite.min() if finite.size else 0, vmax=finite.max() if finite.size else 1)
+        ax.set_xticks(range(len(xs)), [f"{v:g}" if not isinstance(v, str) else v for v in xs], fontsize=8)
+        ax.set_yticks(range(len(ys)), [str(v) for v in ys], fontsize=8)
+        ax.set_xlabel(x, fontsize=8)
+        ax.set_ylabel(y, fontsize=8)
+        ax.set_title(label, fontsize=9)
+        fig.colorbar(image, ax=ax)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
     return save_figure(fig, Path(path))
 
 

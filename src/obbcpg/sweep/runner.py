@@ -6,8 +6,10 @@ its updates (latched as in analysis.gait): the gait's name (the preset whose swi
 cycle it repeats, else "N-beat"), period (updates), duty factors, swing groups,
 convergence (updates from the segment's start until the outputs repeat), silent updates
 (leg x update with flexor and extensor both silent), deadlock (a leg that no longer
-alternates in the steady cycle); and the mean body speed (m/s, from the legs' body
-position, co-simulations with legs). Then the run's wall time (s), status and error.
+alternates in the steady cycle); the mean body speed (m/s, from the legs' body
+position) and the least stability margin (m), co-simulations with legs; for a physical body
+(MujocoHexapod, analysis.physics) also the cost of transport and when it fell (s, blank:
+it did not). Then the run's wall time (s), status and error.
 A run that fails is a row with status `failed` and the error, never the end of the sweep.
 """
 
@@ -20,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.gait import GaitMetrics, gait_metrics
+from ..analysis.physics import physics_reports
 from ..analysis.segments import segment_reports, update_rows
 from ..core.fast import FastCpg
 from ..core.network import NetworkModel
@@ -29,7 +32,8 @@ from ..fmi.catalog import network_of
 from .spec import Sweep, run_scenario_for
 
 #: Per-segment measures, in column order.
-SEGMENT_FIELDS = ("gait", "period", "duty", "swing_groups", "convergence", "silent", "deadlock", "mean_speed")
+SEGMENT_FIELDS = ("gait", "period", "duty", "swing_groups", "convergence", "silent", "deadlock", "mean_speed",
+                  "min_margin", "cost_of_transport", "fell_at")
 #: A segment has settled when its outputs repeat over at least this share of its updates
 #: (analysis.gait.steady_period: a shorter tail can pass for a short period).
 COVER = 0.5
@@ -83,12 +87,15 @@ def _duty(m: GaitMetrics) -> str:
     return str(duties[0]) if len(duties) == 1 else f"{duties[0]}..{duties[-1]}"
 
 
-def _cells(m: GaitMetrics | None, names: dict[tuple, str], silent: int, speed: float | None) -> list[Any]:
+def _cells(m: GaitMetrics | None, names: dict[tuple, str], silent: int, report=None, physics=None) -> list[Any]:
+    """A segment's cells; `report` its SegmentReport (runs with legs), `physics` its PhysicsReport."""
     settled = m is not None and m.settled
+    blank = lambda value: "" if value is None else value  # noqa: E731
     return [_name(m, names), m.period if settled else "", _duty(m) if settled else "",
             " ".join("{" + ",".join(g) + "}" for g in m.swing_groups) if settled else "",
             m.convergence if settled else "", silent, "yes" if m is not None and _deadlocked(m) else "no",
-            "" if speed is None else speed]
+            blank(report and report.mean_speed), blank(report and report.min_margin),
+            blank(physics and physics.cost_of_transport), blank(physics and physics.fell_at)]
 
 
 def _network_metrics(network: NetworkModel, r, potentials, updates: int) -> GaitMetrics:
@@ -107,7 +114,7 @@ def _run_network(sweep: Sweep, values: dict[str, Any], names) -> list[Any]:
     r = net.reversibilities({g: given[f"r_{g}"] for g in net.groups})
     potentials = given.get("potentials") or net.preset(given["gait"]).potentials
     m = _network_metrics(net, r, potentials, sweep.updates)
-    return _cells(m, names, sum(m.silent.values()), None)
+    return _cells(m, names, sum(m.silent.values()))
 
 
 def _cpg_metrics(result: Result, period: float | None, k0: int, k1: int) -> GaitMetrics | None:
@@ -132,9 +139,12 @@ def _run_scenario(sweep: Sweep, values: dict[str, Any], names, fmus: dict[str, P
     period = next((float(inst.start_value(inst.variables["update_period"])) for inst in scenario.instances.values()
                    if "update_period" in inst.variables), None)
     cells = []
-    for report in segment_reports(result):
+    reports = segment_reports(result)
+    physics = dict(zip((r.label for r in reports), [None] * len(reports)))
+    physics.update({p.label: p for p in physics_reports(result, reports)})
+    for report in reports:
         m = _cpg_metrics(result, period, report.first_update, report.first_update + report.updates) or report.gait
-        cells += _cells(m, names, 0 if m is None else sum(m.silent.values()), report.mean_speed)
+        cells += _cells(m, names, 0 if m is None else sum(m.silent.values()), report, physics[report.label])
     return cells
 
 

@@ -31,7 +31,7 @@ _TOP_KEYS = {"description", "scenario", "network", "updates", "grid", "random", 
 _RANDOM_KEYS = {"runs", "seed", "draw"}
 _DISTRIBUTIONS = ("uniform", "integers", "choice")
 _PLOT_KEYS = {"kind", "x", "y", "panels", "by"}
-PLOT_KINDS = ("gait_map", "outcomes")
+PLOT_KINDS = ("gait_map", "outcomes", "physics_map")
 #: Digits of a drawn start potential: M_a = k / 10**6, so M_a + M_b is exactly 1.
 POTENTIAL_DIGITS = 6
 
@@ -252,7 +252,7 @@ def _read_plot(reader: _Reader, table: Any, axes: list[str]) -> dict[str, Any]:
     reader.check_keys(table, _PLOT_KEYS, "plot")
     if table.get("kind") not in PLOT_KINDS:
         raise reader.fail(f"plot.kind = {table.get('kind')!r}: must be one of {', '.join(PLOT_KINDS)}")
-    needed = ("x", "y") if table["kind"] == "gait_map" else ("by",)
+    needed = ("x", "y") if table["kind"] in ("gait_map", "physics_map") else ("by",)
     for key in needed + tuple(k for k in ("panels",) if k in table):
         if table.get(key) not in axes:
             raise reader.fail(f"plot.{key} = {table.get(key)!r}: must name a swept axis ({', '.join(axes)})")
