@@ -32,7 +32,7 @@ import numpy as np
 
 from ..cosim.master import Result
 from ..fmi.catalog import declaration_of
-from ..paths import REPO
+from ..paths import DATA
 from .segments import SegmentReport, find_signals, margin_summary, update_rows
 
 #: A tilt (roll or pitch, rad) past which the body counts as fallen: 30 degrees.
@@ -98,7 +98,7 @@ def physics_reports(result: Result, segments: list[SegmentReport]) -> list[Physi
     sig = find_signals(result)
     if body is None or not sig.contact or sig.update_period is None or result.rows < 2:
         return []
-    mass = mjcf_mass(REPO / declaration_of(result.scenario.instances[body].model_name).mjcf)
+    mass = mjcf_mass(DATA / declaration_of(result.scenario.instances[body].model_name).mjcf)
     t = result.times()
     col = lambda name: result.column(f"{body}.{name}")  # noqa: E731
     legs = sig.legs

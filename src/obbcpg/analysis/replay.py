@@ -29,7 +29,7 @@ from ..core.simulate import simulate
 from ..core.timing import TIME_TOLERANCE
 from ..cosim.system import Scenario
 from ..fmi.catalog import declaration_of, network_of
-from ..paths import LEG_PARAMS, REPO
+from ..paths import DATA, LEG_PARAMS
 from .smerlink import potentials_to_held
 
 
@@ -83,7 +83,7 @@ def _leg_params(scenario: Scenario, legs: str) -> LegParams:
     """The leg model's parameters (the physical body shares its geometry: models/mujoco_hexapod.xml)."""
     inst = scenario.instances[legs]
     declaration = declaration_of(inst.model_name)
-    params = load_leg_params(REPO / declaration.leg_parameters if declaration.leg_parameters else LEG_PARAMS)
+    params = load_leg_params(DATA / declaration.leg_parameters if declaration.leg_parameters else LEG_PARAMS)
     overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
     return params.replace(**overrides) if overrides else params
 
