@@ -56,11 +56,11 @@ def do_step_cost(path: Path, name: str, steps: int) -> float:
         try:
             adapter.instantiate(None)
             adapter.setup_experiment(0.0, None)
-            if name != "LegDynamics":
+            if "update_period" in inst.variables:  # a CPG
                 adapter.set_start("Real", inst.variables["update_period"].value_reference, 0.1)
             adapter.enter_initialization()
             adapter.exit_initialization()
-            if name == "LegDynamics":  # two legs commanded: the limits and the latch have work to do
+            if "flexor_L1" in inst.variables:  # a body: two legs commanded, the limits and the latch have work to do
                 for leg in ("flexor_L1", "extensor_R1"):
                     adapter.set_start("Real", inst.variables[leg].value_reference, 1.0)
             step = adapter.step_call()

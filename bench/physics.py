@@ -15,7 +15,8 @@ from pathlib import Path
 
 from native import FLAVOURS, do_step_cost
 from obbcpg.cosim.master import Master
-from obbcpg.cosim.scenario import flavour_fmu, load_scenario
+from obbcpg.cosim.fmu_ref import flavour_fmu
+from obbcpg.cosim.scenario import load_scenario
 
 NAMES = ("LegDynamics", "MujocoHexapod")
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "mujoco_transitions.toml"
