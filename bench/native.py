@@ -60,7 +60,7 @@ def do_step_cost(path: Path, name: str, steps: int) -> float:
                 adapter.set_start("Real", inst.variables["update_period"].value_reference, 0.1)
             adapter.enter_initialization()
             adapter.exit_initialization()
-            if "flexor_L1" in inst.variables:  # a body: two legs commanded, the limits and the latch have work to do
+            if getattr(inst.variables.get("flexor_L1"), "causality", None) == "input":  # a body: two legs commanded
                 for leg in ("flexor_L1", "extensor_R1"):
                     adapter.set_start("Real", inst.variables[leg].value_reference, 1.0)
             step = adapter.step_call()

@@ -1,15 +1,15 @@
 """MujocoHexapod.fmu: the CPG's commands walk a physical hexapod in MuJoCo (docs/physics.md).
 
 A thin wrapper over obbcpg.core.mujoco_body: the body is the MJCF file the FMU carries
-(models/mujoco_hexapod.xml, named by the manifest's `mjcf`); every step is MujocoBody.step (fmi.slave.PlantSlave).
+(models/mujoco_hexapod.xml, named by the manifest's `mjcf`); every step is MujocoBody.step (fmi.plant.PlantSlave).
 Needs the `mujoco` package (3.17.0) in the importing Python.
 """
 
 from obbcpg.core import mujoco_body
-from obbcpg.fmi import pythonfmu2, slave
+from obbcpg.fmi import plant, pythonfmu2
 
 
-class MujocoHexapod(slave.PlantSlave, pythonfmu2.PythonFmu2Slave):
+class MujocoHexapod(plant.PlantSlave, pythonfmu2.PythonFmu2Slave):
     """Flexor/extensor commands in [0, 1] -> MuJoCo contacts, joint angles, body pose, margin and energy."""
 
     def start(self):

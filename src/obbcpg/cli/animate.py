@@ -1,7 +1,7 @@
 """`obbcpg animate RESULT.csv`: an animation of a hexapod run (GIF; MP4 too where ffmpeg is installed).
 
 Left the body from above (legs, stance feet, support polygon, centre of mass, stability
-margin), right the network as in the paper's Fig. 4 (firing neurons black, idle grey, the
+margin; a MuJoCo body also from the side, with its height, roll and pitch), right the network as in the paper's Fig. 4 (firing neurons black, idle grey, the
 shared resources of every edge as the SMER engine holds them). By default the first 2 s
 and each transition (1.5 s before to 3.5 s after), a frame every half CPG update, 10 frames
 per second: the transitions run of `make run` gives a GIF of about 3 MB (240 frames).

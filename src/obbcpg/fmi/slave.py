@@ -19,7 +19,6 @@ from abc import abstractmethod
 from pathlib import Path
 from typing import Any
 
-from ..core.legs import COMMANDS
 from ..core.params import check_update_period
 from ..core.timing import last_update_within
 from .declarations import FmuDeclaration, load_declaration
@@ -136,25 +135,6 @@ class Slave:
     @abstractmethod
     def restore_model(self, state: Any) -> None:
         """Restore a `model_state()`."""
-
-
-class PlantSlave(Slave):
-    """A body the CPG drives (LegDynamics, MujocoHexapod): `start()` builds `self.model`, which
-    steps with the twelve commands (`step(t, h, commands)`) and has `outputs()`, `get_state()`
-    and `set_state(state)`."""
-
-    def advance(self, t: float, h: float) -> None:
-        self.model.step(t, h, {name: getattr(self, name) for name in COMMANDS})
-
-    def publish(self) -> None:
-        for name, value in self.model.outputs().items():
-            setattr(self, name, value)
-
-    def model_state(self) -> Any:
-        return self.model.get_state()
-
-    def restore_model(self, state: Any) -> None:
-        self.model.set_state(state)
 
 
 class CpgSlave(Slave):
