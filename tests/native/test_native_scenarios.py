@@ -4,6 +4,9 @@ flavour's run signal by signal (discrete exact, continuous within 1e-12)."""
 
 from __future__ import annotations
 
+import tomllib
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -12,9 +15,16 @@ from obbcpg.conformance.crosscheck import signal_kinds
 from obbcpg.cosim.master import run_scenario
 from obbcpg.cosim.scenario import load_scenario
 
-from conftest import SCENARIOS  # noqa: E402
+from conftest import NATIVE_NAMES, SCENARIOS  # noqa: E402
 
-NAMES = sorted(p.stem for p in SCENARIOS.glob("*.toml"))
+def _models(path) -> set[str]:
+    """The FMUs a scenario file names (by model name, or by file: its stem)."""
+    with open(path, "rb") as stream:
+        return {Path(i["fmu"]).stem for i in tomllib.load(stream).get("instances", {}).values()}
+
+
+#: The scenarios whose every FMU has a native model (conftest.NATIVE_NAMES).
+NAMES = sorted(p.stem for p in SCENARIOS.glob("*.toml") if _models(p) <= set(NATIVE_NAMES))
 #: Largest deviation allowed between the flavours' continuous outputs: both run the same
 #: float64 operations in the same order; what remains is libm's last bit (exp, sin, cos).
 CONTINUOUS = 1e-12
@@ -22,7 +32,7 @@ CONTINUOUS = 1e-12
 
 @pytest.mark.parametrize("flavour", ["native-fmi2", "native-fmi3"])
 def test_every_scenario_passes_obbcpg_check_with_the_native_fmus(native_build, capsys, flavour):
-    code = cli.main(["check", *map(str, sorted(SCENARIOS.glob("*.toml"))), "--fmus", flavour])
+    code = cli.main(["check", *(str(SCENARIOS / f"{name}.toml") for name in NAMES), "--fmus", flavour])
     out, err = capsys.readouterr()
     assert code == 0, out + err
     assert all(f"{name}: PASS" in out for name in NAMES) and "FAIL" not in out
