@@ -11,7 +11,7 @@ static void publish(ModelState *s) {
     for (int i = 0; i < LEGS_N_OUTPUTS; i++) s->values.real[LEG_VR_OUTPUTS[i]] = out[i];
 }
 
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
     double values[LEGS_N_PARAMS];
     for (int i = 0; i < LEGS_N_PARAMS; i++) values[i] = s->values.real[LEG_VR_PARAMS[i]];
     LegParams p;
@@ -23,7 +23,7 @@ bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     return true;
 }
 
-ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
     double commands[LEGS_N_COMMANDS];
     for (int i = 0; i < LEGS_N_COMMANDS; i++) commands[i] = s->values.real[LEG_VR_COMMANDS[i]];
     if (legs_step(&s->model.legs, t, h, commands, msg, MODEL_MESSAGE_MAX)) return MODEL_DISCARD;

@@ -26,7 +26,7 @@ static void publish(ModelState *s) {
     }
 }
 
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
     const ModelValues *v = &s->values;
     if (cpg_check_update_period("update_period", v->real[VR_update_period], msg, MODEL_MESSAGE_MAX)) return false;
     const long long r[2] = {v->integer[VR_r_i], v->integer[VR_r_j]};
@@ -34,7 +34,7 @@ bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     return cpg_model_start(s, &OBB, r, M, msg);
 }
 
-ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
     const ModelValues *v = &s->values;
     long long due = cpg_model_due(s, t, h, msg);
     if (due <= 0) return due < 0 ? MODEL_DISCARD : MODEL_OK; /* none: the outputs stay */

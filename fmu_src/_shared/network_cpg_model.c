@@ -22,7 +22,7 @@ static void per_neuron(long long r_flexor, long long r_extensor, long long r[NET
     for (int n = 0; n < NET_N_NEURONS; n++) r[n] = NET_GROUP_OF[n] == 0 ? r_flexor : r_extensor;
 }
 
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
     const ModelValues *v = &s->values;
     if (cpg_check_update_period("update_period", v->real[VR_update_period], msg, MODEL_MESSAGE_MAX)) return false;
     const char *gait = v->string[VR_gait];
@@ -48,7 +48,7 @@ bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     return cpg_model_start(s, &NET_TOPOLOGY, r, preset->M, msg);
 }
 
-ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
     const ModelValues *v = &s->values;
     long long due = cpg_model_due(s, t, h, msg);
     if (due <= 0) return due < 0 ? MODEL_DISCARD : MODEL_OK; /* none: the outputs stay */

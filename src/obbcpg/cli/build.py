@@ -3,7 +3,8 @@
 Both flavours by default: the Python flavour (pythonfmu) into build/<Name>.fmu, the native
 flavour (C, with the system C compiler: $CC, else cc, gcc or clang) into
 build/native/fmi2/<Name>.fmu and build/native/fmi3/<Name>.fmu. Without a C compiler the
-native flavour is skipped with one line on stderr and the Python flavour still builds.
+native flavour is skipped with one line on stderr and the Python flavour still builds; so
+is a native physics FMU (MujocoHexapod) without the mujoco wheel's library.
 Each FMU is rebuilt only when what it is built from changed (`--force`: always).
 """
 
@@ -32,9 +33,13 @@ def _command(args: argparse.Namespace) -> int:
         names = [n for n in args.fmus if n in with_model] if args.fmus else None
         if args.fmus and not names:
             return 0
+        skipped: list[str] = []
         try:
-            for made in native.build_native(names, args.force, out_root=dest / "native", cross=args.cross):
+            for made in native.build_native(names, args.force, out_root=dest / "native", cross=args.cross,
+                                            skipped=skipped):
                 print(f"{'built' if made.rebuilt else 'up to date'} {made.path}")
+            for reason in skipped:  # a physics FMU without its engine: one line, the others built
+                print(f"obbcpg build: {reason}", file=sys.stderr)
         except native.NoCompiler as error:
             print(f"obbcpg build: {error}", file=sys.stderr)
             return 0 if args.flavour == "all" else 1

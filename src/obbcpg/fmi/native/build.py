@@ -9,15 +9,20 @@ compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`c/fmi2
     build/native/fmi2/<Name>.fmu   binaries/linux64/<Name>.so
     build/native/fmi3/<Name>.fmu   binaries/x86_64-linux/<Name>.so
 
-The binaries need libc and libm only (no Python). With `cross`, zig (the PyPI package
+The binaries need libc and libm only (no Python). A physics FMU (kind "mujoco") links
+the `libmujoco.so.<version>` of the installed mujoco wheel (`mujoco_library`) and carries
+it beside its binary (`binaries/linux64/`), found there through RUNPATH `$ORIGIN`; without
+the wheel it is skipped with one line (NoEngine). With `cross`, zig (the PyPI package
 ziglang) also compiles the same sources for win64 and darwin (CROSS); those binaries go
-into the same .fmu but are not run here. An FMU whose inputs (sources, generated files,
-compiler commands) are unchanged is left as it is unless `force`.
+into the same .fmu but are not run here (not for a physics FMU: the wheel has MuJoCo for
+linux only). An FMU whose inputs (sources, generated files, compiler commands, the MuJoCo
+library) are unchanged is left as it is unless `force`.
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import os
 import shutil
 import subprocess
@@ -47,6 +52,10 @@ class NoCompiler(RuntimeError):
     """No C compiler on this machine."""
 
 
+class NoEngine(RuntimeError):
+    """A physics FMU's engine (the mujoco wheel's library and headers) is not installed."""
+
+
 class CompileError(RuntimeError):
     """The C compiler refused a native FMU's sources."""
 
@@ -56,6 +65,27 @@ def fmi_headers() -> Path:
     import fmpy
 
     return Path(fmpy.__file__).resolve().parent / "c-code"
+
+
+@dataclass(frozen=True)
+class MujocoLibrary:
+    library: Path  #: libmujoco.so.<version>, as the wheel ships it (its SONAME is its file name)
+    include: Path  #: the folder holding mujoco/mujoco.h
+
+
+def mujoco_library() -> MujocoLibrary:
+    """The MuJoCo library and headers of the installed mujoco wheel (found without importing
+    it); NoEngine naming what is missing."""
+    spec = importlib.util.find_spec("mujoco")
+    if spec is None or not spec.origin:
+        raise NoEngine("no mujoco package (pip install mujoco): the native physics FMUs are not built")
+    folder = Path(spec.origin).parent
+    libraries = sorted(folder.glob("libmujoco.so.*"))
+    include = folder / "include"
+    if not libraries or not (include / "mujoco" / "mujoco.h").is_file():
+        raise NoEngine(f"the mujoco package in {folder} has no libmujoco.so.* with include/mujoco/mujoco.h: "
+                       "the native physics FMUs are not built")
+    return MujocoLibrary(libraries[-1], include)
 
 
 def compiler() -> str | None:
@@ -83,7 +113,10 @@ class NativeBuild:
 
 
 def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
-    cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
+    if declaration.kind == "mujoco":
+        cores = ("stability.c",)
+    else:
+        cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
     return [C_DIR / f"fmi{version}.c", declaration.folder / "model.c"] + [C_DIR / core for core in cores]
 
 
@@ -92,6 +125,8 @@ def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
     files = sorted(C_DIR.glob("*.[ch]")) + sorted(declaration.folder.glob("*.[ch]"))
     files += sorted((root / "fmu_src" / "_shared").glob("*.[ch]")) + [declaration.folder / "fmu.toml"]
     files += [root / name for name in declaration.data] + [Path(codegen.__file__), Path(__file__)]
+    if declaration.kind == "mujoco":
+        files.append(mujoco_library().library)
     return files
 
 
@@ -101,7 +136,8 @@ def generate(declaration: FmuDeclaration, out: Path, root: Path = REPO) -> dict[
     token = codegen.instantiation_token(declaration, _dependencies(declaration, root))
     size = codegen.cpg_size(declaration, root)
     files = {
-        "model_config.h": codegen.config_header(declaration, token, size).encode(),
+        "model_config.h": codegen.config_header(declaration, token, size,
+                                                codegen.mujoco_state_size(declaration, root)).encode(),
         "model_data.h": codegen.data_header(declaration, root).encode(),
         "fmi2/modelDescription.xml": codegen.model_description_fmi2(declaration, token),
         "fmi3/modelDescription.xml": codegen.model_description_fmi3(declaration, token),
@@ -129,7 +165,13 @@ def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output
     size = codegen.cpg_size(declaration, root)
     defines = [f"-DCPG_MAX_NEURONS={size[0]}", f"-DCPG_MAX_EDGES={size[1]}"] if size else []
     includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_DIR}", f"-I{fmi_headers()}"]
-    return [*cc, *CFLAGS, *defines, *includes, *map(str, _sources(declaration, version)), "-o", str(output), "-lm"]
+    libraries = ["-lm"]
+    if declaration.kind == "mujoco":  # the wheel's library, found beside the binary at run time
+        mujoco = mujoco_library()
+        includes.append(f"-I{mujoco.include}")
+        libraries = [str(mujoco.library), "-Wl,-rpath,$ORIGIN", "-Wl,--enable-new-dtags", "-lm"]
+    return [*cc, *CFLAGS, *defines, *includes, *map(str, _sources(declaration, version)), "-o", str(output),
+            *libraries]
 
 
 def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cross: bool,
@@ -139,7 +181,10 @@ def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cro
     library = gen / f"fmi{version}" / f"{name}.so"
     out = [(compile_command(declaration, version, gen, library, [cc], root), library,
             f"binaries/{PLATFORM[version]}/{name}.so")]
-    if cross:
+    if declaration.kind == "mujoco":  # the engine beside the binary (RUNPATH $ORIGIN)
+        engine = mujoco_library().library
+        out.append(([], engine, f"binaries/{PLATFORM[version]}/{engine.name}"))
+    if cross and declaration.kind != "mujoco":
         zig_cc = zig()
         if zig_cc is None:
             raise NoCompiler("cross-compiling needs zig: pip install ziglang")
@@ -174,7 +219,11 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
     stamp = out_root / f"fmi{version}" / f"{name}.fingerprint"
     if not force and fmu.exists() and stamp.exists() and stamp.read_text() == fingerprint:
         return NativeBuild(name, version, fmu, False)
+    library_folder = gen / f"fmi{version}"
     for command, binary, _ in binaries:
+        if not command:  # a shipped library: a copy beside the binary, so that it runs as built too
+            shutil.copyfile(binary, library_folder / binary.name)
+            continue
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise CompileError(f"{name} (FMI {version}.0, {binary.name}): the C compiler failed:\n"
@@ -191,8 +240,11 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
 
 
 def build_native(names: list[str] | None = None, force: bool = False, versions=VERSIONS,
-                 out_root: Path = NATIVE_BUILD, root: Path = REPO, cross: bool = False) -> list[NativeBuild]:
-    """Build every native FMU (or those named) for FMI 2.0 and 3.0 (`cross`: see build_one)."""
+                 out_root: Path = NATIVE_BUILD, root: Path = REPO, cross: bool = False,
+                 skipped: list[str] | None = None) -> list[NativeBuild]:
+    """Build every native FMU (or those named) for FMI 2.0 and 3.0 (`cross`: see build_one).
+    A physics FMU without its engine raises NoEngine, or with a `skipped` list is left out
+    and the one-line reason appended to it (once)."""
     folders = native_folders(root)
     if names:
         known = {f.name: f for f in folders}
@@ -200,7 +252,19 @@ def build_native(names: list[str] | None = None, force: bool = False, versions=V
         if unknown:
             raise ValueError(f"no native FMU {unknown[0]!r} (native: {', '.join(known)})")
         folders = [known[n] for n in names]
-    return [build_one(folder, version, force, out_root, root, cross) for folder in folders for version in versions]
+    out = []
+    for folder in folders:
+        if load_declaration(folder).kind == "mujoco":
+            try:
+                mujoco_library()
+            except NoEngine as error:
+                if skipped is None:
+                    raise
+                if str(error) not in skipped:
+                    skipped.append(str(error))
+                continue
+        out += [build_one(folder, version, force, out_root, root, cross) for version in versions]
+    return out
 
 
 def native_fmu(name: str, version: int, out_root: Path = NATIVE_BUILD) -> Path:

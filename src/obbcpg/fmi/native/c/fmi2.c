@@ -148,7 +148,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     if (!allowed(INST, "fmi2SetFMUstate", GET_SET_MODES)) return fmi2Error;
     if (!FMUstate) { logf_(INST, ST_ERROR, "fmi2SetFMUstate: FMUstate is NULL"); return fmi2Error; }
-    if (!saved_valid(INST, "fmi2SetFMUstate", FMUstate)) return fmi2Error;
+    if (!saved_usable(INST, "fmi2SetFMUstate", FMUstate)) return fmi2Error;
     saved_restore(INST, FMUstate);
     return fmi2OK;
 }

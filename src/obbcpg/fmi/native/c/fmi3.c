@@ -236,7 +236,7 @@ fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
     if (!allowed(INST, "fmi3SetFMUState", GET_SET_MODES)) return fmi3Error;
     if (!FMUState) { logf_(INST, ST_ERROR, "fmi3SetFMUState: FMUState is NULL"); return fmi3Error; }
-    if (!saved_valid(INST, "fmi3SetFMUState", FMUState)) return fmi3Error;
+    if (!saved_usable(INST, "fmi3SetFMUState", FMUState)) return fmi3Error;
     saved_restore(INST, FMUState);
     return fmi3OK;
 }

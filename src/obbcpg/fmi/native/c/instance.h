@@ -34,6 +34,7 @@ typedef struct Instance {
     void *logger;                /* the importer's logger function pointer */
     bool logging;                /* debug logging on: also OK-status messages */
     Mode mode;
+    ModelWorkspace *workspace;   /* the model's scratch memory outside s (model.h), owned; or NULL */
     ModelState s;
 } Instance;
 
@@ -86,12 +87,12 @@ static bool allowed(Instance *inst, const char *function, unsigned modes) {
 /* Start values into s->values (model_config_start), s->model zeroed, outputs as the model
  * shows them before initialisation (the start values always start; same as the Python
  * flavour's published start). */
-static void model_reset(ModelState *s) {
+static void model_reset(ModelState *s, ModelWorkspace *w) {
     memset(&s->values, 0, sizeof s->values);
     memset(&s->model, 0, sizeof s->model);
     model_config_start(&s->values);
     char msg[MODEL_MESSAGE_MAX];
-    if (!model_start(s, msg)) memset(&s->model, 0, sizeof s->model);
+    if (!model_start(s, w, msg)) memset(&s->model, 0, sizeof s->model);
 }
 
 static Instance *instance_new(const char *name, LogFunction log, void *logger, void *environment,
@@ -107,7 +108,17 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
     inst->callbacks = callbacks;
     inst->logging = logging;
     inst->mode = MODE_INSTANTIATED;
-    model_reset(&inst->s);
+#ifdef MODEL_HAS_WORKSPACE
+    char msg[MODEL_MESSAGE_MAX] = "";
+    inst->workspace = model_workspace_new(msg);
+    if (!inst->workspace) {
+        logf_(inst, ST_ERROR, "%s; instantiation refused", msg);
+        free(inst->name);
+        free(inst);
+        return NULL;
+    }
+#endif
+    model_reset(&inst->s, inst->workspace);
     inst->s.start_time = inst->s.time = 0.0;
     inst->s.started = false;
     return inst;
@@ -115,13 +126,16 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
 
 static void instance_free(Instance *inst) {
     if (!inst) return;
+#ifdef MODEL_HAS_WORKSPACE
+    model_workspace_free(inst->workspace);
+#endif
     free(inst->name);
     free(inst);
 }
 
 static void instance_reset(Instance *inst) {
     memset(&inst->s, 0, sizeof inst->s);
-    model_reset(&inst->s);
+    model_reset(&inst->s, inst->workspace);
     inst->s.start_time = inst->s.time = 0.0;
     inst->s.started = false;
     inst->mode = MODE_INSTANTIATED;
@@ -204,7 +218,7 @@ static int set_string(Instance *inst, const char *function, uint32_t vr, const c
 static int instance_exit_initialization(Instance *inst, const char *function) {
     if (!allowed(inst, function, MODE_INITIALIZATION)) return ST_ERROR;
     char msg[MODEL_MESSAGE_MAX] = "";
-    if (!model_start(&inst->s, msg)) {
+    if (!model_start(&inst->s, inst->workspace, msg)) {
         inst->s.started = false;
         inst->mode = MODE_ERROR;
         logf_(inst, ST_ERROR, "%s; initialisation refused", msg);
@@ -219,7 +233,7 @@ static int instance_exit_initialization(Instance *inst, const char *function) {
 static int instance_do_step(Instance *inst, const char *function, double t, double h) {
     if (!allowed(inst, function, MODE_STEP)) return ST_ERROR;
     char msg[MODEL_MESSAGE_MAX] = "";
-    ModelStatus status = model_step(&inst->s, t, h, msg);
+    ModelStatus status = model_step(&inst->s, inst->workspace, t, h, msg);
     if (status == MODEL_OK) {
         inst->s.time = t + h;
         return ST_OK;
@@ -269,6 +283,20 @@ static bool saved_valid(Instance *inst, const char *function, const SavedState *
     return true;
 }
 
+/* saved_valid, and the model's own check of the state's contents (model.h MODEL_HAS_STATE_CHECK):
+ * what SetFMUState and DeserializeFMUState accept. */
+static bool saved_usable(Instance *inst, const char *function, const SavedState *saved) {
+    if (!saved_valid(inst, function, saved)) return false;
+#ifdef MODEL_HAS_STATE_CHECK
+    char msg[MODEL_MESSAGE_MAX] = "";
+    if (!model_state_check(&saved->s, inst->workspace, msg)) {
+        logf_(inst, ST_ERROR, "%s: %s; state refused", function, msg);
+        return false;
+    }
+#endif
+    return true;
+}
+
 static void saved_take(const Instance *inst, SavedState *saved) {
     saved_header(&saved->header);
     saved->mode = (uint32_t)inst->mode;
@@ -312,7 +340,7 @@ static int saved_deserialize(Instance *inst, const char *function, const void *b
         return ST_ERROR;
     }
     memcpy(probe, bytes, sizeof *probe);
-    return saved_valid(inst, function, probe) ? ST_OK : ST_ERROR;
+    return saved_usable(inst, function, probe) ? ST_OK : ST_ERROR;
 }
 
 #endif

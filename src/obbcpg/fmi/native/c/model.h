@@ -82,18 +82,38 @@ typedef enum {
 /* Every variable's start value into v (generated into model_data.h from fmu.toml). */
 void model_config_start(ModelValues *v);
 
+/* A model whose engine keeps memory outside ModelState (MujocoHexapod: MuJoCo's mjModel and
+ * mjData) defines MODEL_HAS_WORKSPACE and struct ModelWorkspace in its model_internal.h and
+ * provides model_workspace_new/free: the wrapper makes one workspace per instance at
+ * instantiation (refused with the message when it cannot) and passes it to every call
+ * below; the others get NULL. A workspace is scratch: everything that determines the
+ * future stays in ModelState, so an FMU state is still a copy of it. */
+typedef struct ModelWorkspace ModelWorkspace;
+#ifdef MODEL_HAS_WORKSPACE
+ModelWorkspace *model_workspace_new(char msg[MODEL_MESSAGE_MAX]);
+void model_workspace_free(ModelWorkspace *w);
+#endif
+
+/* A model whose state holds values that no bytes of the right size guarantee (MuJoCo's
+ * physics state: finite numbers, unit quaternions) defines MODEL_HAS_STATE_CHECK and
+ * model_state_check: a restored or deserialised state is refused with its message (one line
+ * naming the entry and the value) before anything changes. */
+#ifdef MODEL_HAS_STATE_CHECK
+bool model_state_check(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
+#endif
+
 /* Check the parameters in s->values, build s->model from them, publish the outputs.
  * On failure returns false, writes one line (no model or instance name, no trailing
  * period) such as "r_i = 0: a reversibility must be >= 1" into msg[MODEL_MESSAGE_MAX], and
  * s->model is unspecified (the wrapper keeps s->started false). */
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]);
+bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
 
 /* Advance from t to t + h (s) with the inputs of s->values held constant. On refusal
  * (bad input, bad effective reversibility, h not a multiple of the internal step, ...)
  * returns MODEL_DISCARD with s COMPLETELY unchanged and one line in msg, such as
  * "effective r_flexor = 0 at t = 4.2 s; a reversibility must be >= 1". On success
  * updates s->model and the outputs in s->values (s->time is advanced by the wrapper). */
-ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]);
+ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]);
 
 /* Serialised FMU state: this header, then sizeof(ModelState) bytes. A state of another
  * model, build or size is refused; restoring is all or nothing. */

@@ -129,3 +129,16 @@ double stability_margin(const BodyGeometry *g, const double angle[STABILITY_N_LE
     }
     return signed_margin(support, n, com);
 }
+
+double stability_support_margin(const double support[][2], int n, double com_x, double com_y)
+{
+    Point points[STABILITY_N_LEGS], com = {com_x, com_y};
+    int i;
+    if (n < 1 || n > STABILITY_N_LEGS)
+        return NAN;
+    for (i = 0; i < n; i++) {
+        points[i].x = support[i][0];
+        points[i].y = support[i][1];
+    }
+    return signed_margin(points, n, com);
+}

@@ -24,4 +24,9 @@ typedef struct {
 double stability_margin(const BodyGeometry *g, const double angle[STABILITY_N_LEGS],
                         const unsigned char stance[STABILITY_N_LEGS]);
 
+/* stability.signed_margin (m): the signed distance of the point (com_x, com_y) to the convex
+ * hull of support[0..n) (m, any frame; 1 <= n <= STABILITY_N_LEGS, e.g. the contact points of
+ * the feet a physics engine finds on the floor); returns NAN for any other n. */
+double stability_support_margin(const double support[][2], int n, double com_x, double com_y);
+
 #endif
