@@ -27,9 +27,11 @@ SCENARIOS = WORK / "scenarios"  #: copies of scenarios/, whose ../build/ is BUIL
 shutil.copytree(COMMITTED_SCENARIOS, SCENARIOS)
 
 NATIVE_NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics")  #: the FMUs with a native model
+#: the native physics FMUs: built where the mujoco wheel (its libmujoco) is installed
+PHYSICS_NAMES = ("MujocoHexapod",)
 HOST = Path(__file__).parent / "native" / "host.c"  #: our C importer, for the native FMUs
 
-__all__ = ["REPO", "BUILT", "SCENARIOS", "COMMITTED_SCENARIOS", "NATIVE_NAMES"]
+__all__ = ["REPO", "BUILT", "SCENARIOS", "COMMITTED_SCENARIOS", "NATIVE_NAMES", "PHYSICS_NAMES"]
 
 
 def pytest_sessionfinish(session, exitstatus):
@@ -71,13 +73,15 @@ class NativeFmu:
 
 @pytest.fixture(scope="session")
 def native(native_build) -> dict[tuple[str, int], NativeFmu]:
-    """(name, FMI version) -> the session's native FMU."""
+    """(name, FMI version) -> the session's native FMU (the physics FMUs where they were built)."""
     from fmpy import read_model_description
 
     out = {}
-    for name in NATIVE_NAMES:
+    for name in NATIVE_NAMES + PHYSICS_NAMES:
         for version in (2, 3):
             path = native_build / f"fmi{version}" / f"{name}.fmu"
+            if name in PHYSICS_NAMES and not path.exists():
+                continue
             md = read_model_description(str(path))
             out[name, version] = NativeFmu(
                 name, version, path, native_build / "gen" / name / f"fmi{version}" / f"{name}.so",

@@ -20,14 +20,27 @@ from obbcpg.fmi.declarations import load_declaration
 from obbcpg.paths import FMU_SRC, SCENARIOS
 
 from conftest import NATIVE_NAMES as NAMES  # noqa: E402
+from conftest import PHYSICS_NAMES  # noqa: E402
 from nativehelp import run_host, valgrind  # noqa: E402
 
 KEYS = [(n, v) for n in NAMES for v in (2, 3)]
 IDS = [f"{n}-fmi{v}" for n, v in KEYS]
+#: with the physics FMUs (skipped where the mujoco wheel is missing: see test_native_mujoco.py)
+ALL_KEYS = KEYS + [(n, v) for n in PHYSICS_NAMES for v in (2, 3)]
+ALL_IDS = [f"{n}-fmi{v}" for n, v in ALL_KEYS]
+
+
+def _fmu(native, key):
+    if key not in native:
+        pytest.skip(f"{key[0]} was not built (no mujoco wheel)")
+    return native[key]
 
 
 def test_every_declared_fmu_has_a_native_flavour(native):
-    assert {n for n, _ in native} == set(NAMES)
+    from obbcpg.fmi.native.build import native_folders
+
+    assert {n for n, _ in native} | set(PHYSICS_NAMES) == {f.name for f in native_folders()}
+    assert {n for n, _ in native} >= set(NAMES)
 
 
 @pytest.mark.parametrize("key", KEYS, ids=IDS)
@@ -43,11 +56,11 @@ def test_binary_needs_no_python(native, key):
     assert functions and all(s.startswith(f"fmi{key[1]}") for s in functions), functions
 
 
-@pytest.mark.parametrize("key", KEYS, ids=IDS)
+@pytest.mark.parametrize("key", ALL_KEYS, ids=ALL_IDS)
 def test_fmpy_validate_and_fmutool_check_are_clean(native, key):
     from fmpy.validation import validate_fmu
 
-    fmu = native[key]
+    fmu = _fmu(native, key)
     assert validate_fmu(str(fmu.path)) == []
     tool = shutil.which("fmutool") or str(__import__("pathlib").Path(sys.executable).with_name("fmutool"))
     done = subprocess.run([tool, "-input", str(fmu.path), "-check"], capture_output=True, text=True, timeout=120)
@@ -57,11 +70,11 @@ def test_fmpy_validate_and_fmutool_check_are_clean(native, key):
     assert "ERROR" not in text, text
 
 
-@pytest.mark.parametrize("key", KEYS, ids=IDS)
+@pytest.mark.parametrize("key", ALL_KEYS, ids=ALL_IDS)
 def test_model_description_comes_from_the_declaration(native, key):
     from fmpy import read_model_description
 
-    fmu = native[key]
+    fmu = _fmu(native, key)
     declaration = load_declaration(FMU_SRC / key[0])
     md = read_model_description(str(fmu.path))
     variables = [v for v in md.modelVariables if v.causality != "independent"]
@@ -82,7 +95,7 @@ def _single_plan(fmu, steps: int = 20, h: float = 0.05) -> str:
     for v in declaration.variables:
         if v.causality == "output":
             lines.append(f"record x {'R' if v.type == 'Real' else 'I'} {v.vr}")
-    if fmu.name == "LegDynamics":
+    if fmu.name in ("LegDynamics", "MujocoHexapod"):
         lines.append(f"set x R {fmu.vr['flexor_L1']} 1.0")
         h = 0.01
     lines.append(f"run 0 {steps * h} {h}")
@@ -90,9 +103,9 @@ def _single_plan(fmu, steps: int = 20, h: float = 0.05) -> str:
     return "\n".join(lines) + "\n"
 
 
-@pytest.mark.parametrize("key", KEYS, ids=IDS)
+@pytest.mark.parametrize("key", ALL_KEYS, ids=ALL_IDS)
 def test_our_c_host_runs_it_without_python(native, host, key):
-    done = run_host(host, _single_plan(native[key]))
+    done = run_host(host, _single_plan(_fmu(native, key)))
     assert done.returncode == 0, done.stderr
     rows = [list(map(float, line.split(","))) for line in done.stdout.splitlines()]
     assert len(rows) == 21 and all(math.isfinite(x) for row in rows for x in row)
