@@ -14,13 +14,14 @@ import shutil
 import struct
 import subprocess
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from obbcpg.fmi.native import build as native_build_module
 
-from nativehelp import run_host  # noqa: E402
+from nativehelp import run_host, valgrind  # noqa: E402
 from test_native_behaviour import Api, status_of  # noqa: E402
 
 NAME = "MujocoHexapod"
@@ -294,3 +295,20 @@ def test_a_mujoco_package_without_its_library_is_named(monkeypatch, tmp_path):
         native_build_module.mujoco_library()
     assert str(error.value) == (f"the mujoco package in {tmp_path / 'mujoco'} has no libmujoco.so.* with "
                                 "include/mujoco/mujoco.h: the native physics FMUs are not built")
+
+
+@pytest.mark.skipif(valgrind() is None, reason="no valgrind")
+def test_valgrind_no_memory_error_and_nothing_lost_per_instance(mujoco_fmus, host):
+    fmu = mujoco_fmus[3]
+    command = ["valgrind", "--tool=memcheck", "--leak-check=full", "--errors-for-leak-kinds=none",
+               f"--suppressions={Path(__file__).with_name('ld_so_runpath.supp')}", "--error-exitcode=99"]
+
+    def lost(cycles: int) -> int:
+        plan = f"fmu body 3 {fmu.library} {fmu.token}\ncycles body {cycles}\n"
+        done = run_host(host, plan, valgrind=command, timeout=300)
+        assert done.returncode == 0 and "ERROR SUMMARY: 0 errors" in done.stderr, done.stderr[:6000]
+        return int(re.search(r"definitely lost: ([\d,]+) bytes", done.stderr).group(1).replace(",", ""))
+
+    # libmujoco keeps what it allocates once per process (while it loads, at its first model);
+    # an instance (mjModel, mjData, ours) leaves nothing
+    assert lost(1) == lost(5)
