@@ -141,6 +141,14 @@ static bool touching(const ModelWorkspace *w, bool down[N_LEGS], double points[N
     return true;
 }
 
+/* MujocoBody._euler: (roll, pitch, yaw) in rad, Z-Y-X Euler angles of the body's quaternion. */
+static void euler(const ModelWorkspace *w, double out[3]) {
+    const double *q = w->d->qpos + w->quat_qpos; /* w, x, y, z */
+    out[0] = atan2(2.0 * (q[0] * q[1] + q[2] * q[3]), 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]));
+    out[1] = asin(fmax(-1.0, fmin(1.0, 2.0 * (q[0] * q[2] - q[3] * q[1]))));
+    out[2] = atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
 /* The outputs (MujocoBody.outputs) from the workspace's mjData after mj_fwdPosition. */
 static void publish(ModelState *s, const ModelWorkspace *w, const bool down[N_LEGS], const double points[][2],
                     int n_points, bool body) {
@@ -156,11 +164,11 @@ static void publish(ModelState *s, const ModelWorkspace *w, const bool down[N_LE
     out[VR_body_x] = com[0];
     out[VR_body_y] = com[1];
     out[VR_body_z] = com[2];
-    const double *q = d->qpos + w->quat_qpos; /* Z-Y-X Euler angles of (w, x, y, z) */
-    double sinp = 2.0 * (q[0] * q[2] - q[3] * q[1]);
-    out[VR_roll] = atan2(2.0 * (q[0] * q[1] + q[2] * q[3]), 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]));
-    out[VR_pitch] = asin(fmax(-1.0, fmin(1.0, sinp)));
-    out[VR_yaw] = atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+    double angles[3];
+    euler(w, angles);
+    out[VR_roll] = angles[0];
+    out[VR_pitch] = angles[1];
+    out[VR_yaw] = angles[2];
     if (n_points) {
         out[VR_stability_margin] = stability_support_margin(points, n_points, com[0], com[1]);
     } else { /* no foot down: minus the distance to the nearest foot */
@@ -171,7 +179,8 @@ static void publish(ModelState *s, const ModelWorkspace *w, const bool down[N_LE
         }
         out[VR_stability_margin] = -nearest;
     }
-    out[VR_body_velocity] = s->model.steps ? (s->model.last_x - s->model.x_before) / s->model.h : 0.0;
+    out[VR_body_position] = s->model.distance;
+    out[VR_body_velocity] = s->model.steps ? s->model.advance / s->model.h : 0.0;
     out[VR_energy] = s->model.energy;
     out[VR_body_contact] = body ? 1.0 : 0.0;
 }
@@ -236,8 +245,9 @@ bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) 
     mj_getState(w->m, w->d, s->model.physics, MJ_STATE_SIG);
     s->model.steps = 0;
     s->model.energy = 0.0;
-    s->model.h = 0.0;
-    s->model.x_before = s->model.last_x = w->d->subtree_com[3 * w->torso_body];
+    s->model.distance = s->model.advance = s->model.h = 0.0;
+    s->model.xy[0] = w->d->subtree_com[3 * w->torso_body];
+    s->model.xy[1] = w->d->subtree_com[3 * w->torso_body + 1];
     return finish(s, w, msg);
 }
 
@@ -331,8 +341,13 @@ ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, cha
     }
     next.model.energy = energy;
     next.model.steps += n;
-    next.model.x_before = s->model.last_x;
-    next.model.last_x = d->subtree_com[3 * w->torso_body];
+    const double x1 = d->subtree_com[3 * w->torso_body], y1 = d->subtree_com[3 * w->torso_body + 1];
+    double angles[3];
+    euler(w, angles); /* along the heading at the step's end */
+    next.model.advance = (x1 - s->model.xy[0]) * cos(angles[2]) + (y1 - s->model.xy[1]) * sin(angles[2]);
+    next.model.distance = s->model.distance + next.model.advance;
+    next.model.xy[0] = x1;
+    next.model.xy[1] = y1;
     next.model.h = h;
     if (!finish(&next, w, msg)) return MODEL_DISCARD;
     *s = next;
@@ -356,8 +371,9 @@ bool model_state_check(const ModelState *s, ModelWorkspace *w, char msg[MODEL_ME
             return false;
         }
     const ModelInternal *x = &s->model;
-    if (x->steps < 0 || !(x->energy >= 0.0 && isfinite(x->energy)) || !isfinite(x->x_before) ||
-        !isfinite(x->last_x) || !(x->h >= 0.0 && isfinite(x->h)) || (x->steps > 0 && !(x->h > 0.0))) {
+    if (x->steps < 0 || !(x->energy >= 0.0 && isfinite(x->energy)) || !isfinite(x->distance) ||
+        !isfinite(x->advance) || !isfinite(x->xy[0]) || !isfinite(x->xy[1]) || !(x->h >= 0.0 && isfinite(x->h)) ||
+        (x->steps > 0 && !(x->h > 0.0))) {
         snprintf(msg, MODEL_MESSAGE_MAX, "corrupt MuJoCo body state (steps %lld, energy %s, h %s)", x->steps,
                  numfmt_repr(text, x->energy), numfmt_repr(other, x->h));
         return false;

@@ -11,7 +11,9 @@ typedef struct {
     double physics[MJ_STATE_SIZE]; /* mj_getState(MJ_STATE_SIG): time, qpos, qvel, act, ctrl, ... */
     long long steps;               /* physics steps since the start time */
     double energy;                 /* J, spent by the muscles since the start */
-    double x_before, last_x;       /* m, body_x before and after the last communication step */
+    double distance;               /* m, walked forward (body_position) */
+    double advance;                /* m, forward displacement over the last communication step */
+    double xy[2];                  /* m, (x, y) of the centre of mass at the last step's end */
     double h;                      /* s, the last communication step (0 before the first) */
 } ModelInternal;
 #endif

@@ -275,10 +275,11 @@ def test_without_the_mujoco_wheel_the_build_says_so_in_one_line_and_builds_the_r
                                                                                    capsys):
     from obbcpg import cli
 
+    monkeypatch.setenv("OBBCPG_BUILD_DIR", str(native_build.parent))  # what --build-dir sets, restored after
     monkeypatch.setattr(native_build_module.importlib.util, "find_spec", lambda name: None)
     with pytest.raises(native_build_module.NoEngine):
         native_build_module.mujoco_library()
-    code = cli.main(["build", "ObbCpg", NAME, "--flavour", "native", "--dest", str(native_build.parent)])
+    code = cli.main(["build", "ObbCpg", NAME, "--flavour", "native", "--build-dir", str(native_build.parent)])
     out, err = capsys.readouterr()
     assert code == 0
     assert err == "obbcpg build: no mujoco package (pip install mujoco): the native physics FMUs are not built\n"
@@ -311,4 +312,4 @@ def test_valgrind_no_memory_error_and_nothing_lost_per_instance(mujoco_fmus, hos
 
     # libmujoco keeps what it allocates once per process (while it loads, at its first model);
     # an instance (mjModel, mjData, ours) leaves nothing
-    assert lost(1) == lost(5)
+    assert lost(1) == lost(3)

@@ -1,8 +1,11 @@
 """Every scenario through the native FMUs (FMI 2 and FMI 3) with our master: `obbcpg check`
 passes by the same rules as the Python flavour, and the native runs match the Python
-flavour's run signal by signal (discrete exact, continuous within 1e-12)."""
+flavour's run signal by signal (discrete exact, continuous within 1e-12; the physics
+scenarios bit for bit)."""
 
 from __future__ import annotations
+
+import tomllib
 
 import numpy as np
 import pytest
@@ -18,6 +21,14 @@ NAMES = sorted(p.stem for p in SCENARIOS.glob("*.toml"))
 #: Largest deviation allowed between the flavours' continuous outputs: both run the same
 #: float64 operations in the same order; what remains is libm's last bit (exp, sin, cos).
 CONTINUOUS = 1e-12
+#: Scenarios with the MuJoCo body: both flavours call the same libmujoco with the same inputs and
+#: do the same float64 operations around it, so every signal is equal bit for bit.
+PHYSICS = {n for n in NAMES if any("MujocoHexapod" in i["fmu"] for i in
+                                   tomllib.loads((SCENARIOS / f"{n}.toml").read_text())["instances"].values())}
+#: Compared run against run: all but mujoco_transitions (60 s: a minute of the Python flavour on
+#: a loaded machine), whose native runs `obbcpg check` judges above; its gaits' scenarios run
+#: every code path of the body.
+MATCHED = [n for n in NAMES if n != "mujoco_transitions"]
 
 
 @pytest.mark.parametrize("flavour", ["native-fmi2", "native-fmi3"])
@@ -35,7 +46,7 @@ def _run(name: str, flavour: str):
     return result
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", MATCHED)
 def test_native_runs_match_the_python_flavour(native_build, name):
     python, fmi2, fmi3 = (_run(name, f) for f in ("python", "native-fmi2", "native-fmi3"))
     assert fmi2.names == python.names and np.array_equal(fmi2.time, python.time)
@@ -43,7 +54,7 @@ def test_native_runs_match_the_python_flavour(native_build, name):
     kinds = signal_kinds(SCENARIOS / f"{name}.toml")
     for column, signal in enumerate(python.names):
         ours, theirs = fmi2.values[:, column], python.values[:, column]
-        if kinds.get(signal) == "continuous":
+        if kinds.get(signal) == "continuous" and name not in PHYSICS:
             assert np.max(np.abs(ours - theirs)) <= CONTINUOUS, signal
         else:  # discrete and held outputs, and recorded inputs
             assert np.array_equal(ours, theirs), signal
