@@ -324,6 +324,12 @@ ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, cha
         d->ctrl[w->actuator[leg][RETRACT]] = extensor;
         d->ctrl[w->actuator[leg][DEPRESS]] = extensor;
     }
+    /* MuJoCo's own checks (a number not finite or beyond mjMAXVAL in qpos, qvel, qacc or ctrl):
+     * it would reset the body to its start and go on; the FMU refuses the step instead */
+    static const int BAD[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_BADCTRL};
+    static const char *const BAD_NAMES[] = {"position", "velocity", "acceleration", "control"};
+    int bad_before[4];
+    for (int i = 0; i < 4; i++) bad_before[i] = d->warning[BAD[i]].number;
     double energy = s->model.energy;
     for (long long k = 0; k < n; k++) {
         mj_step(m, d);
@@ -331,6 +337,12 @@ ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, cha
         for (int i = 0; i < m->nu; i++) power += fabs(d->actuator_force[i] * d->actuator_velocity[i]);
         energy += dt * power;
     }
+    for (int i = 0; i < 4; i++)
+        if (d->warning[BAD[i]].number != bad_before[i]) {
+            snprintf(msg, MODEL_MESSAGE_MAX, "MuJoCo found a bad %s (not finite or beyond %g) in the step from t = %s s",
+                     BAD_NAMES[i], mjMAXVAL, numfmt_repr(at, t));
+            return MODEL_DISCARD;
+        }
     mj_fwdPosition(m, d);
     ModelState next = *s;
     mj_getState(m, d, next.model.physics, MJ_STATE_SIG);
@@ -359,9 +371,9 @@ bool model_state_check(const ModelState *s, ModelWorkspace *w, char msg[MODEL_ME
     char text[NUMFMT_SIZE], other[NUMFMT_SIZE];
     (void)w;
     for (int i = 0; i < MJ_STATE_SIZE; i++)
-        if (!isfinite(s->model.physics[i])) {
-            snprintf(msg, MODEL_MESSAGE_MAX, "physics[%d] = %s: MuJoCo's state must be finite", i,
-                     numfmt_repr(text, s->model.physics[i]));
+        if (!(fabs(s->model.physics[i]) <= mjMAXVAL)) {
+            snprintf(msg, MODEL_MESSAGE_MAX, "physics[%d] = %s: MuJoCo's state must be finite, within %g", i,
+                     numfmt_repr(text, s->model.physics[i]), mjMAXVAL);
             return false;
         }
     for (int vr = 0; vr < N_VARIABLES; vr++)

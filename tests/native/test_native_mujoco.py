@@ -204,8 +204,10 @@ def test_a_corrupt_or_foreign_state_is_refused_and_nothing_changes(api, native, 
     assert first > 0 and second > first  # the output, then MuJoCo's qpos in the physics state
     before = a.outputs()
     nan = struct.pack("<d", math.nan)
+    huge = struct.pack("<d", 1.0000000001e10)  # just beyond MuJoCo's mjMAXVAL
     cases = [(data[:first] + nan + data[first + 8:], "angle_L1 = nan: must be finite"),
-             (data[:second] + nan + data[second + 8:], ": MuJoCo's state must be finite"),
+             (data[:second] + nan + data[second + 8:], "= nan: MuJoCo's state must be finite, within 1e+10"),
+             (data[:second] + huge + data[second + 8:], "= 10000000001.0: MuJoCo's state must be finite, within 1e+10"),
              (data[:-8], "bytes; a state of this MujocoHexapod build has"),
              (data + b"\0" * 8, "bytes; a state of this MujocoHexapod build has")]
     legs = Api(native["LegDynamics", version], tmp_path / "legs", "legs")
@@ -218,6 +220,30 @@ def test_a_corrupt_or_foreign_state_is_refused_and_nothing_changes(api, native, 
         assert len(a.messages) == 1 and message in a.messages[0][1], a.messages
     assert a.outputs() == before
     a.deserialize(data)  # the untouched bytes are accepted
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, version):
+    """A restored hip angle of 1e5 rad (within mjMAXVAL, so the state is taken): the joint limit
+    then asks an acceleration beyond mjMAXVAL, at which MuJoCo would reset the body to its start
+    and go on; the FMU refuses the step instead."""
+    a = api(version)
+    a.init()
+    a.set(flexor_L1=1.0)
+    for k in range(10):
+        a.step(k * H, H)
+    data = a.serialize(a.get_state())
+    packed = struct.pack("<d", a.get("angle_L1"))
+    at = data.find(packed, data.find(packed) + 8)
+    state = a.deserialize(data[:at] + struct.pack("<d", 1e5) + data[at + 8:])
+    a.set_state(state)
+    before = a.outputs()
+    a.messages.clear()
+    assert status_of(lambda: a.step(0.1, H)) == 2
+    assert a.messages == [(2, "MujocoHexapod 'body': MuJoCo found a bad acceleration (not finite or beyond 1e+10) "
+                              "in the step from t = 0.1 s; step from t = 0.1 s refused, state kept")], a.messages
+    assert a.outputs() == before
+    a.free_state(state)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -313,3 +339,32 @@ def test_valgrind_no_memory_error_and_nothing_lost_per_instance(mujoco_fmus, hos
     # libmujoco keeps what it allocates once per process (while it loads, at its first model);
     # an instance (mjModel, mjData, ours) leaves nothing
     assert lost(1) == lost(3)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_instances_interleaved_in_one_process_and_a_reset_one_run_as_alone(api, version):
+    """Each instance has its own MuJoCo workspace: two stepped in turn with other inputs each
+    give their own runs; after reset and a new initialisation an instance replays its first."""
+    a, b = api(version, "a"), api(version, "b")
+
+    def run(x, commands, steps=30):
+        x.init()
+        trace = []
+        for k in range(steps):
+            x.set(**commands(k * H))
+            x.step(k * H, H)
+            trace.append(x.outputs())
+        return trace
+
+    alone_a, alone_b = run(a, _tripod), run(b, lambda t: _tripod(t + 0.1))
+    a.slave.reset()
+    b.slave.reset()
+    a.init()
+    b.init()
+    together_a, together_b = [], []
+    for k in range(30):
+        for x, commands, trace in ((a, _tripod, together_a), (b, lambda t: _tripod(t + 0.1), together_b)):
+            x.set(**commands(k * H))
+            x.step(k * H, H)
+            trace.append(x.outputs())
+    assert together_a == alone_a and together_b == alone_b and alone_a != alone_b
