@@ -223,10 +223,12 @@ def test_a_corrupt_or_foreign_state_is_refused_and_nothing_changes(api, native, 
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, version):
+def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, version, tmp_path, monkeypatch):
     """A restored hip angle of 1e5 rad (within mjMAXVAL, so the state is taken): the joint limit
     then asks an acceleration beyond mjMAXVAL, at which MuJoCo would reset the body to its start
-    and go on; the FMU refuses the step instead."""
+    and go on; the FMU refuses the step instead. (MuJoCo's warning goes to stdout and to
+    MUJOCO_LOG.TXT in the working directory: here a temporary one.)"""
+    monkeypatch.chdir(tmp_path)
     a = api(version)
     a.init()
     a.set(flexor_L1=1.0)
@@ -243,6 +245,7 @@ def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, ve
     assert a.messages == [(2, "MujocoHexapod 'body': MuJoCo found a bad acceleration (not finite or beyond 1e+10) "
                               "in the step from t = 0.1 s; step from t = 0.1 s refused, state kept")], a.messages
     assert a.outputs() == before
+    assert "Nan, Inf or huge value in QACC" in (tmp_path / "MUJOCO_LOG.TXT").read_text()
     a.free_state(state)
 
 
