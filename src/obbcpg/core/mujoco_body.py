@@ -48,7 +48,19 @@ OUTPUTS = (tuple(f"contact_{leg}" for leg in LEGS) + tuple(f"angle_{leg}" for le
            + tuple(f"foot_{axis}_{leg}" for axis in "xyz" for leg in LEGS)
            + ("body_x", "body_y", "body_z", "body_position", "body_velocity", "roll", "pitch", "yaw", "stability_margin",
               "energy", "body_contact"))
-_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+#: The MuJoCo state an FMU state holds (get_state; the native flavour's C names it the same).
+STATE_SIGNATURE = "mjSTATE_INTEGRATION"
+_STATE = getattr(mujoco.mjtState, STATE_SIGNATURE)
+
+
+def state_size(mjcf: str | Path) -> int:
+    """How many numbers MuJoCo's STATE_SIGNATURE state of the MJCF's model has."""
+    return mujoco.mj_stateSize(mujoco.MjModel.from_xml_path(str(mjcf)), _STATE)
+
+
+def library_version() -> int:
+    """mj_version() of the MuJoCo library the bindings run (3.17.0: 3017000)."""
+    return mujoco.mj_version()
 
 
 @dataclass(frozen=True)

@@ -87,7 +87,9 @@ def config_header(declaration: FmuDeclaration, token: str, cpg_size: tuple[int, 
                   f"#error \"compile every file of {d.model_name} with -DCPG_MAX_NEURONS={neurons} "
                   f"-DCPG_MAX_EDGES={edges}\"", "#endif"]
     if state_size is not None:  # a physics FMU: its ModelInternal holds MuJoCo's state
-        lines += ["", f"#define MJ_STATE_SIG {MJ_STATE_SIG}",
+        from ...core.mujoco_body import STATE_SIGNATURE
+
+        lines += ["", f"#define MJ_STATE_SIG {STATE_SIGNATURE}",
                   f"#define MJ_STATE_SIZE {state_size} /* mj_stateSize(model, MJ_STATE_SIG) */"]
     lines += ["", "static const ModelVariable MODEL_VARIABLES[N_VARIABLES] = {"]
     lines += [f"    {{{c_string(v.name)}, {C_TYPES[v.type]}, {C_CAUSALITIES[v.causality]}, "
@@ -172,35 +174,26 @@ def _legs_data(declaration: FmuDeclaration) -> list[str]:
             + ", ".join(str(declaration.variable(n).vr) for n in leg_model.OUTPUTS) + "};"]
 
 
-#: MuJoCo's state signature an FMU state holds: mjSTATE_INTEGRATION (time, qpos, qvel, act,
-#: history, warmstart, ctrl, applied forces, mocap, user data, plugin state), what mj_step
-#: needs to continue bit for bit.
-MJ_STATE_SIG = "mjSTATE_INTEGRATION"
-
-
 def mujoco_state_size(declaration: FmuDeclaration, root: Path) -> int | None:
-    """Doubles of MuJoCo's MJ_STATE_SIG state of a physics FMU's MJCF; None for the others."""
+    """Numbers in the MuJoCo state (core.mujoco_body.STATE_SIGNATURE: time, qpos, qvel, act,
+    warm start, ctrl, ..., what mj_step needs to continue bit for bit) of a physics FMU's MJCF;
+    None for the others."""
     if declaration.kind != "mujoco":
         return None
-    import mujoco
+    from ...core import mujoco_body
 
-    model = mujoco.MjModel.from_xml_path(str(root / declaration.mjcf))
-    return mujoco.mj_stateSize(model, getattr(mujoco.mjtState, MJ_STATE_SIG))
+    return mujoco_body.state_size(root / declaration.mjcf)
 
 
 def _mujoco_data(declaration: FmuDeclaration, root: Path) -> list[str]:
-    import mujoco
+    from ...core import mujoco_body
 
-    path = root / declaration.mjcf
-    text = path.read_text(encoding="utf-8")
-    model = mujoco.MjModel.from_xml_path(str(path))
+    text = (root / declaration.mjcf).read_text(encoding="utf-8")
     return [f"/* The physics model: {declaration.mjcf}, compiled into the binary (loaded through a",
-            " * MuJoCo virtual file), and what the mujoco wheel the build links says of it. */",
+            " * MuJoCo virtual file), and the version of the MuJoCo library the build links. */",
             f"#define MJ_MJCF_FILE {c_string(declaration.mjcf)}",
             f"static const char MJ_MJCF[] = {c_string(text)};",
-            f"#define MJ_VERSION {mujoco.mj_version()} /* mj_version() of the linked library */",
-            f"#define MJ_NQ {model.nq}", f"#define MJ_NV {model.nv}", f"#define MJ_NU {model.nu}",
-            f"#define MJ_NA {model.na}"]
+            f"#define MJ_VERSION {mujoco_body.library_version()} /* its mj_version() */"]
 
 
 def data_header(declaration: FmuDeclaration, root: Path) -> str:
