@@ -2,8 +2,9 @@
 
 Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
 Booleans 0/1) and, unless --no-plots, <scenario>.png (gait diagram, body speed,
-reversibilities in force),
-and prints the gait, mean body speed and stability margin per segment between transitions;
+reversibilities in force; for a physical body also <scenario>_physics.png),
+and prints the gait, mean body speed and stability margin per segment between transitions
+(for a physical body also the physics table of analysis.physics);
 with --animate also <scenario>.gif (`obbcpg animate`). When an FMU fails mid-run, the rows
 up to the failure are written and the exit code is 1; a failed or interrupted run never
 replaces an earlier result: when <scenario>.csv exists, its rows go to
@@ -17,6 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..analysis.physics import format_physics, physics_reports
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
@@ -77,6 +79,9 @@ def _command(args: argparse.Namespace) -> int:
     if result.rows >= 2:
         reports = segment_reports(result)
         print(format_summary(result, reports))
+        physics = physics_reports(result, reports)
+        if physics:
+            print(format_physics(physics))
         if not args.no_plots:
             from ..plot.run import plot_result, plot_transitions
 
@@ -84,6 +89,10 @@ def _command(args: argparse.Namespace) -> int:
             close_up = plot_transitions(result, out / f"{stem}_transitions.png")
             if close_up is not None:
                 print(f"picture: {close_up}")
+            if physics:
+                from ..plot.physics import plot_physics
+
+                print(f"picture: {plot_physics(result, out / f'{stem}_physics.png', reports)}")
     print(f"results: {csv} ({result.rows} rows)")
     if args.animate and result.rows >= 2:
         from .animate import animate

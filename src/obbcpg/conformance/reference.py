@@ -176,7 +176,7 @@ def _mujoco_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclarat
     commands the master would pass (its physics options: the instance's parameters)."""
     options = PhysicsOptions(*(_parameter(inst, name) for name in
                                ("physics_step", "solver_iterations", "solver_tolerance", "friction")))
-    model = MujocoBody(REPO / declaration.mjcf, options, scenario.start)
+    model = MujocoBody(DATA / declaration.mjcf, options, scenario.start)
     out = [model.outputs()]
     for n, commands in enumerate(_leg_commands(scenario, inst, cpgs)):
         model.step(scenario.time(n), scenario.step, commands)
