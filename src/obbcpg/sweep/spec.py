@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..core.network import NetworkModel, load
-from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml
+from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml, with_targets
 from ..cosim.system import Scenario
 from ..fmi.catalog import network_of
 
@@ -31,7 +31,7 @@ _TOP_KEYS = {"description", "scenario", "network", "updates", "grid", "random", 
 _RANDOM_KEYS = {"runs", "seed", "draw"}
 _DISTRIBUTIONS = ("uniform", "integers", "choice")
 _PLOT_KEYS = {"kind", "x", "y", "panels", "by"}
-PLOT_KINDS = ("gait_map", "outcomes")
+PLOT_KINDS = ("gait_map", "outcomes", "physics_map")
 #: Digits of a drawn start potential: M_a = k / 10**6, so M_a + M_b is exactly 1.
 POTENTIAL_DIGITS = 6
 #: Bounds of a sweep, checked when it is read (before the run list is made): runs
@@ -267,7 +267,7 @@ def _read_plot(reader: _Reader, table: Any, axes: list[str]) -> dict[str, Any]:
     reader.check_keys(table, _PLOT_KEYS, "plot")
     if table.get("kind") not in PLOT_KINDS:
         raise reader.fail(f"plot.kind = {table.get('kind')!r}: must be one of {', '.join(PLOT_KINDS)}")
-    needed = ("x", "y") if table["kind"] == "gait_map" else ("by",)
+    needed = ("x", "y") if table["kind"] in ("gait_map", "physics_map") else ("by",)
     for key in needed + tuple(k for k in ("panels",) if k in table):
         if table.get(key) not in axes:
             raise reader.fail(f"plot.{key} = {table.get(key)!r}: must name a swept axis ({', '.join(axes)})")
@@ -275,7 +275,8 @@ def _read_plot(reader: _Reader, table: Any, axes: list[str]) -> dict[str, Any]:
 
 
 def run_scenario_for(scenario: Scenario, values: dict[str, Any], fmus: dict[str, Path] | None = None) -> Scenario:
-    """The base scenario with a run's start values set (and each instance's FMU at `fmus[instance]`, if given)."""
+    """The base scenario with a run's start values set (and each instance's FMU at `fmus[instance]`, if given);
+    the transition signal of each reversibility its schedule asks for follows the new start values."""
     instances = {}
     for name, inst in scenario.instances.items():
         given = {v.name: (v, x) for v, x in inst.parameters}
@@ -285,4 +286,4 @@ def run_scenario_for(scenario: Scenario, values: dict[str, Any], fmus: dict[str,
                 given[variable] = (inst.variables[variable], value)
         fmu = inst.fmu if fmus is None else fmus[name]
         instances[name] = replace(inst, parameters=tuple(given.values()), fmu=fmu)
-    return replace(scenario, instances=instances)
+    return with_targets(replace(scenario, instances=instances))
