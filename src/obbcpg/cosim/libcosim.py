@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .recorder import write_csv
-from .scenario import load_scenario
+from .scenario import FLAVOURS, load_scenario
 from .schedule import InputSchedule
 from .system import Scenario
 
@@ -110,10 +110,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("scenario", type=Path)
     parser.add_argument("out", type=Path, help="the CSV to write (time, then instance.variable columns)")
     parser.add_argument("--ssp", type=Path, help="run this exported package instead of building from the scenario")
+    parser.add_argument("--fmus", choices=FLAVOURS, help="the flavour of the scenario's FMUs (default: its fmus)")
     parser.add_argument("--seconds", action="store_true", help="print the wall time of the run (load, step, record)")
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario, fmus=args.fmus)
     except ValueError as error:
         print(f"libcosim: {error}", file=sys.stderr)
         return 2
@@ -129,12 +130,15 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def run_in_subprocess(scenario_file: Path, out: Path, ssp: Path | None = None, timeout: float = 600) -> Path:
-    """Run `python -m obbcpg.cosim.libcosim` in a fresh process; the CSV it writes, or
-    RuntimeError with its stderr."""
+def run_in_subprocess(scenario_file: Path, out: Path, ssp: Path | None = None, timeout: float = 600,
+                      fmus: str | None = None) -> Path:
+    """Run `python -m obbcpg.cosim.libcosim` in a fresh process (`fmus`: the flavour of the
+    scenario's FMUs); the CSV it writes, or RuntimeError with its stderr."""
     command = [sys.executable, "-m", "obbcpg.cosim.libcosim", str(scenario_file), str(out)]
     if ssp is not None:
         command += ["--ssp", str(ssp)]
+    if fmus is not None:
+        command += ["--fmus", fmus]
     done = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
     if not out.is_file():
         raise RuntimeError(f"libcosim on {scenario_file}: exit {done.returncode}: {done.stderr.strip()[-2000:]}")

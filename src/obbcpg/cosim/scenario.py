@@ -206,7 +206,7 @@ def load_scenario(path: str | Path, fmus: str | None = None) -> Scenario:
     _warn_undriven(path, instances, connections, schedule)
     order = _stepping_order(instances, connections)
     return Scenario(path, path.stem, description, instances, connections, schedule, start, stop, step, steps,
-                    algorithm, initial_exchange, record, every, order)
+                    algorithm, initial_exchange, record, every, order, flavour)
 
 
 def _read_experiment(reader: _Reader, table: Any):

@@ -7,7 +7,9 @@ connections, the start values as an inline ParameterBinding, and the experiment'
 and stop time (DefaultExperiment; the step goes in an annotation, SSP 1.0 has no field).
 A scenario's input schedule becomes one more component, `schedule`: a SignalTable FMU
 (`fmi.signal_table`) built from the schedule, with an output `<instance>_<variable>`
-per scheduled input, connected to it. So every connection runs between two components,
+per scheduled input, connected to it, in the flavour of the scenario's FMUs: a package of
+native FMUs has a native SignalTable too (FMI 2 or 3 as they are), so it needs no Python
+in the importing tool. So every connection runs between two components,
 which fmpy's and libcosim's SSP readers both take (libcosim takes no system connectors).
 
 `simulate_exported` runs the package with `fmpy.ssp.simulation.simulate_ssp`, which
@@ -119,12 +121,21 @@ def ssd_text(scenario: Scenario, sources: dict[str, str]) -> str:
     return ET.tostring(ssd_element(scenario, sources), encoding="unicode", xml_declaration=True) + "\n"
 
 
+def table_flavour(scenario: Scenario) -> str:
+    """The flavour of the schedule's SignalTable (signal_table.FLAVOURS): the scenario's FMUs'."""
+    if scenario.flavour == "python":
+        return "python"
+    return "native-fmi3" if scenario.flavour == "native-fmi3" else "native-fmi2"
+
+
 def build_schedule_fmu(scenario: Scenario, dest: Path) -> Path:
-    """The scenario's input schedule as a SignalTable FMU at `dest`: output
-    `<instance>_<variable>` holds each value from the communication point it is set at."""
+    """The scenario's input schedule as a SignalTable FMU at `dest`, in the flavour of its
+    FMUs: output `<instance>_<variable>` holds each value from the communication point it is set at."""
     schedule = InputSchedule(scenario)
-    return build_signal_table([(table_output(v), v.type) for v in schedule.variables],
-                              [t for t, _, _ in schedule.rows], [list(row) for _, _, row in schedule.rows], dest)
+    signals = [(table_output(v), v.type, f"{v.path} as the schedule of {scenario.name} sets it")
+               for v in schedule.variables]
+    return build_signal_table(signals, [t for t, _, _ in schedule.rows], [list(row) for _, _, row in schedule.rows],
+                              dest, table_flavour(scenario))
 
 
 def export_ssp(scenario: Scenario, path: str | Path) -> Path:

@@ -91,6 +91,7 @@ class Scenario:
     record: tuple[Variable, ...]
     record_every: int  #: record every this many communication steps
     order: tuple[str, ...]  #: instances in connection-graph order (Gauss-Seidel stepping order)
+    flavour: str = "python"  #: which flavour of the FMUs it runs (scenario.FLAVOURS)
 
     def time(self, point: int) -> float:
         """Time (s) of communication point `point`: start + point * step."""

@@ -23,6 +23,15 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     [[variables]]
     each = "leg_parameter"             # one Real parameter per entry of leg_parameters
 
+A signal table (`kind = "signal_table"`, e.g. a scenario's input schedule in an SSP
+package) declares outputs only, of type Real, Integer or Boolean, and their values over
+time in a `[table]`: `time` (s, non-decreasing, finite) and one column per output, each
+with one entry per time (at most MAX_TABLE_ROWS):
+
+    [table]
+    time = [0.0, 20.0, 40.0]
+    cpg_s_flexor = [false, true, true]
+
 In names, descriptions and String starts, {leg} expands to each leg of the network (in
 its file's order), {network} to the network file, {presets} to its presets and
 {first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
@@ -32,6 +41,7 @@ outputs discrete unless `check = "continuous"`.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from functools import lru_cache
 from dataclasses import dataclass
@@ -60,7 +70,12 @@ TYPES = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
 CAUSALITIES = ("parameter", "input", "output")
 CHECKS = ("discrete", "held", "continuous")
 #: The models an FMU can hold: one OBB, a network CPG of a network file, the leg model.
-KINDS = ("obb", "network_cpg", "legs")
+KINDS = ("obb", "network_cpg", "legs", "signal_table")
+#: Most rows a signal table may have (its times and values are compiled into the native FMU).
+MAX_TABLE_ROWS = 100_000
+#: The types a signal table's outputs may have; the range of an FMI Integer.
+TABLE_TYPES = ("Real", "Integer", "Boolean")
+INT32 = (-2**31, 2**31 - 1)
 _KEYS = {"name", "causality", "type", "start", "unit", "check", "description", "each"}
 
 
@@ -91,6 +106,7 @@ class FmuDeclaration:
     network: str | None  #: repository-relative network file of a CPG
     leg_parameters: str | None
     variables: tuple[Variable, ...]
+    table: "SignalTableData | None" = None  #: kind signal_table: its times and values
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:
@@ -107,6 +123,82 @@ class FmuDeclaration:
     def units(self) -> tuple[str, ...]:
         """The units its Reals use, sorted."""
         return tuple(sorted({v.unit for v in self.variables if v.unit}))
+
+
+@dataclass(frozen=True)
+class SignalTableData:
+    """A signal table's rows: `rows[i]` (one value per variable, declaration order) holds
+    from `times[i]` (s) until the next time."""
+
+    times: tuple[float, ...]
+    rows: tuple[tuple[Any, ...], ...]
+
+    def row_at(self, t: float, step: float = 0.0) -> int:
+        """The row in force at t (s): the last listed at a time <= t, within a relative 1e-9
+        of max(|t|, step); the first row before the first time."""
+        reach = t + 1e-9 * max(abs(t), step)
+        low, high = 0, len(self.times)  # bisect: the first row listed after `reach`
+        while low < high:
+            middle = (low + high) // 2
+            if self.times[middle] <= reach:
+                low = middle + 1
+            else:
+                high = middle
+        return max(low - 1, 0)
+
+
+def _table_value(value: Any, kind: str, where: str) -> Any:
+    """One entry of a table column, checked against its output's type."""
+    if kind == "Boolean":
+        if type(value) is not bool:
+            raise _fail(where, f"{value!r} is not a Boolean (true or false)")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _fail(where, f"{value!r} is not a number")
+    if kind == "Integer":
+        if type(value) is not int or not INT32[0] <= value <= INT32[1]:
+            raise _fail(where, f"{value!r} is not an Integer in {INT32[0]}..{INT32[1]}")
+        return value
+    if not math.isfinite(value):
+        raise _fail(where, f"{value!r} is not a finite Real")
+    return float(value)
+
+
+def _signal_table(table: Any, variables: tuple[Variable, ...], where: str) -> SignalTableData:
+    """The [table] of a signal table, every entry checked (ValueError naming it)."""
+    at = f"{where} table"
+    if not isinstance(table, dict):
+        raise _fail(where, "a signal table needs a [table] with time and one column per output")
+    if not variables:
+        raise _fail(where, "a signal table needs at least one output")
+    for v in variables:
+        if v.causality != "output" or v.type not in TABLE_TYPES:
+            raise _fail(f"{where} {v.name}", f"a signal table has outputs of type {', '.join(TABLE_TYPES)} only "
+                        f"(not a {v.causality} {v.type})")
+        if v.name == "time":
+            raise _fail(f"{where} {v.name}", "'time' is the table's time column (and FMI 3's independent variable)")
+    names = ["time"] + [v.name for v in variables]
+    unknown = [key for key in table if key not in names]
+    if unknown:
+        raise _fail(at, f"column {unknown[0]!r} is no output of the table")
+    missing = [name for name in names if name not in table]
+    if missing:
+        raise _fail(at, f"no column {missing[0]!r}")
+    times = table["time"]
+    if not isinstance(times, list) or not 1 <= len(times) <= MAX_TABLE_ROWS:
+        raise _fail(f"{at}.time", f"needs a list of 1 to {MAX_TABLE_ROWS} times")
+    columns = []
+    for v in variables:
+        column = table[v.name]
+        if not isinstance(column, list) or len(column) != len(times):
+            length = len(column) if isinstance(column, list) else type(column).__name__
+            raise _fail(f"{at}.{v.name}", f"has {length} entries; time has {len(times)}")
+        columns.append([_table_value(x, v.type, f"{at}.{v.name}[{i}]") for i, x in enumerate(column)])
+    checked = [_table_value(t, "Real", f"{at}.time[{i}]") for i, t in enumerate(times)]
+    for i in range(1, len(checked)):
+        if checked[i] < checked[i - 1]:
+            raise _fail(f"{at}.time[{i}]", f"{checked[i]!r} s is before the time before it ({checked[i - 1]!r} s)")
+    return SignalTableData(tuple(checked), tuple(zip(*columns)) if columns else tuple(() for _ in checked))
 
 
 @lru_cache(maxsize=None)
@@ -240,9 +332,14 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate:
         raise _fail(where, f"variable {duplicate!r} is declared twice")
+    table = None
+    if kind == "signal_table":
+        table = _signal_table(data.get("table"), variables, where)
+    elif "table" in data:
+        raise _fail(where, f"table: only a signal table (kind = 'signal_table') has one, not kind = {kind!r}")
     carried = tuple(data.get("data", ()))
     for needed in (network, leg_parameters):
         if needed and needed not in carried:
             raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
     return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
-                          data=carried, network=network, leg_parameters=leg_parameters, variables=variables)
+                          data=carried, network=network, leg_parameters=leg_parameters, variables=variables, table=table)

@@ -1,55 +1,107 @@
-"""Building SignalTable.fmu (fmu_src/_signal_table/SignalTable.py): a table of values over
-time as an FMU's piecewise-constant outputs, e.g. a scenario's input schedule in an SSP.
+"""Building a SignalTable FMU for one table of values over time, e.g. a scenario's input
+schedule in an SSP package (cosim.ssp), in either flavour.
 
+The model is `fmu_src/SignalTable/` (SignalTable.py, model.c); its outputs and their table
+are the fmu.toml, which `table_folder` writes from the signals, times and rows into a copy
+of that folder (load_declaration then checks every entry). The copy is built like every
+other FMU: the native flavour by `native.build` (the table compiled in; the binary needs
+libc and libm only), the Python flavour by `fmi.build` with the fixes of every Python FMU.
 pythonfmu's builder copies its own package into the FMU from wherever `pythonfmu` was
 imported; in a process that has run a pythonfmu FMU, that is the FMU's extracted (and
-maybe removed) copy. So the build runs in a fresh process: `python -m obbcpg.fmi.signal_table`.
+maybe removed) copy. So the Python build runs in a fresh process: `python -m obbcpg.fmi.signal_table`.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 import tempfile
-import zipfile
 from pathlib import Path
 
 from ..paths import FMU_SRC
+from .declarations import MANIFEST, TABLE_TYPES, load_declaration
 
-SCRIPT = FMU_SRC / "_signal_table" / "SignalTable.py"
-TABLE = "signal_table.json"  #: the table, in the FMU's resources/
-TYPES = {"Real": float, "Integer": int, "Boolean": bool}
+MODEL = FMU_SRC / "SignalTable"
+#: The files of the model, copied beside each table's fmu.toml.
+SOURCES = ("SignalTable.py", "model.c", "model_internal.h")
+#: The flavours a table is built in: the Python one, the native one for FMI 2 or FMI 3.
+FLAVOURS = {"python": None, "native-fmi2": 2, "native-fmi3": 3}
 
 
-def build_signal_table(signals: list[tuple[str, str]], times: list[float], rows: list[list], dest: Path) -> Path:
-    """Build `dest` (a .fmu path): outputs `signals` ((name, FMI type) each) holding `rows[i]`
-    from `times[i]` (s, increasing) until the next time."""
-    for name, kind in signals:
-        if kind not in TYPES or not name.isidentifier():
+def _toml(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value) if isinstance(value, int) else json.dumps(value)
+
+
+def table_manifest(signals: list[tuple[str, str, str]], times: list[float], rows: list[list]) -> str:
+    """The fmu.toml of a SignalTable with outputs `signals` ((name, FMI type, description)
+    each) holding `rows[i]` from `times[i]` (s, non-decreasing) until the next time."""
+    for name, kind, _ in signals:
+        if kind not in TABLE_TYPES or not name.isidentifier():
             raise ValueError(f"signal table: output {name!r} of type {kind!r}: need an identifier and one of "
-                             f"{', '.join(TYPES)}")
-    if not times or any(b < a for a, b in zip(times, times[1:])) or any(len(r) != len(signals) for r in rows):
-        raise ValueError("signal table: need increasing times and one value per signal in each row")
-    table = {"signals": [{"name": n, "type": k} for n, k in signals], "times": [float(t) for t in times],
-             "values": [[TYPES[k](v) for v, (_, k) in zip(row, signals)] for row in rows]}
+                             f"{', '.join(TABLE_TYPES)}")
+    if any(len(row) != len(signals) for row in rows) or len(rows) != len(times):
+        raise ValueError(f"signal table: need one row per time ({len(times)}) and one value per signal "
+                         f"({len(signals)}) in each row")
+    lines = [f"# A SignalTable of {len(signals)} outputs and {len(times)} rows (written by obbcpg.fmi.signal_table).",
+             'model_name = "SignalTable"', 'kind = "signal_table"',
+             f"description = {json.dumps('a table of values over time, as piecewise-constant outputs')}",
+             "data = []", ""]
+    for k, (name, kind, description) in enumerate(signals):
+        lines += ["[[variables]]", f"name = {json.dumps(name)}", 'causality = "output"', f"type = {json.dumps(kind)}",
+                  f"start = {_toml(rows[0][k] if rows else 0)}",
+                  f"check = {json.dumps('held' if kind == 'Real' else 'discrete')}",
+                  f"description = {json.dumps(description)}", ""]
+    lines += ["[table]", f"time = [{', '.join(_toml(t) for t in times)}]"]
+    lines += [f"{json.dumps(name)} = [{', '.join(_toml(row[k]) for row in rows)}]"
+              for k, (name, _, _) in enumerate(signals)]
+    return "\n".join(lines) + "\n"
+
+
+def table_folder(signals: list[tuple[str, str, str]], times: list[float], rows: list[list], folder: Path) -> Path:
+    """`folder`/SignalTable: the model's sources and the table's fmu.toml, checked; its path."""
+    target = folder / "SignalTable"
+    target.mkdir(parents=True, exist_ok=True)
+    for name in SOURCES:
+        shutil.copy2(MODEL / name, target / name)
+    (target / MANIFEST).write_text(table_manifest(signals, times, rows))
+    load_declaration(target, data_root=target)  # every entry checked: ValueError naming one
+    return target
+
+
+def build_signal_table(signals: list[tuple[str, str, str]], times: list[float], rows: list[list], dest: Path,
+                       flavour: str = "python") -> Path:
+    """Build `dest` (a .fmu path) in `flavour` (FLAVOURS): outputs `signals` holding `rows[i]`
+    from `times[i]` (s) until the next time. The native flavour raises native.build.NoCompiler
+    without a C compiler."""
+    if flavour not in FLAVOURS:
+        raise ValueError(f"signal table: flavour {flavour!r}: one of {', '.join(FLAVOURS)}")
     dest.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="obbcpg_table_") as tmp:
-        (Path(tmp) / TABLE).write_text(json.dumps(table, indent=1) + "\n")
-        done = subprocess.run([sys.executable, "-m", __name__, str(Path(tmp) / TABLE), str(dest)],
+        folder = table_folder(signals, times, rows, Path(tmp))
+        if FLAVOURS[flavour] is not None:
+            from .native.build import build_one
+
+            built = build_one(folder, FLAVOURS[flavour], force=True, out_root=Path(tmp) / "native", root=folder)
+            shutil.move(built.path, dest)
+            return dest
+        done = subprocess.run([sys.executable, "-m", __name__, str(folder), str(Path(tmp) / "out")],
                               capture_output=True, text=True)
-    if done.returncode:
-        raise RuntimeError(f"building {dest} failed: {(done.stderr.strip().splitlines() or ['?'])[-1]}")
-    with zipfile.ZipFile(dest) as fmu:
-        if not any(name.startswith("binaries/") for name in fmu.namelist()):
-            raise RuntimeError(f"{dest}: pythonfmu built no binaries")
+        if done.returncode:
+            raise RuntimeError(f"building {dest} failed: {(done.stderr.strip().splitlines() or ['?'])[-1]}")
+        shutil.move(Path(tmp) / "out" / "SignalTable.fmu", dest)
     return dest
 
 
-def _build(table: Path, dest: Path) -> None:
-    from pythonfmu.builder import FmuBuilder
+def _build(folder: Path, out: Path) -> None:
+    from .build import build_fmu
 
-    FmuBuilder.build_FMU(SCRIPT, dest=dest, project_files=[table])
+    build_fmu(load_declaration(folder, data_root=folder), out, repo=folder, force=True)
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ For each FMU folder `fmu_src/<Name>/` with a `model.c`, `codegen` writes the gen
 headers and both modelDescription.xml files from the folder's `fmu.toml`; the system C
 compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`c/fmi2.c` or
 `c/fmi3.c`), the FMU's `model.c` and the core it needs (`c/cpg_core.c` or
-`c/legs_core.c` with `c/stability.c`) into one shared library, zipped as
+`c/legs_core.c` with `c/stability.c`; a signal table needs none) into one shared library, zipped as
 
     build/native/fmi2/<Name>.fmu   binaries/linux64/<Name>.so
     build/native/fmi3/<Name>.fmu   binaries/x86_64-linux/<Name>.so
@@ -83,7 +83,10 @@ class NativeBuild:
 
 
 def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
-    cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
+    if declaration.table is not None:
+        cores = ()  # a signal table: its model.c alone
+    else:
+        cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
     return [C_DIR / f"fmi{version}.c", declaration.folder / "model.c"] + [C_DIR / core for core in cores]
 
 

@@ -1,0 +1,58 @@
+/* SignalTable: outputs that play a table of values over time (the [table] of fmu.toml,
+ * compiled into model_data.h); the semantics of fmu_src/SignalTable/SignalTable.py. After
+ * the step ending at t, and after initialisation (t = start), each output holds the
+ * table's last value listed at a time <= t, within a relative 1e-9 of max(|t|, h).
+ * Knows nothing of FMI (model.h). */
+#include <math.h>
+#include <stdio.h>
+
+#include "model.h"
+#include "model_data.h"
+
+/* The row in force at t (s) after a step of h (s): binary search, O(log rows) per call. */
+static int32_t row_at(double t, double h) {
+    double reach = t + 1e-9 * fmax(fabs(t), h);
+    int32_t low = 0, high = TABLE_N_ROWS; /* the first row listed after reach */
+    while (low < high) {
+        int32_t middle = low + (high - low) / 2;
+        if (TABLE_TIMES[middle] <= reach) low = middle + 1; else high = middle;
+    }
+    return low > 0 ? low - 1 : 0;
+}
+
+static void publish(ModelState *s) {
+    const double *row = TABLE_VALUES[s->model.row];
+    for (int vr = 0; vr < N_VARIABLES; vr++) {
+        switch (MODEL_VARIABLES[vr].type) {
+        case MODEL_REAL: s->values.real[vr] = row[vr]; break;
+        case MODEL_INTEGER: s->values.integer[vr] = (int32_t)row[vr]; break;
+        case MODEL_BOOLEAN: s->values.boolean[vr] = row[vr] != 0.0; break;
+        default: break; /* a signal table has no String (the declaration refuses one) */
+        }
+    }
+}
+
+bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+    if (!isfinite(s->start_time)) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "start time = %g s: must be finite", s->start_time);
+        return false;
+    }
+    s->model.row = row_at(s->start_time, 0.0);
+    publish(s);
+    return true;
+}
+
+ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+    if (!isfinite(t) || !isfinite(h) || h < 0) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "step from t = %g s of h = %g s: both must be finite, h >= 0", t, h);
+        return MODEL_DISCARD;
+    }
+    if (s->model.row < 0 || s->model.row >= TABLE_N_ROWS) { /* only a restored state could hold one */
+        snprintf(msg, MODEL_MESSAGE_MAX, "row %d is not a row of this table (0..%d)", (int)s->model.row,
+                 TABLE_N_ROWS - 1);
+        return MODEL_ERROR;
+    }
+    s->model.row = row_at(t + h, h);
+    publish(s);
+    return MODEL_OK;
+}
