@@ -26,7 +26,7 @@ BUILT = WORK / "build"  #: the session's FMUs (native flavour: BUILT / "native" 
 SCENARIOS = WORK / "scenarios"  #: copies of scenarios/, whose ../build/ is BUILT
 shutil.copytree(COMMITTED_SCENARIOS, SCENARIOS)
 
-NATIVE_NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics")  #: the FMUs with a native model
+NATIVE_NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics", "SignalTable")  #: the FMUs with a native model
 HOST = Path(__file__).parent / "native" / "host.c"  #: our C importer, for the native FMUs
 
 __all__ = ["REPO", "BUILT", "SCENARIOS", "COMMITTED_SCENARIOS", "NATIVE_NAMES"]

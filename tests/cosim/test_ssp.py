@@ -1,19 +1,22 @@
 """SSP export: the .ssd is valid SSP 1.0 (fmpy's copy of the schema), made with an XML
-library, and the schedule reaches the FMUs through the SignalTable component."""
+library, and the schedule reaches the FMUs through the SignalTable component; a package of
+native FMUs holds no Python FMU and runs in fmpy's simulate_ssp and libcosim.
+(The SignalTable itself: tests/fmi/test_signal_table.py.)"""
 
+import io
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
 import fmpy
 import pytest
-from fmpy import simulate_fmu
 from lxml import etree
 
 from obbcpg.cosim.scenario import load_scenario
 from obbcpg.cli import main
 from obbcpg.cosim.master import run_scenario
 from obbcpg.cosim.ssp import SCHEDULE, export_ssp, simulate_exported
-from obbcpg.fmi.signal_table import build_signal_table
 
 from conftest import BUILT, SCENARIOS  # noqa: E402
 
@@ -63,21 +66,6 @@ def test_export_after_fmus_ran_in_this_process_runs_in_fmpy(fmus, tmp_path):
     assert list(out["obb.r_j_eff"][40:43]) == [12, 3, 3]
 
 
-def test_signal_table_outputs_each_value_from_its_time_on(tmp_path):
-    fmu = build_signal_table([("x", "Real"), ("n", "Integer"), ("b", "Boolean")], [0.0, 2.0, 3.0],
-                             [[0.5, 0, False], [1.5, -9, True], [2.5, 4, True]], tmp_path / "SignalTable.fmu")
-    out = simulate_fmu(str(fmu), stop_time=4.0, output_interval=1.0, output=["x", "n", "b"])
-    assert list(out["time"]) == [0.0, 1.0, 2.0, 3.0, 4.0]
-    assert list(out["x"]) == [0.5, 0.5, 1.5, 2.5, 2.5]
-    assert list(out["n"]) == [0, 0, -9, 4, 4]
-    assert list(out["b"]) == [False, False, True, True, True]
-
-
-def test_signal_table_refuses_a_name_that_is_no_identifier(tmp_path):
-    with pytest.raises(ValueError, match="output 'obb.dr_j' of type 'Integer'"):
-        build_signal_table([("obb.dr_j", "Integer")], [0.0], [[1]], tmp_path / "SignalTable.fmu")
-
-
 def simulate_ssp_csv(scenario, ssp: Path, out: Path) -> Path:
     """fmpy's simulate_ssp result as a user writes it (fmpy.util.write_csv): rows as fmpy labels them."""
     from fmpy.util import write_csv
@@ -87,12 +75,18 @@ def simulate_ssp_csv(scenario, ssp: Path, out: Path) -> Path:
     return out
 
 
-def test_fmpy_simulate_ssp_matches_the_jacobi_reference_without_initial_exchange(fmus, tmp_path, capsys):
+def short_transitions(folder: Path) -> Path:
+    """hexapod_transitions shortened to 3 s (changes at 1 s and 2 s), with its references, in `folder`."""
     text = (SCENARIOS / "hexapod_transitions.toml").read_text().replace("../build/", f"{BUILT}/")
     text = text.replace("stop = 60.0", "stop = 3.0").replace("time = 20.0", "time = 1.0").replace("time = 40.0", "time = 2.0")
-    path = tmp_path / "walk.toml"
+    path = folder / "walk.toml"
     path.write_text(text)
     assert main(["refs", "--update", str(path)]) == 0
+    return path
+
+
+def test_fmpy_simulate_ssp_matches_the_jacobi_reference_without_initial_exchange(fmus, tmp_path, capsys):
+    path = short_transitions(tmp_path)
     scenario = load_scenario(path)
     csv = simulate_ssp_csv(scenario, export_ssp(scenario, tmp_path / "walk.ssp"), tmp_path / "fmpy.csv")
     capsys.readouterr()
@@ -102,3 +96,98 @@ def test_fmpy_simulate_ssp_matches_the_jacobi_reference_without_initial_exchange
     assert main(["check", str(path), "--result", str(csv)]) == 2
     assert "covers t = 0..2.99 s; the reference spans 0..3 s; if each row labelled t holds the values after the " \
            "step from t (fmpy's simulate_ssp), give --rows-after-step" in capsys.readouterr().err
+
+
+# -- a package of native FMUs --------------------------------------------------------------
+def native_package(tmp_path: Path, fmus: str = "native") -> tuple[Path, Path]:
+    """(scenario file, .ssp) of hexapod_transitions exported with the native FMUs."""
+    path = SCENARIOS / "hexapod_transitions.toml"
+    assert main(["export-ssp", str(path), "--fmus", fmus, "--out", str(tmp_path / "native.ssp")]) == 0
+    return path, tmp_path / "native.ssp"
+
+
+def python_parts(ssp: Path) -> list[str]:
+    """What in the package's FMUs is pythonfmu's: its slave module list, a binary linking or naming Python."""
+    found = []
+    with zipfile.ZipFile(ssp) as package:
+        for entry in package.namelist():
+            if not entry.endswith(".fmu"):
+                continue
+            with zipfile.ZipFile(io.BytesIO(package.read(entry))) as fmu:
+                for name in fmu.namelist():
+                    if name.endswith("slavemodule.txt") or name.endswith(".py"):
+                        found.append(f"{entry}:{name}")
+                    elif name.startswith("binaries/") and (b"pythonfmu" in fmu.read(name).lower()
+                                                           or b"libpython" in fmu.read(name)):
+                        found.append(f"{entry}:{name}")
+    return found
+
+
+def test_a_native_package_holds_no_python_fmu(native_build, tmp_path, capsys):
+    _, ssp = native_package(tmp_path)
+    with zipfile.ZipFile(ssp) as package:
+        assert sorted(package.namelist()) == ["SystemStructure.ssd", "resources/HexapodCpg.fmu",
+                                              "resources/LegDynamics.fmu", "resources/SignalTable.fmu"]
+        table = zipfile.ZipFile(io.BytesIO(package.read("resources/SignalTable.fmu")))
+        assert sorted(table.namelist()) == ["binaries/linux64/SignalTable.so", "modelDescription.xml"]
+        assert b'generationTool="obbcpg native' in table.read("modelDescription.xml")
+    assert python_parts(ssp) == []
+    # the Python flavour's package has pythonfmu in every FMU: the check can fail
+    assert main(["export-ssp", str(SCENARIOS / "hexapod_transitions.toml"), "--out", str(tmp_path / "py.ssp")]) == 0
+    assert {part.partition(":")[0] for part in python_parts(tmp_path / "py.ssp")} == {
+        "resources/HexapodCpg.fmu", "resources/LegDynamics.fmu", "resources/SignalTable.fmu"}
+
+
+SSP_RUN = """
+import sys
+from fmpy.util import write_csv
+from obbcpg.cosim.scenario import load_scenario
+from obbcpg.cosim.ssp import simulate_exported
+scenario = load_scenario(sys.argv[1], fmus="native")
+write_csv(sys.argv[3], simulate_exported(scenario, sys.argv[2])[: scenario.steps])
+"""
+
+
+def test_fmpy_simulate_ssp_of_the_native_package_exits_cleanly_and_passes_check(native_build, tmp_path, capsys):
+    """Ten runs, each in its own process (an abort at exit shows only in the exit status), of
+    hexapod_transitions shortened to 3 s; bench/ssp_exit.py runs the whole one 100 times.
+    With the Python SignalTable 7 of 55 runs of the whole one aborted."""
+    path = short_transitions(tmp_path)
+    ssp = export_ssp(load_scenario(path, fmus="native"), tmp_path / "native.ssp")
+    codes = [subprocess.run([sys.executable, "-c", SSP_RUN, str(path), str(ssp), str(tmp_path / f"run{i}.csv")],
+                            capture_output=True, text=True).returncode for i in range(10)]
+    assert codes == [0] * 10
+    capsys.readouterr()
+    assert main(["check", str(path), "--fmus", "native", "--result", str(tmp_path / "run0.csv"),
+                 "--rows-after-step"]) == 0
+    assert capsys.readouterr().out.strip().endswith("matches the Jacobi reference without initial exchange")
+    assert len({(tmp_path / f"run{i}.csv").read_text() for i in range(10)}) == 1
+
+
+def test_libcosim_runs_the_native_package_and_passes_check(native_build, tmp_path, capsys):
+    from obbcpg.cosim.libcosim import run_in_subprocess
+
+    path, ssp = native_package(tmp_path)
+    csv = run_in_subprocess(path, tmp_path / "libcosim.csv", ssp, fmus="native")
+    capsys.readouterr()
+    assert main(["check", str(path), "--fmus", "native", "--result", str(csv)]) == 0
+    assert capsys.readouterr().out.strip().endswith("matches the Jacobi reference with initial exchange")
+
+
+def test_a_native_fmi3_package_has_an_fmi3_signal_table(native_build, tmp_path):
+    _, ssp = native_package(tmp_path, "native-fmi3")
+    with zipfile.ZipFile(ssp) as package:
+        table = zipfile.ZipFile(io.BytesIO(package.read("resources/SignalTable.fmu")))
+        assert sorted(table.namelist()) == ["binaries/x86_64-linux/SignalTable.so", "modelDescription.xml"]
+        assert b'fmiVersion="3.0"' in table.read("modelDescription.xml")
+
+
+def test_export_ssp_without_a_c_compiler_is_one_line_not_a_traceback(native_build, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("CC", "no-such-compiler")
+    code = main(["export-ssp", str(SCENARIOS / "hexapod_transitions.toml"), "--fmus", "native",
+                 "--out", str(tmp_path / "n.ssp")])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and len(err.splitlines()) == 1, err
+    assert err.endswith("the schedule's SignalTable.fmu: CC = 'no-such-compiler' is not on PATH: the native FMUs "
+                        "are not built")
+    assert not (tmp_path / "n.ssp").exists()

@@ -23,7 +23,7 @@ def build(dest, *extra, flavour="python"):
 
 
 def test_every_folder_with_a_manifest_is_an_fmu():
-    assert list(discover()) == ["HexapodCpg", "LegDynamics", "ObbCpg", "QuadrupedCpg"]
+    assert list(discover()) == ["HexapodCpg", "LegDynamics", "ObbCpg", "QuadrupedCpg", "SignalTable"]
     assert sorted(p.name for p in FMU_SRC.iterdir() if (p / "fmu.toml").is_file()) == list(discover())
 
 

@@ -22,16 +22,18 @@ from conftest import REPO
 HEXAPOD = load(REPO / "models" / "hexapod.toml")
 LEGS = HEXAPOD.legs
 CPG_FMUS = ["ObbCpg", "HexapodCpg", "QuadrupedCpg"]
+#: Checked by fmpy validate and fmutool here (LegDynamics in test_legdynamics_fmu.py).
+CHECKED = CPG_FMUS + ["SignalTable"]
 
 
-@pytest.mark.parametrize("name", CPG_FMUS)
+@pytest.mark.parametrize("name", CHECKED)
 def test_fmpy_validate_finds_no_problems(fmus, name):
     done = subprocess.run([os.path.join(os.path.dirname(sys.executable), "fmpy"), "validate", str(fmus[name])],
                           capture_output=True, text=True)
     assert done.returncode == 0 and "No problems found" in done.stdout, done.stdout + done.stderr
 
 
-@pytest.mark.parametrize("name", CPG_FMUS)
+@pytest.mark.parametrize("name", CHECKED)
 def test_fmu_manipulation_toolbox_check_is_clean(fmus, name):
     done = subprocess.run([os.path.join(os.path.dirname(sys.executable), "fmutool"), "-input", str(fmus[name]), "-check"],
                           capture_output=True, text=True)
@@ -40,7 +42,7 @@ def test_fmu_manipulation_toolbox_check_is_clean(fmus, name):
     assert "ERROR" not in text
 
 
-@pytest.mark.parametrize("name", CPG_FMUS)
+@pytest.mark.parametrize("name", CHECKED)
 def test_every_variable_has_a_description_and_reals_have_units(fmus, name):
     md = read_model_description(str(fmus[name]))
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate

@@ -55,13 +55,14 @@ def _host_args(c_host: Path, fmu: Path, where: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("mode", ["LD_PRELOAD", "CHOST_DLOPEN"])
-def test_a_plain_c_host_exits_cleanly_20_times_of_20(fmus, c_host, tmp_path, mode):
-    """20 runs per way of providing libpython, spread over the four FMUs (5 each)."""
-    commands = {name: _host_args(c_host, fmus[name], tmp_path / name) for name in PYTHON_FMUS}
+def test_a_plain_c_host_exits_cleanly_5_times_of_5_per_fmu(fmus, c_host, tmp_path, mode):
+    """25 runs per way of providing libpython, spread over the five FMUs (5 each)."""
+    names = PYTHON_FMUS + ["SignalTable"]
+    commands = {name: _host_args(c_host, fmus[name], tmp_path / name) for name in names}
     env = {mode: LIBPYTHON, "PYTHONPATH": NUMPY_SITE, "PYTHONMALLOC": "malloc"}
     codes = {name: [subprocess.run(commands[name], env=env, capture_output=True).returncode for _ in range(5)]
-             for name in PYTHON_FMUS}
-    assert codes == {name: [0] * 5 for name in PYTHON_FMUS}
+             for name in names}
+    assert codes == {name: [0] * 5 for name in names}
 
 
 @pytest.mark.parametrize("name", PYTHON_FMUS)

@@ -156,7 +156,7 @@ def test_valgrind_thousand_instantiate_free_cycles_every_fmu(native, host, versi
         lines += [f"fmu {name} {version} {fmu.library} {fmu.token}", f"cycles {name} 250"]
     done = run_host(host, "\n".join(lines) + "\n", valgrind=VALGRIND, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert done.stdout.count("cycles 250") == 4
+    assert done.stdout.count("cycles 250") == len(NAMES)
     assert _valgrind_summary(done.stderr) == (0, 0), done.stderr[-3000:]
 
 

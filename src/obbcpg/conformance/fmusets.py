@@ -6,7 +6,8 @@ coupled scenario by the independent path: the instance's start values and schedu
 inputs as there, and for the leg model the flexor/extensor commands it receives there
 (reference.leg_commands, the scenario's own master) as a schedule. Beside it,
 `obbcpg refs` writes `<Model>_in.csv` (bare variable names: the file a tool feeds to
-the FMU), `<Model>_ref.csv` and `<Model>_ref.opt`.
+the FMU), `<Model>_ref.csv` and `<Model>_ref.opt`. The SignalTable has no inputs: its
+set plays the table of its own fmu.toml over TABLE_EXPERIMENT.
 """
 
 from __future__ import annotations
@@ -19,14 +20,19 @@ from ..cosim.scenario import load_scenario
 from ..cosim.system import Scenario
 from .reference import leg_commands, write_references
 
-#: Case folder -> (the coupled scenario it comes from, the instance taken alone).
+#: Case folder -> (the coupled scenario it comes from, the instance taken alone); None: the
+#: FMU of that name alone, playing what its fmu.toml holds (the SignalTable's table).
 CASES = {
     "ObbCpg": ("paper_fig3", "obb"),
     "HexapodCpg": ("hexapod_transitions", "cpg"),
     "QuadrupedCpg": ("quadruped_walk_trot", "cpg"),
     "LegDynamics_wave": ("hexapod_wave", "legs"),
     "LegDynamics_transitions": ("hexapod_transitions", "legs"),
+    "SignalTable": (None, "table"),
 }
+#: The SignalTable set's start, stop and step (s): a step of 0.25 s puts the table's change at
+#: 1.3 s between two communication points, its others on one.
+TABLE_EXPERIMENT = (0.0, 4.0, 0.25)
 
 
 def _toml(value) -> str:
@@ -75,17 +81,32 @@ def set_text(source: Scenario, name: str, folder: Path) -> str:
     return "\n".join(lines)
 
 
+def table_set_text(model_name: str, name: str, folder: Path, build: Path) -> str:
+    """The scenario file of FMU `model_name` alone as instance `name`, over TABLE_EXPERIMENT,
+    its FMU in `build`, to be written into `folder`."""
+    fmu = Path(os.path.relpath(build / f"{model_name}.fmu", folder)).as_posix()
+    start, stop, step = TABLE_EXPERIMENT
+    return "\n".join([f"# {model_name} alone, playing its own table (written by `obbcpg refs --fmu-sets`).",
+                      f"description = {_toml(f'{model_name} alone: the table of fmu_src/{model_name}/fmu.toml')}",
+                      "", "[experiment]", f"start = {start!r}", f"stop = {stop!r}", f"step = {step!r}", "",
+                      f"[instances.{name}]", f"fmu = {_toml(fmu)}", "", "[record]", f'variables = ["{name}.*"]', ""])
+
+
 def write_fmu_sets(scenarios: Path, dest: Path | None = None) -> list[Path]:
     """Write every case of CASES from the scenarios in `scenarios` into `dest` (default
     `scenarios`/fmus), with its reference files; the paths written."""
     dest = dest or scenarios / "fmus"
     written = []
     for case, (source_name, name) in CASES.items():
-        source = load_scenario(scenarios / f"{source_name}.toml")
         folder = dest / case
         folder.mkdir(parents=True, exist_ok=True)
-        path = folder / f"{source.instances[name].model_name}.toml"
-        path.write_text(set_text(source, name, folder))
+        if source_name is None:
+            path = folder / f"{case}.toml"
+            path.write_text(table_set_text(case, name, folder, (scenarios.parent / "build").resolve()))
+        else:
+            source = load_scenario(scenarios / f"{source_name}.toml")
+            path = folder / f"{source.instances[name].model_name}.toml"
+            path.write_text(set_text(source, name, folder))
         written.append(path)
         written += write_references(load_scenario(path))
     return written

@@ -168,6 +168,20 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
     return out
 
 
+def _table_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration) -> list[dict[str, float]]:
+    """A signal table: at each communication point t_n the row last listed at or before t_n
+    (within a relative 1e-9 of max(|t_n|, step); at the start, of |t_0|), the first before
+    its first time."""
+    times = np.array(declaration.table.times)
+    out = []
+    for n in range(scenario.steps + 1):
+        t = scenario.time(n)
+        reach = t + 1e-9 * max(abs(t), scenario.step if n else 0.0)
+        row = declaration.table.rows[max(int(np.searchsorted(times, reach, side="right")) - 1, 0)]
+        out.append({v.name: float(value) for v, value in zip(declaration.variables, row)})
+    return out
+
+
 #: How the independent path computes each kind of model.
 _CPGS = {"obb": _obb_outputs, "network_cpg": _network_outputs}
 
@@ -208,8 +222,10 @@ def reference_table(scenario: Scenario) -> Table:
     """Every reference signal the scenario records, at every recorded point (start included)."""
     declarations = _declarations(scenario)
     cpgs = _cpg_outputs(scenario, declarations)
-    legs = {name: _legs_outputs(scenario, inst, declarations[name], cpgs)
-            for name, inst in scenario.instances.items() if declarations[name].kind == "legs"}
+    stepped = {name: _legs_outputs(scenario, inst, declarations[name], cpgs)  # outputs per point
+               for name, inst in scenario.instances.items() if declarations[name].kind == "legs"}
+    stepped.update({name: _table_outputs(scenario, inst, declarations[name])
+                 for name, inst in scenario.instances.items() if declarations[name].kind == "signal_table"})
     recorded = {v.path for v in scenario.record}
     points = np.arange(scenario.rows) * scenario.record_every
     names, columns = [], []
@@ -222,7 +238,7 @@ def reference_table(scenario: Scenario) -> Table:
                 K, values = cpgs[name]
                 columns.append(values[signal][K[points]])
             else:
-                columns.append(np.array([legs[name][n][signal] for n in points]))
+                columns.append(np.array([stepped[name][n][signal] for n in points]))
     if not names:
         raise ValueError(f"{scenario.path}: records none of the reference signals ({', '.join(sorted(recorded))})")
     time = np.array([scenario.time(int(n)) for n in points])
