@@ -64,7 +64,7 @@ def test_an_unknown_fmu_name_is_bad_input(tmp_path):
                           capture_output=True, text=True)
     assert done.returncode == 2
     assert done.stderr.strip() == ("obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, ObbCpg, "
-                                   "QuadrupedCpg")
+                                   "QuadrupedCpg, SignalTable")
 
 
 def test_both_flavours_are_built_and_an_unchanged_native_fmu_is_not_rebuilt(tmp_path):

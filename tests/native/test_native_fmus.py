@@ -80,7 +80,7 @@ def _single_plan(fmu, steps: int = 20, h: float = 0.05) -> str:
     lines = [f"fmu x {fmu.version} {fmu.library} {fmu.token}"]
     declaration = load_declaration(FMU_SRC / fmu.name)
     for v in declaration.variables:
-        if v.causality == "output":
+        if v.causality == "output" and v.type != "Boolean":  # the host records Reals and Integers
             lines.append(f"record x {'R' if v.type == 'Real' else 'I'} {v.vr}")
     if fmu.name == "LegDynamics":
         lines.append(f"set x R {fmu.vr['flexor_L1']} 1.0")
