@@ -29,12 +29,12 @@ def test_each_flavour_outputs_each_value_from_its_time_on(tmp_path, flavour):
 
 
 def test_a_value_listed_between_two_points_shows_after_the_step_that_reaches_it(tmp_path):
-    table = load_declaration(table_folder(SIGNALS, [0.0, 1.3, 1.3], ROWS, tmp_path), tmp_path).table
+    table = load_declaration(table_folder(SIGNALS, [0.0, 1.3, 1.3], ROWS, tmp_path)).table
     assert [table.row_at(t, 0.25) for t in (1.25, 1.3 - 1e-10, 1.5)] == [0, 2, 2]  # same time twice: the later row
 
 
 def _load(tmp_path, times, rows, signals=SIGNALS):
-    return load_declaration(table_folder(signals, times, rows, tmp_path), tmp_path)
+    return load_declaration(table_folder(signals, times, rows, tmp_path))
 
 
 GOOD = [0.5, 0, False]
@@ -46,13 +46,13 @@ GOOD = [0.5, 0, False]
     ([1.0, 0.5], GOOD, "table.time[1]: 0.5 s is before the time before it (1.0 s)"),
     ([0.0, 1.0], [0.5, 2**31, False], "table.n[1]: 2147483648 is not an Integer in -2147483648..2147483647"),
     ([0.0, 1.0], [0.5, -2**31 - 1, False], "table.n[1]: -2147483649 is not an Integer in -2147483648..2147483647"),
-    ([0.0, 1.0], [0.5, 1.5, False], "table.n[1]: 1.5 is not an Integer"),
+    ([0.0, 1.0], [0.5, 1.5, False], "table.n[1]: 1.5 is not an Integer in -2147483648..2147483647"),
     ([0.0, 1.0], [0.5, 0, 1], "table.b[1]: 1 is not a Boolean (true or false)"),
     ([0.0, 1.0], [True, 0, False], "table.x[1]: True is not a number"),
 ])
 def test_every_entry_of_the_table_is_checked(tmp_path, times, second, message):
-    with pytest.raises(ValueError, match=re.escape(message)):
-        _load(tmp_path, times, [GOOD, second])
+    with pytest.raises(ValueError, match="^" + re.escape(f"signal table: {message}") + "$"):
+        _load(tmp_path, times, [GOOD, second])  # named by the entry, not by a temporary file
 
 
 def test_both_sides_of_the_limits_are_kept(tmp_path):

@@ -134,8 +134,11 @@ def build_schedule_fmu(scenario: Scenario, dest: Path) -> Path:
     schedule = InputSchedule(scenario)
     signals = [(table_output(v), v.type, f"{v.path} as the schedule of {scenario.name} sets it")
                for v in schedule.variables]
-    return build_signal_table(signals, [t for t, _, _ in schedule.rows], [list(row) for _, _, row in schedule.rows],
-                              dest, table_flavour(scenario))
+    try:
+        return build_signal_table(signals, [t for t, _, _ in schedule.rows],
+                                  [list(row) for _, _, row in schedule.rows], dest, table_flavour(scenario))
+    except ValueError as error:
+        raise ValueError(f"{scenario.path}: schedule: {error}") from None
 
 
 def export_ssp(scenario: Scenario, path: str | Path) -> Path:

@@ -64,13 +64,18 @@ def table_manifest(signals: list[tuple[str, str, str]], times: list[float], rows
 
 
 def table_folder(signals: list[tuple[str, str, str]], times: list[float], rows: list[list], folder: Path) -> Path:
-    """`folder`/SignalTable: the model's sources and the table's fmu.toml, checked; its path."""
+    """`folder`/SignalTable: the model's sources and the table's fmu.toml, checked (ValueError
+    naming the entry, e.g. `signal table: table.n[1]: ...`); its path."""
     target = folder / "SignalTable"
     target.mkdir(parents=True, exist_ok=True)
     for name in SOURCES:
         shutil.copy2(MODEL / name, target / name)
-    (target / MANIFEST).write_text(table_manifest(signals, times, rows))
-    load_declaration(target, data_root=target)  # every entry checked: ValueError naming one
+    manifest = target / MANIFEST
+    manifest.write_text(table_manifest(signals, times, rows))
+    try:
+        load_declaration(target, data_root=target)  # every entry checked
+    except ValueError as error:  # named by its entry, not by the temporary file
+        raise ValueError(f"signal table: {str(error).removeprefix(str(manifest)).lstrip(': ')}") from None
     return target
 
 
