@@ -2,8 +2,9 @@
 
     python bench/ssp_exit.py [--runs 100] [--fmus native] [--ssp PACKAGE] [SCENARIO]
 
-exports SCENARIO (default scenarios/hexapod_transitions.toml, FMUs from build/) with the
-FMUs of `--fmus` (the schedule's SignalTable in the same flavour), or takes `--ssp`, and
+exports SCENARIO (default: the package's hexapod_transitions; its FMUs from the build
+folder in force, built there when missing) with the FMUs of `--fmus` (the schedule's
+SignalTable in the same flavour), or takes `--ssp`, and
 runs fmpy's `simulate_ssp` on it `--runs` times, each in a fresh process (an abort at exit
 shows only in the exit status: rc 134, `corrupted double-linked list`). Prints the exit
 statuses counted, the first lines of a failing run's stderr, and whether the first run's
@@ -19,11 +20,9 @@ import tempfile
 from collections import Counter
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "src"))
-
-from obbcpg.cosim.scenario import FLAVOURS, load_scenario  # noqa: E402
-from obbcpg.cosim.ssp import export_ssp  # noqa: E402
+from obbcpg.cosim.scenario import FLAVOURS, load_scenario
+from obbcpg.cosim.ssp import export_ssp
+from obbcpg.paths import SCENARIOS
 
 #: One run: fmpy's simulate_ssp with the scenario's start values, the result as fmpy.util writes it.
 RUN = """
@@ -40,7 +39,7 @@ if len(sys.argv) > 4:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("scenario", nargs="?", type=Path, default=REPO / "scenarios" / "hexapod_transitions.toml")
+    parser.add_argument("scenario", nargs="?", type=Path, default=SCENARIOS / "hexapod_transitions.toml")
     parser.add_argument("--runs", type=int, default=100)
     parser.add_argument("--fmus", choices=FLAVOURS, default="native")
     parser.add_argument("--ssp", type=Path, help="run this package instead of exporting the scenario")

@@ -18,7 +18,7 @@ from obbcpg.cli import main
 from obbcpg.cosim.master import run_scenario
 from obbcpg.cosim.ssp import SCHEDULE, export_ssp, simulate_exported
 
-from conftest import BUILT, SCENARIOS  # noqa: E402
+from conftest import SCENARIOS  # noqa: E402
 
 SCHEMA = Path(fmpy.__file__).parent / "ssp" / "schema" / "SystemStructureDescription.xsd"
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
@@ -77,7 +77,7 @@ def simulate_ssp_csv(scenario, ssp: Path, out: Path) -> Path:
 
 def short_transitions(folder: Path) -> Path:
     """hexapod_transitions shortened to 3 s (changes at 1 s and 2 s), with its references, in `folder`."""
-    text = (SCENARIOS / "hexapod_transitions.toml").read_text().replace("../build/", f"{BUILT}/")
+    text = (SCENARIOS / "hexapod_transitions.toml").read_text()
     text = text.replace("stop = 60.0", "stop = 3.0").replace("time = 20.0", "time = 1.0").replace("time = 40.0", "time = 2.0")
     path = folder / "walk.toml"
     path.write_text(text)

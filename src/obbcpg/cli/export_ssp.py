@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..cosim import ssp
 from ..cosim.scenario import FLAVOURS, load_scenario
-from . import command, file_argument
+from . import build_dir_option, command, file_argument
 
 
 def _command(args: argparse.Namespace) -> int:
@@ -24,9 +24,10 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "export-ssp", "write a scenario as an SSP 1.0 package (.ssp)", ssp.__doc__, _command)
+    p = command(subparsers, "export-ssp", ssp.__doc__, _command)
     file_argument(p, "scenario", "scenario file (.toml)")
     p.add_argument("--out", type=Path, help="the .ssp to write (default results/<scenario>/<scenario>.ssp)")
     p.add_argument("--fmus", choices=FLAVOURS, help="package the FMUs of this flavour (python, native, native-fmi2, "
                    "native-fmi3; default: the scenario's fmus, else python); the schedule's SignalTable is built "
                    "in the same flavour")
+    build_dir_option(p)

@@ -13,9 +13,9 @@ set plays the table of its own fmu.toml over TABLE_EXPERIMENT.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
+from ..cosim.fmu_ref import entry_text
 from ..cosim.scenario import load_scenario
 from ..cosim.system import Scenario
 from .reference import leg_commands, write_references
@@ -65,7 +65,7 @@ def set_text(source: Scenario, name: str, folder: Path) -> str:
             moved = {k: v for k, v in steps[n].items() if v != steps[n - 1][k]}
             if moved:
                 changes.setdefault(source.time(n), {}).update(moved)
-    fmu = Path(os.path.relpath(inst.fmu, folder)).as_posix()
+    fmu = entry_text(inst.fmu, inst.model_name, folder)
     lines = [f"# {inst.model_name} alone, from scenarios/{source.name}.toml (written by `obbcpg refs --fmu-sets`).",
              f"description = {_toml(f'{inst.model_name} alone: instance {name} of {source.name}')}", "",
              "[experiment]", f"start = {source.start!r}", f"stop = {source.stop!r}", f"step = {source.step!r}", "",
@@ -81,15 +81,13 @@ def set_text(source: Scenario, name: str, folder: Path) -> str:
     return "\n".join(lines)
 
 
-def table_set_text(model_name: str, name: str, folder: Path, build: Path) -> str:
-    """The scenario file of FMU `model_name` alone as instance `name`, over TABLE_EXPERIMENT,
-    its FMU in `build`, to be written into `folder`."""
-    fmu = Path(os.path.relpath(build / f"{model_name}.fmu", folder)).as_posix()
+def table_set_text(model_name: str, name: str) -> str:
+    """The scenario file of FMU `model_name` (named by model) alone as instance `name`, over TABLE_EXPERIMENT."""
     start, stop, step = TABLE_EXPERIMENT
     return "\n".join([f"# {model_name} alone, playing its own table (written by `obbcpg refs --fmu-sets`).",
                       f"description = {_toml(f'{model_name} alone: the table of fmu_src/{model_name}/fmu.toml')}",
                       "", "[experiment]", f"start = {start!r}", f"stop = {stop!r}", f"step = {step!r}", "",
-                      f"[instances.{name}]", f"fmu = {_toml(fmu)}", "", "[record]", f'variables = ["{name}.*"]', ""])
+                      f"[instances.{name}]", f"fmu = {_toml(model_name)}", "", "[record]", f'variables = ["{name}.*"]', ""])
 
 
 def write_fmu_sets(scenarios: Path, dest: Path | None = None) -> list[Path]:
@@ -102,7 +100,7 @@ def write_fmu_sets(scenarios: Path, dest: Path | None = None) -> list[Path]:
         folder.mkdir(parents=True, exist_ok=True)
         if source_name is None:
             path = folder / f"{case}.toml"
-            path.write_text(table_set_text(case, name, folder, (scenarios.parent / "build").resolve()))
+            path.write_text(table_set_text(case, name))
         else:
             source = load_scenario(scenarios / f"{source_name}.toml")
             path = folder / f"{source.instances[name].model_name}.toml"
