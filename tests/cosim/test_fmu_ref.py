@@ -21,7 +21,7 @@ step = 0.1
 fmu = "{fmu}"
 parameters = {{ dr_i = 0, dr_j = 0, s_i = false, s_j = false }}
 """
-MODELS = "HexapodCpg, LegDynamics, ObbCpg, QuadrupedCpg"
+MODELS = "HexapodCpg, LegDynamics, ObbCpg, QuadrupedCpg, SignalTable"
 
 
 def scenario(folder: Path, fmu: str, name: str = "one.toml") -> Path:
@@ -52,7 +52,8 @@ def test_an_unknown_model_name_lists_the_models(fmus, tmp_path):
 def test_a_wrong_file_in_a_folder_of_fmus_names_what_is_there(fmus, tmp_path):
     path = scenario(tmp_path, f"{BUILT}/ObbCgp.fmu")
     assert error(path) == (f"{path}: instances.obb.fmu = '{BUILT}/ObbCgp.fmu': no such file ({BUILT}/ObbCgp.fmu); "
-                           f"FMUs there: HexapodCpg.fmu, LegDynamics.fmu, ObbCpg.fmu, QuadrupedCpg.fmu")
+                           f"FMUs there: HexapodCpg.fmu, LegDynamics.fmu, ObbCpg.fmu, QuadrupedCpg.fmu, "
+                           f"SignalTable.fmu")
 
 
 def test_a_path_into_a_missing_folder_says_what_it_is_relative_to(fmus, tmp_path):

@@ -123,6 +123,18 @@ def python_parts(ssp: Path) -> list[str]:
     return found
 
 
+def assert_conformant(fmu: Path, version: int) -> None:
+    """fmpy validate and fmu-manipulation-toolbox's check find nothing."""
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(fmu)) == []
+    done = subprocess.run([str(Path(sys.executable).with_name("fmutool")), "-input", str(fmu), "-check"],
+                          capture_output=True, text=True, timeout=120)
+    text = done.stdout + done.stderr
+    assert done.returncode == 0 and f"No semantic error against the FMI-{version} standard" in text, text
+    assert "ERROR" not in text, text
+
+
 def test_a_native_package_holds_no_python_fmu(native_build, tmp_path, capsys):
     _, ssp = native_package(tmp_path)
     with zipfile.ZipFile(ssp) as package:
@@ -132,6 +144,9 @@ def test_a_native_package_holds_no_python_fmu(native_build, tmp_path, capsys):
         assert sorted(table.namelist()) == ["binaries/linux64/SignalTable.so", "modelDescription.xml"]
         assert b'generationTool="obbcpg native' in table.read("modelDescription.xml")
     assert python_parts(ssp) == []
+    # the table generated for this export passes fmpy validate and fmutool's check (FMI 3: test below)
+    (tmp_path / "SignalTable.fmu").write_bytes(zipfile.ZipFile(ssp).read("resources/SignalTable.fmu"))
+    assert_conformant(tmp_path / "SignalTable.fmu", 2)
     # the Python flavour's package has pythonfmu in every FMU: the check can fail
     assert main(["export-ssp", str(SCENARIOS / "hexapod_transitions.toml"), "--out", str(tmp_path / "py.ssp")]) == 0
     assert {part.partition(":")[0] for part in python_parts(tmp_path / "py.ssp")} == {
@@ -180,6 +195,8 @@ def test_a_native_fmi3_package_has_an_fmi3_signal_table(native_build, tmp_path):
         table = zipfile.ZipFile(io.BytesIO(package.read("resources/SignalTable.fmu")))
         assert sorted(table.namelist()) == ["binaries/x86_64-linux/SignalTable.so", "modelDescription.xml"]
         assert b'fmiVersion="3.0"' in table.read("modelDescription.xml")
+        (tmp_path / "SignalTable.fmu").write_bytes(package.read("resources/SignalTable.fmu"))
+    assert_conformant(tmp_path / "SignalTable.fmu", 3)
 
 
 def test_export_ssp_without_a_c_compiler_is_one_line_not_a_traceback(native_build, tmp_path, capsys, monkeypatch):
