@@ -208,3 +208,17 @@ def test_export_ssp_without_a_c_compiler_is_one_line_not_a_traceback(native_buil
     assert err.endswith("the schedule's SignalTable.fmu: CC = 'no-such-compiler' is not on PATH: the native FMUs "
                         "are not built")
     assert not (tmp_path / "n.ssp").exists()
+
+
+def test_a_scenario_with_a_signal_table_of_its_own_keeps_both(native_build, tmp_path):
+    path = tmp_path / "tables.toml"
+    path.write_text('[experiment]\nstart = 0.0\nstop = 2.0\nstep = 0.25\n\n[instances.table]\nfmu = "SignalTable"\n\n'
+                    '[instances.obb]\nfmu = "ObbCpg"\n\n[[schedule]]\ntime = 0.5\nset = { obb.s_i = true }\n\n'
+                    '[record]\nvariables = ["table.*", "obb.*"]\n')
+    ssp = export_ssp(load_scenario(path, fmus="native"), tmp_path / "tables.ssp")
+    with zipfile.ZipFile(ssp) as package:
+        assert sorted(package.namelist()) == ["SystemStructure.ssd", "resources/ObbCpg.fmu", "resources/SignalTable.fmu",
+                                              "resources/schedule_SignalTable.fmu"]
+    sources = {c.get("name"): c.get("source") for c in ssd_of(ssp).iter(f"{SSD}Component")}
+    assert sources == {"table": "resources/SignalTable.fmu", "obb": "resources/ObbCpg.fmu",
+                       SCHEDULE: "resources/schedule_SignalTable.fmu"}

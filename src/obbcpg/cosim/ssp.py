@@ -157,7 +157,10 @@ def export_ssp(scenario: Scenario, path: str | Path) -> Path:
     with tempfile.TemporaryDirectory(prefix="obbcpg_ssp_") as tmp:
         if InputSchedule(scenario):
             table = build_schedule_fmu(scenario, Path(tmp) / "SignalTable.fmu")
-            files[table] = sources[SCHEDULE] = "resources/SignalTable.fmu"
+            entry = "resources/SignalTable.fmu"
+            if entry in files.values():  # an instance of the catalog's SignalTable is in the scenario too
+                entry = f"resources/{SCHEDULE}_SignalTable.fmu"
+            files[table] = sources[SCHEDULE] = entry
         text = ssd_text(scenario, sources)
         with replace_atomically(path, "wb") as out, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zf:
             zf.writestr("SystemStructure.ssd", text)
