@@ -56,3 +56,25 @@ ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE
     publish(s);
     return MODEL_OK;
 }
+
+/* No output echoes a parameter: after a refused initialisation the outputs keep their starts. */
+void model_show_requested(ModelState *s) { (void)s; }
+
+/* A restored state: its row one of the table's, and the row in force at the instance's time
+ * (between the row at t exactly and the one a step of h = t - start reaches, the widest
+ * tolerance a step to t can have). */
+bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+    int32_t row = s->model.row;
+    if (row < 0 || row >= TABLE_N_ROWS) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "row %d is not a row of this table (0..%d)", (int)row, TABLE_N_ROWS - 1);
+        return false;
+    }
+    if (!isfinite(s->time) || row < row_at(s->time, 0.0) || row > row_at(s->time, fabs(s->time - s->start_time))) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "row %d is not the row in force at t = %g s", (int)row, s->time);
+        return false;
+    }
+    return true;
+}
+
+/* The outputs of the row shown. */
+void model_publish(ModelState *s) { publish(s); }
