@@ -78,12 +78,14 @@ def test_a_thousand_cycles_then_a_scenario_in_one_process_exit_cleanly_and_keep_
     assert list(tmp_path.iterdir()) == []  # fmpy's unpacked copies are gone
 
 
-def test_valgrind_finds_no_invalid_access_but_the_dynamic_loaders(fmus, c_host, tmp_path):
-    """One run of ObbCpg in the C host. The only invalid reads left are ld.so's strncmp in
-    is_dst (word-wise reads past a string end, a known false positive); before the fix,
-    pythonfmu's finalizePythonInterpreter read a freed block at exit."""
+@pytest.mark.parametrize("name", ["ObbCpg", "SignalTable"])
+def test_valgrind_finds_no_invalid_access_but_the_dynamic_loaders(fmus, c_host, tmp_path, name):
+    """One run in the C host. The only invalid reads left are ld.so's strncmp in is_dst
+    (word-wise reads past a string end, a known false positive); before the fix, pythonfmu's
+    finalizePythonInterpreter read a freed block at exit (in SignalTable.so too, when the
+    SSP packages carried a plain pythonfmu SignalTable)."""
     env = {"LD_PRELOAD": LIBPYTHON, "PYTHONPATH": NUMPY_SITE, "PYTHONMALLOC": "malloc"}
-    done = subprocess.run(["valgrind", "--num-callers=8", *_host_args(c_host, fmus["ObbCpg"], tmp_path)],
+    done = subprocess.run(["valgrind", "--num-callers=8", *_host_args(c_host, fmus[name], tmp_path)],
                           env=env, capture_output=True, text=True)
     invalid = [block for block in re.split(r"\n==\d+== *\n", done.stderr)  # valgrind's blank lines
                if "Invalid" in block and "is_dst (dl-load.c" not in block]
