@@ -32,7 +32,8 @@ static void publish(ModelState *s) {
     }
 }
 
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
+    (void)w; /* no workspace: the table is constant data */
     if (!isfinite(s->start_time)) {
         snprintf(msg, MODEL_MESSAGE_MAX, "start time = %g s: must be finite", s->start_time);
         return false;
@@ -42,7 +43,8 @@ bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     return true;
 }
 
-ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+    (void)w;
     if (!isfinite(t) || !isfinite(h) || h < 0) {
         snprintf(msg, MODEL_MESSAGE_MAX, "step from t = %g s of h = %g s: both must be finite, h >= 0", t, h);
         return MODEL_DISCARD;
