@@ -194,7 +194,7 @@ class Fmi3Adapter(_Adapter):
         if kind == "Boolean":
             call = self.function(name)
             call = _boolean_get(call) if direction == "get" else _boolean_set(call)
-            call.__name__ = name
+            call.__name__, call.raw = name, self.raw(name)  # raw: the binary's function, for the kernel
             return call, (self.component, vr, count, buffer, count)
         size = ctypes.c_size_t(count)
         return self.raw(name), (self.instance(), vr, size, buffer, size)

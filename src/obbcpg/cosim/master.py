@@ -34,6 +34,7 @@ from typing import Callable
 
 import numpy as np
 
+from . import kernel as _kernel
 from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter, Fmi3Adapter, check_extracted
 from .recorder import Result
 from .system import Scenario, Variable
@@ -41,8 +42,9 @@ from .system import Scenario, Variable
 #: FMI 2.0 (and 3.0, which has no pending) status codes, by value.
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 
-#: Communication steps between two looks at a pending Ctrl-C.
+#: Communication steps between two looks at a pending Ctrl-C: Python loop, C kernel.
 INTERRUPT_CHECK_STEPS = 50
+KERNEL_CHECK_STEPS = 500
 
 #: Characters a file URI carries as they are. pythonfmu 0.7.0 decodes only %20 of the
 #: resource URI, so an FMU extracted under any other character cannot find its script
@@ -125,16 +127,20 @@ class _Slave:
         self.sets: list[tuple] = []
         self.gets: list[tuple] = []  #: (get function, its arguments (into a store view), name)
         self.state = "instantiated"
+        self.native = True  #: no PythonFMU (the C kernel may step it)
 
 
 class Master:
     """Loads the FMUs of a scenario into a temporary folder, runs it, always cleans up.
 
     Use as a context manager; `run()` returns the Result (or raises CoSimulationError).
+    `kernel`: step in C (cosim.kernel) when every FMU is native and a C compiler is there
+    (None, the default), never (False), or always (True: ValueError when it cannot).
     """
 
     def __init__(self, scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
-                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None):
+                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None,
+                 kernel: bool | None = None):
         self.scenario = scenario
         self.algorithm = scenario.algorithm if algorithm is None else algorithm
         if self.algorithm not in ("gauss-seidel", "jacobi"):
@@ -142,6 +148,8 @@ class Master:
         self.initial_exchange = scenario.initial_exchange if initial_exchange is None else initial_exchange
         self.log = log
         self.progress = progress
+        self.kernel = kernel
+        self.stepper: _kernel.Stepper | None = None  #: the C kernel's plan, when it steps this run
         self.messages: list[tuple[str, str, str]] = []
         self.tmp: Path | None = None
         self.slaves: dict[str, _Slave] = {}
@@ -195,6 +203,7 @@ class Master:
             fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._sink) if inst.fmi_version == 3 \
                 else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
             slave = _Slave(name, fmu)
+            slave.native = not (folder / "resources" / "slavemodule.txt").is_file()
             self.slaves[name] = slave
             self._call(slave, "instantiate", lambda: fmu.instantiate(self.callbacks))
             slave.component, slave.state = fmu.component, "instantiated"
@@ -320,7 +329,9 @@ class Master:
         self._raw = [(store, np.zeros((s.rows, len(store))), slots, columns) for store, slots, columns in self.columns]
         every = s.record_every
         changes = dict(self.changes)
-        checks = range(INTERRUPT_CHECK_STEPS, s.steps, INTERRUPT_CHECK_STEPS)
+        self.stepper = self._stepper()
+        check = INTERRUPT_CHECK_STEPS if self.stepper is None else KERNEL_CHECK_STEPS
+        checks = range(check, s.steps, check)
         boundaries = sorted(set(changes) | set(self._progress_points()) | set(checks) | {s.steps})
         n = 0
         previous = self._defer_interrupts()
@@ -331,13 +342,13 @@ class Master:
             self._record(0)
             if self.algorithm == "jacobi" and not self.initial_exchange:
                 # No exchange at the start: the first step runs on the inputs' start values.
-                self._steps(0, 1, [([], phase[1]) for phase in self.phases])
+                self._stretch(0, 1, True)
                 n = 1
             for end in boundaries:
                 if self.interrupted:
                     raise KeyboardInterrupt
                 if end > n:
-                    self._steps(n, end, self.phases)
+                    self._stretch(n, end, False)
                     n = end
                 if end in changes:
                     self._apply(changes[end])
@@ -397,6 +408,33 @@ class Master:
         for _, raw, slots, columns in self._raw:
             self.result.values[:rows, columns] = raw[:rows][:, slots]
 
+    def _stepper(self) -> "_kernel.Stepper | None":
+        """The C kernel's plan for this run, or None for the Python loop (see `kernel` of Master)."""
+        if self.kernel is False:
+            return None
+        slaves = list(self.slaves.values())
+        steps = _kernel.library() if _kernel.eligible(slaves) else None
+        if steps is None:
+            if self.kernel:
+                raise ValueError(f"{self.scenario.path}: the C kernel cannot step this run (it needs native FMUs "
+                                 f"and a C compiler)")
+            return None
+        s = self.scenario
+        return _kernel.Stepper(steps, self.phases, self._raw, s.start, s.step, s.record_every)
+
+    def _stretch(self, n0: int, n1: int, no_exchange: bool) -> None:
+        """Communication steps n0 .. n1-1 in the C kernel or the Python loop; `no_exchange`:
+        no sets (the first step without an initial exchange)."""
+        if self.stepper is None:
+            self._steps(n0, n1, [([], phase[1]) for phase in self.phases] if no_exchange else self.phases)
+            return
+        self.result.rows, failure = self.stepper.steps(n0, n1, no_exchange, self.result.rows)
+        if failure is not None:
+            status, instance, function, point = failure
+            refused = _Stepped(instance, function, status)
+            refused.point = point
+            raise refused
+
     def _steps(self, n0: int, n1: int, phases) -> None:
         """Communication steps n0 .. n1-1, recording after each step that ends on a recorded point."""
         s = self.scenario
@@ -435,7 +473,7 @@ class Master:
         slave = self.slaves.get(failure.instance)
         if slave is not None and failure.status >= 3:
             slave.state = "error" if failure.status == 3 else "fatal"
-        own = [m for inst, status, m in self.messages if inst == failure.instance and status in ("error", "fatal")]
+        own = [m for inst, status, m in self.messages if inst == failure.instance and status in ("discard", "error", "fatal")]
         status = STATUS[failure.status] if 0 <= failure.status < len(STATUS) else str(failure.status)
         result = getattr(self, "result", None)
         point = getattr(failure, "point", None)
@@ -474,14 +512,15 @@ def _check(status: int, instance: str, fn) -> None:
 
 
 def run_scenario(scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
-                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None) -> Result:
+                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None,
+                 kernel: bool | None = None) -> Result:
     """Run a scenario (from `load_scenario`) and return what it recorded.
 
     `algorithm` and `initial_exchange` override the scenario's. FMU messages go to `log`
     (default: stderr, `[instance] status: message`; None keeps them only in
-    `Result.messages`). `progress(fraction)` is called about a hundred times.
+    `Result.messages`). `progress(fraction)` is called about a hundred times. `kernel`: as Master's.
     Raises CoSimulationError, carrying the rows recorded so far, when an FMU fails;
     the FMUs are freed and their folders removed in every case.
     """
-    with Master(scenario, algorithm, initial_exchange, log, progress) as master:
+    with Master(scenario, algorithm, initial_exchange, log, progress, kernel) as master:
         return master.run()

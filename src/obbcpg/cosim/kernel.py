@@ -1,0 +1,172 @@
+"""The stepping kernel: the master's loop over communication steps in C, for native FMUs.
+
+With native FMUs one communication step costs a few microseconds of the FMUs' own work,
+and the Python loop around them (one ctypes call per doStep and batched get and set, the
+input comparison, the record copy) costs more than that. The kernel (`kernel.c`) runs a
+stretch of steps -- from one schedule change, progress point or interrupt check to the
+next -- in one ctypes call: it calls the binaries' own fmi2DoStep/fmi3DoStep and batched
+get and set functions through their addresses, on the master's own value stores, gather
+buffers and record rows, in the order of the coupling semantics. The Python master keeps
+everything else (loading, the plan, the schedule, the records' columns), so a run gives
+the same bits either way.
+
+`kernel.c` is compiled on first use with the system C compiler (as the native FMUs are)
+into `build/kernel/`, under the hash of its source and flags; without a compiler the
+master keeps its Python loop. Python FMUs always run in the Python loop (an FMU's Python
+code must not run inside a C loop that Ctrl-C cannot reach).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..paths import BUILD
+
+SOURCE = Path(__file__).with_name("kernel.c")
+FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off")
+#: Most FMI 3 Booleans one batched call of the kernel moves (kernel.c's MAX_BOOLS).
+MAX_BOOLS = 256
+OP_SET, OP_STEP, OP_GET = 0, 1, 2
+KIND_REAL, KIND_INT, KIND_BOOL = 0, 1, 2
+
+
+class Op(ctypes.Structure):
+    _fields_ = [("op", ctypes.c_int), ("fmi3", ctypes.c_int), ("kind", ctypes.c_int), ("has_last", ctypes.c_int),
+                ("fn", ctypes.c_void_p), ("instance", ctypes.c_void_p), ("vr", ctypes.c_void_p),
+                ("n", ctypes.c_size_t), ("buffer", ctypes.c_void_p), ("gather", ctypes.c_void_p),
+                ("store", ctypes.c_void_p), ("last", ctypes.c_void_p)]
+
+
+class Record(ctypes.Structure):
+    _fields_ = [("store", ctypes.c_void_p), ("kind", ctypes.c_int), ("n", ctypes.c_size_t),
+                ("rows", ctypes.c_void_p)]
+
+
+class Plan(ctypes.Structure):
+    _fields_ = [("ops", ctypes.POINTER(Op)), ("n_ops", ctypes.c_int), ("records", ctypes.POINTER(Record)),
+                ("n_records", ctypes.c_int), ("start", ctypes.c_double), ("h", ctypes.c_double),
+                ("every", ctypes.c_longlong), ("n0", ctypes.c_longlong), ("n1", ctypes.c_longlong),
+                ("skip_sets", ctypes.c_int), ("rows", ctypes.c_longlong), ("at", ctypes.c_longlong),
+                ("failed", ctypes.c_int)]
+
+
+_LIBRARY: list = []  #: [the loaded kernel or None], once looked for
+
+
+def library():
+    """The compiled kernel's obb_steps (compiled now if needed), or None without a C compiler
+    or when the compiler fails."""
+    if not _LIBRARY:
+        _LIBRARY.append(_load())
+    return _LIBRARY[0]
+
+
+def _load():
+    from ..fmi.native.build import compiler
+
+    source = SOURCE.read_bytes()
+    digest = hashlib.sha256(source + repr(FLAGS).encode()).hexdigest()[:16]
+    path = BUILD / "kernel" / f"obbcpg_kernel-{digest}.so"
+    if not path.is_file():
+        cc = compiler()
+        if cc is None:
+            return None
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".kernel-", suffix=".so", dir=path.parent)
+        os.close(fd)
+        try:
+            done = subprocess.run([cc, *FLAGS, str(SOURCE), "-o", tmp], capture_output=True)
+            if done.returncode:
+                return None
+            os.replace(tmp, path)  # a concurrent compile of the same source gives the same file
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+    steps = ctypes.CDLL(str(path)).obb_steps
+    steps.argtypes = (ctypes.POINTER(Plan),)
+    steps.restype = ctypes.c_int
+    return steps
+
+
+def _address(x) -> int:
+    return ctypes.cast(x, ctypes.c_void_p).value or 0
+
+
+class Stepper:
+    """The kernel's plan of one Master run: the operations of a step and the record rows.
+
+    `phases` and `records` are the master's (`Master.phases`, `Master._raw`); `steps(n0, n1,
+    skip_sets)` runs steps n0 .. n1-1 and returns 0 or, for a refused call, (status,
+    instance, function, step)."""
+
+    def __init__(self, steps_fn, phases, records, start: float, h: float, every: int):
+        self.fn = steps_fn
+        self.keep: list = []  # every buffer the plan points at, alive as long as the plan
+        self.names: list[tuple[str, str]] = []  # (instance, FMI function) per operation
+        ops = []
+        for sets, slaves in phases:
+            for fn, args, buffer, gather, name, _ in sets:
+                ops.append(self._values(OP_SET, fn, args, buffer, gather))
+                self.names.append((name, fn.__name__))
+            for slave in slaves:
+                fmi3 = slave.fmu.PREFIX == "fmi3"
+                ops.append(Op(op=OP_STEP, fmi3=int(fmi3), fn=_address(slave.fmu.raw(slave.step_name)),
+                              instance=slave.component))
+                self.names.append((slave.name, slave.step_name))
+                for fn, args, name in slave.gets:
+                    ops.append(self._values(OP_GET, fn, args, args[3], None))
+                    self.names.append((name, fn.__name__))
+        self.ops = (Op * max(1, len(ops)))(*ops)
+        recs = [Record(store=store.ctypes.data, kind=KIND_REAL if store.dtype == np.float64 else KIND_INT,
+                       n=len(store), rows=raw.ctypes.data) for store, raw, _, _ in records]
+        self.records = (Record * max(1, len(recs)))(*recs)
+        self.plan = Plan(ops=self.ops, n_ops=len(ops), records=self.records, n_records=len(recs), start=start, h=h,
+                         every=every)
+        self.ref = ctypes.byref(self.plan)
+
+    def _values(self, op: int, fn, args, buffer, gather) -> Op:
+        """The operation of a batched get or set (fn, args: the master's call, see adapter.value_call)."""
+        name = fn.__name__
+        fmi3 = name.startswith("fmi3")
+        kind = KIND_REAL if ctypes.sizeof(buffer) // len(buffer) == 8 else KIND_INT
+        if fmi3 and name.endswith("Boolean"):
+            kind = KIND_BOOL
+        count = len(buffer)
+        last = (ctypes.c_char * (count * ctypes.sizeof(buffer) // len(buffer)))()
+        self.keep += [buffer, last, args, gather]
+        out = Op(op=op, fmi3=int(fmi3), kind=kind, fn=_address(fn if isinstance(fn, ctypes._CFuncPtr) else fn.raw),
+                 instance=args[0].value if isinstance(args[0], ctypes.c_void_p) else args[0],
+                 vr=_address(args[1]), n=count, buffer=ctypes.addressof(buffer), last=ctypes.addressof(last))
+        if gather is not None:
+            out.gather, out.store = gather[1].ctypes.data, gather[0].ctypes.data
+        return out
+
+    def steps(self, n0: int, n1: int, skip_sets: bool, rows: int):
+        """Steps n0 .. n1-1 (no sets if `skip_sets`); returns (rows recorded, None) or, for a
+        refused call, (rows recorded, (status, instance, function, step))."""
+        plan = self.plan
+        plan.n0, plan.n1, plan.skip_sets, plan.rows = n0, n1, int(skip_sets), rows
+        status = self.fn(self.ref)
+        if status:
+            return plan.rows, (status, *self.names[plan.failed], plan.at)
+        return plan.rows, None
+
+
+def eligible(slaves) -> bool:
+    """Whether the kernel can step these instances: all native (no PythonFMU), every FMI 3
+    Boolean call within MAX_BOOLS values."""
+    for slave in slaves:
+        if not slave.native:
+            return False
+        for call in slave.gets + slave.sets:
+            if call[0].__name__ == "fmi3GetBoolean" or call[0].__name__ == "fmi3SetBoolean":
+                if len(call[1][3]) > MAX_BOOLS:
+                    return False
+    return True

@@ -1,0 +1,110 @@
+"""The C stepping kernel (cosim.kernel) gives the Python loop's runs bit for bit: every
+shipped scenario, native FMI 2 and FMI 3, every coupling semantics; a refusal mid-stretch
+keeps the same rows and message; Python FMUs stay in the Python loop."""
+
+from __future__ import annotations
+
+import os
+import signal
+
+import numpy as np
+import pytest
+
+from obbcpg.cosim import kernel
+from obbcpg.cosim.master import CoSimulationError, Master
+from obbcpg.cosim.scenario import load_scenario
+
+from conftest import BUILT, SCENARIOS  # noqa: E402
+
+NAMES = sorted(p.stem for p in SCENARIOS.glob("*.toml"))
+SEMANTICS = [("gauss-seidel", True), ("jacobi", True), ("jacobi", False)]
+
+
+def _run(scenario, algorithm, initial_exchange, kernel_on, progress=None):
+    """(result or the CoSimulationError's partial result, whether the kernel stepped it)."""
+    with Master(scenario, algorithm, initial_exchange, log=None, progress=progress, kernel=kernel_on) as master:
+        try:
+            result = master.run()
+        except CoSimulationError as failure:
+            result = failure.result
+        return result, master.stepper is not None
+
+
+@pytest.fixture(scope="module")
+def compiled(native_build):
+    assert kernel.library() is not None, "the kernel did not compile"
+
+
+@pytest.mark.parametrize("flavour", ["native-fmi2", "native-fmi3"])
+@pytest.mark.parametrize("name", NAMES)
+def test_the_kernel_gives_the_python_loops_trace_bit_for_bit(compiled, tmp_path, name, flavour):
+    scenario = load_scenario(SCENARIOS / f"{name}.toml", fmus=flavour)
+    for algorithm, initial_exchange in SEMANTICS:
+        python, used = _run(scenario, algorithm, initial_exchange, False)
+        assert not used
+        fast, used = _run(scenario, algorithm, initial_exchange, None)  # the default: the kernel when it can
+        assert used and fast.complete and python.complete
+        assert fast.rows == python.rows == scenario.rows and fast.names == python.names
+        assert np.array_equal(fast.values, python.values), (algorithm, initial_exchange)
+        a, b = fast.write_csv(tmp_path / "kernel.csv"), python.write_csv(tmp_path / "python.csv")
+        assert a.read_bytes() == b.read_bytes()
+
+
+FAILING = """
+connections = ["cpg.flexor_* -> legs.flexor_*", "cpg.extensor_* -> legs.extensor_*"]
+[experiment]
+stop = 8.0
+step = 0.01
+[instances.cpg]
+fmu = "../build/HexapodCpg.fmu"
+parameters = { dr_flexor = 0, s_flexor = false }
+[instances.legs]
+fmu = "../build/LegDynamics.fmu"
+[[schedule]]
+time = 6.0
+set = { cpg.s_extensor = true, cpg.dr_extensor = -1 }
+"""
+
+
+@pytest.mark.parametrize("flavour", ["native-fmi2", "native-fmi3"])
+def test_a_refused_step_mid_stretch_keeps_the_python_loops_rows_and_message(compiled, tmp_path, flavour):
+    path = tmp_path / "failing.toml"
+    path.write_text(FAILING.replace("../build/", f"{BUILT}/"))
+    scenario = load_scenario(path, fmus=flavour)
+    for algorithm, initial_exchange in SEMANTICS:
+        python, _ = _run(scenario, algorithm, initial_exchange, False)
+        fast, used = _run(scenario, algorithm, initial_exchange, True)
+        assert used
+        # The command is in force from update 61 (t = 6.1 s): the step from 6.09 s is refused.
+        prefix = "fmi2DoStep" if flavour == "native-fmi2" else "fmi3DoStep"
+        assert fast.error == python.error and fast.error.startswith(f"cpg: {prefix} in the step from t = 6.09 s "
+                                                                    f"returned discard: ")
+        assert "effective r_extensor = 0" in fast.error
+        assert fast.rows == python.rows == 610
+        assert np.array_equal(fast.values[:fast.rows], python.values[:python.rows])
+
+
+def test_ctrl_c_during_a_stretch_stops_the_run_at_the_next_stretch_with_the_rows_kept(compiled):
+    scenario = load_scenario(SCENARIOS / "hexapod_tripod.toml", fmus="native-fmi2")
+    seen = []
+
+    def progress(fraction):
+        if not seen:
+            os.kill(os.getpid(), signal.SIGINT)  # noted by the master, raised between stretches
+        seen.append(fraction)
+
+    with Master(scenario, log=None, progress=progress) as master:
+        with pytest.raises(KeyboardInterrupt):
+            master.run()
+        assert master.stepper is not None
+        # Stopped at the first progress point (1 % of the steps), that row recorded.
+        assert len(seen) == 1 and master.result.rows == scenario.steps // 100 + 1
+
+
+def test_python_fmus_stay_in_the_python_loop(compiled, fmus):
+    scenario = load_scenario(SCENARIOS / "paper_fig2a.toml", fmus="python")
+    result, used = _run(scenario, None, None, None)
+    assert result.complete and not used
+    with Master(scenario, log=None, kernel=True) as master:
+        with pytest.raises(ValueError, match="the C kernel cannot step this run"):
+            master.run()
