@@ -43,9 +43,18 @@ def feet(params, legs: Sequence[str], angles: Sequence[float]) -> list[Point]:
     return out
 
 
-def _cross(o: Point, a: Point, b: Point) -> float:
-    """z of (a - o) x (b - o): > 0 when o, a, b turn counter-clockwise."""
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+def _chain(points, chain: list[Point]) -> list[Point]:
+    """One chain of Andrew's monotone chain over `points` (sorted): pops the last point while
+    (a - o) x (p - o) <= 0 for the last two o, a (not a counter-clockwise turn)."""
+    for p in points:
+        px, py = p
+        while len(chain) >= 2:
+            (ox, oy), (ax, ay) = chain[-2], chain[-1]
+            if (ax - ox) * (py - oy) - (ay - oy) * (px - ox) > 0:
+                break
+            chain.pop()
+        chain.append(p)
+    return chain
 
 
 def convex_hull(points: Sequence[Point]) -> list[Point]:
@@ -53,14 +62,7 @@ def convex_hull(points: Sequence[Point]) -> list[Point]:
     pts = sorted(set(points))
     if len(pts) < 3:
         return pts
-    lower: list[Point] = []
-    upper: list[Point] = []
-    for chain, order in ((lower, pts), (upper, reversed(pts))):
-        for p in order:
-            while len(chain) >= 2 and _cross(chain[-2], chain[-1], p) <= 0:
-                chain.pop()
-            chain.append(p)
-    return lower[:-1] + upper[:-1]
+    return _chain(pts, [])[:-1] + _chain(reversed(pts), [])[:-1]
 
 
 def _distance(p: Point, q: Point) -> float:
@@ -82,12 +84,17 @@ def signed_margin(support: Sequence[Point], com: Point) -> float:
     hull = convex_hull(support)
     if len(hull) == 1:
         return -_distance(com, hull[0])
-    edges = list(zip(hull, hull[1:] + hull[:1])) if len(hull) > 2 else [(hull[0], hull[1])]
-    outside = -min(segment_distance(com, a, b) for a, b in edges)
     if len(hull) == 2:
-        return outside
-    inside = [_cross(a, b, com) / _distance(a, b) for a, b in edges]
-    return min(inside) if min(inside) > 0 else outside
+        return -segment_distance(com, hull[0], hull[1])
+    edges = list(zip(hull, hull[1:] + hull[:1]))
+    # Inside: the distance to the nearest edge's line, (b - a) x (com - a) / |a - b|.
+    cx, cy = com
+    inside = min(((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)) / math.sqrt((ax - bx) * (ax - bx)
+                                                                             + (ay - by) * (ay - by))
+                 for (ax, ay), (bx, by) in edges)
+    if inside > 0:
+        return inside
+    return -min(segment_distance(com, a, b) for a, b in edges)
 
 
 def stability_margin(params, legs: Sequence[str], angles: Sequence[float], stance: Sequence[bool]) -> float:
