@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from obbcpg.sweep.engine import execute
-from obbcpg.sweep.runner import header, names_for, run_one
+from obbcpg.sweep.runner import TIME_FIELDS, header, names_for, run_one
 from obbcpg.sweep.spec import load_sweep
 from obbcpg.sweep.table import ResultsTable, read_rows
 
@@ -41,7 +41,7 @@ def _sweep(folder: Path, fmus: Path, smoke: bool):
 
 
 def _rows(path: Path) -> list[dict]:
-    return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in read_rows(path)]
+    return [{k: v for k, v in row.items() if k not in TIME_FIELDS} for row in read_rows(path)]
 
 
 def measure(folder: Path, fmus: Path, smoke: bool = False) -> dict:

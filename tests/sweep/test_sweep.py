@@ -15,7 +15,7 @@ import pytest
 from conftest import BUILT, COMMITTED_SCENARIOS, SCENARIOS
 from obbcpg.cli import main
 from obbcpg.sweep.engine import execute, execute_serial
-from obbcpg.sweep.runner import header
+from obbcpg.sweep.runner import TIME_FIELDS, header
 from obbcpg.sweep.spec import load_sweep
 from obbcpg.sweep.table import ResultsTable, read_rows
 
@@ -59,7 +59,7 @@ def table_for(sweep, path) -> ResultsTable:
 
 def comparable(path: Path) -> list[dict]:
     """The rows without their wall time (the one column that differs from run to run)."""
-    return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in read_rows(path)]
+    return [{k: v for k, v in row.items() if k not in TIME_FIELDS} for row in read_rows(path)]
 
 
 @pytest.fixture

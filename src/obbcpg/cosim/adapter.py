@@ -99,8 +99,16 @@ class _Adapter:
         """The instantiated component as the raw functions take it."""
         return ctypes.c_void_p(self.component)
 
-    def terminate(self) -> None:
-        self.function(f"{self.PREFIX}Terminate")(self.component)
+    def terminate(self) -> int:
+        return self.function(f"{self.PREFIX}Terminate")(self.component)
+
+    def reset(self) -> int:
+        """fmi2Reset / fmi3Reset: the instance as right after instantiation (its status), its
+        logging on again (a Python FMU's reset makes its Python object anew, logging off)."""
+        status = self.function(f"{self.PREFIX}Reset")(self.component)
+        if status > 1:
+            return status
+        return self.function(f"{self.PREFIX}SetDebugLogging")(self.component, True, 0, None)
 
     def free(self) -> None:
         """Free the instance (if any) and unload the binary; never raises."""

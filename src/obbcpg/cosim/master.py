@@ -30,7 +30,7 @@ import threading
 import sys
 import tempfile
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -38,6 +38,9 @@ from . import kernel as _kernel
 from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter, Fmi3Adapter, check_extracted
 from .recorder import Result
 from .system import Scenario, Variable
+
+if TYPE_CHECKING:
+    from .pool import InstancePool
 
 #: FMI 2.0 (and 3.0, which has no pending) status codes, by value.
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
@@ -136,12 +139,15 @@ class Master:
     Use as a context manager; `run()` returns the Result (or raises CoSimulationError).
     `kernel`: step in C (cosim.kernel) when every FMU is native and a C compiler is there
     (None, the default), never (False), or always (True: ValueError when it cannot).
+    `pool` (cosim.pool.InstancePool): take the instances from it and give them back after a
+    run that ends well, instead of extracting, loading and freeing the FMUs for this run.
     """
 
     def __init__(self, scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
                  log: LogSink | None = print_log, progress: Callable[[float], None] | None = None,
-                 kernel: bool | None = None):
+                 kernel: bool | None = None, pool: "InstancePool | None" = None):
         self.scenario = scenario
+        self.pool = pool
         self.algorithm = scenario.algorithm if algorithm is None else algorithm
         if self.algorithm not in ("gauss-seidel", "jacobi"):
             raise ValueError(f"algorithm = {self.algorithm!r}: must be gauss-seidel or jacobi")
@@ -191,21 +197,28 @@ class Master:
         from fmpy import extract
 
         s = self.scenario
-        self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{re.sub(r'[^A-Za-z0-9_.-]', '_', s.name)}-",
-                                         dir=extraction_base()))
-        self.callbacks = _callbacks(self._sink)
+        if self.pool is None:
+            self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{re.sub(r'[^A-Za-z0-9_.-]', '_', s.name)}-",
+                                             dir=extraction_base()))
+            self.callbacks = _callbacks(self._sink)
         for name in s.order:
             inst = s.instances[name]
-            folder = self.tmp / name
-            extract(str(inst.fmu), unzipdir=str(folder))
-            check_extracted(folder, inst.model_identifier, f"{s.path}: instances.{name}.fmu = {str(inst.fmu)!r}",
-                            inst.fmi_version)
-            fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._sink) if inst.fmi_version == 3 \
-                else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+            if self.pool is None:
+                folder = self.tmp / name
+                extract(str(inst.fmu), unzipdir=str(folder))
+                check_extracted(folder, inst.model_identifier, f"{s.path}: instances.{name}.fmu = "
+                                                               f"{str(inst.fmu)!r}", inst.fmi_version)
+                fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._sink) \
+                    if inst.fmi_version == 3 else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+                kept, callbacks = False, self.callbacks
+            else:
+                fmu, kept = self.pool.take(s, name, self._sink, extraction_base())
+                callbacks = self.pool.callbacks()
             slave = _Slave(name, fmu)
-            slave.native = not (folder / "resources" / "slavemodule.txt").is_file()
+            slave.native = not (Path(fmu.fmu.unzipDirectory) / "resources" / "slavemodule.txt").is_file()
             self.slaves[name] = slave
-            self._call(slave, "instantiate", lambda: fmu.instantiate(self.callbacks))
+            if not kept:
+                self._call(slave, "instantiate", lambda: fmu.instantiate(callbacks))
             slave.component, slave.state = fmu.component, "instantiated"
             slave.do_step = fmu.step_call()
             self._call(slave, "setupExperiment", lambda: fmu.setup_experiment(s.start, s.stop))
@@ -231,8 +244,14 @@ class Master:
             raise _Stepped(slave.name, f"{what} ({error})", 3) from None
 
     def close(self) -> None:
-        """Terminate and free every instance, then remove the extracted FMUs. Never raises."""
-        for slave in reversed(list(self.slaves.values())):
+        """Terminate and free every instance (or give them back to the pool after a run that
+        ended well), then remove the extracted FMUs. Never raises."""
+        slaves = list(self.slaves.values())
+        if self.pool is not None and getattr(self, "done", False) and all(x.state == "running" for x in slaves):
+            for slave in slaves:
+                self.pool.give(self.scenario.instances[slave.name], slave.name, slave.fmu)
+            slaves = []
+        for slave in reversed(slaves):
             if slave.state in ("running", "initialising"):
                 try:
                     slave.fmu.terminate()
@@ -358,6 +377,7 @@ class Master:
                     self.progress(n / s.steps)
             if self.interrupted:
                 raise KeyboardInterrupt
+            self.done = True  #: the run ended well (its instances may go back to a pool)
         except _Stepped as failure:
             raise self._failure(failure) from None
         finally:
@@ -513,14 +533,14 @@ def _check(status: int, instance: str, fn) -> None:
 
 def run_scenario(scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
                  log: LogSink | None = print_log, progress: Callable[[float], None] | None = None,
-                 kernel: bool | None = None) -> Result:
+                 kernel: bool | None = None, pool: "InstancePool | None" = None) -> Result:
     """Run a scenario (from `load_scenario`) and return what it recorded.
 
     `algorithm` and `initial_exchange` override the scenario's. FMU messages go to `log`
     (default: stderr, `[instance] status: message`; None keeps them only in
-    `Result.messages`). `progress(fraction)` is called about a hundred times. `kernel`: as Master's.
+    `Result.messages`). `progress(fraction)` is called about a hundred times. `kernel`, `pool`: as Master's.
     Raises CoSimulationError, carrying the rows recorded so far, when an FMU fails;
     the FMUs are freed and their folders removed in every case.
     """
-    with Master(scenario, algorithm, initial_exchange, log, progress, kernel) as master:
+    with Master(scenario, algorithm, initial_exchange, log, progress, kernel, pool) as master:
         return master.run()

@@ -5,7 +5,8 @@ worker process per core, on the loopback interface. The sweep, the gait names an
 bytes of the base's FMUs travel to each worker once, in a worker plugin that the
 scheduler hands to every worker that joins (also one restarted after a crash); a worker
 keeps the FMUs in its temporary folder under their SHA-256, so workers need the obbcpg
-package but not our files. Runs go out in batches; each batch's rows are appended to the
+package but not our files. Each worker keeps one InstancePool (cosim.pool) for the
+sweep: it extracts and loads each FMU once and reuses the instances from run to run. Runs go out in batches; each batch's rows are appended to the
 results table as soon as it finishes. A batch whose worker dies is rerun by Dask on
 another; a batch that cannot be run gives failed rows carrying the error.
 """
@@ -25,9 +26,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+import dask
 from distributed import Client, LocalCluster, WorkerPlugin, wait
 
-from .runner import SEGMENT_FIELDS, names_for, run_batch, segment_labels
+from ..cosim.pool import InstancePool
+from .runner import SEGMENT_FIELDS, TIME_FIELDS, names_for, run_batch, segment_labels
 from .spec import Sweep
 from .table import ResultsTable
 
@@ -38,12 +41,19 @@ BATCHES_PER_WORKER = 8
 MAX_BATCH = 64
 #: Seconds to wait for a cluster to start or close.
 TIMEOUT = 60
+#: Dask settings of a LocalCluster's workers. A worker's own threads (the statistical
+#: profiler sampling the running task every 10 ms, the event loop's 20 ms tick, the system
+#: and memory monitors) take the GIL from the thread that runs the co-simulations: with
+#: Python FMUs, whose every call takes the GIL, they cost a one-worker sweep several per cent
+#: per run. No profile, and the monitors at a slower pace.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                 "distributed.admin.system-monitor.interval": "2s", "distributed.worker.memory.monitor-interval": "1s"}
 
 #: Progress callback: (runs done, runs to do, seconds since the start).
 Progress = Callable[[int, int, float], None]
 
-#: Per worker process: plugin name -> (sweep, gait names, {instance: local FMU path}).
-_CONTEXT: dict[str, tuple[Sweep, dict, dict[str, Path]]] = {}
+#: Per worker process: plugin name -> (sweep, gait names, {instance: local FMU path}, instance pool).
+_CONTEXT: dict[str, tuple[Sweep, dict, dict[str, Path], InstancePool]] = {}
 
 
 class SweepPlugin(WorkerPlugin):
@@ -65,12 +75,17 @@ class SweepPlugin(WorkerPlugin):
                 part.write_bytes(data)
                 os.replace(part, path)
             local[instance] = path
-        _CONTEXT[self.name] = (self.sweep, self.names, local)
+        _CONTEXT[self.name] = (self.sweep, self.names, local, InstancePool())
+
+    def teardown(self, worker=None) -> None:
+        context = _CONTEXT.pop(self.name, None)
+        if context is not None:
+            context[3].close()
 
 
 def _remote_batch(plugin: str, batch: list) -> list[list[Any]]:
-    sweep, names, fmus = _CONTEXT[plugin]
-    return run_batch(sweep, batch, names, fmus)
+    sweep, names, fmus, pool = _CONTEXT[plugin]
+    return run_batch(sweep, batch, names, fmus, pool)
 
 
 def fmu_payload(sweep: Sweep) -> dict[str, tuple[str, bytes]]:
@@ -107,7 +122,7 @@ def batch_size(runs: int, workers: int) -> int:
 
 def _failed_rows(sweep: Sweep, batch: list, error: str) -> list[list[Any]]:
     blank = [""] * (len(SEGMENT_FIELDS) * len(segment_labels(sweep)))
-    return [[n] + sweep.cells(values) + blank + ["", "failed", error] for n, values in batch]
+    return [[n] + sweep.cells(values) + blank + [""] * len(TIME_FIELDS) + ["failed", error] for n, values in batch]
 
 
 #: Seconds between two looks at a pending Ctrl-C while the cluster computes.
@@ -161,8 +176,9 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
     plugin = f"obbcpg-sweep-{digest.hexdigest()[:16]}"
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+        with dask.config.set(WORKER_CONFIG):  # the nannies hand the config to their workers
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster, timeout=TIMEOUT)
     else:
         client = Client(scheduler, timeout=TIMEOUT)
@@ -214,8 +230,9 @@ def execute_serial(sweep: Sweep, table: ResultsTable, batch: int = 1) -> Outcome
     todo = [(n, v) for n, v in runs if n not in table.done]
     names = names_for(sweep)
     failed = 0
-    for b in _batches(todo, batch):
-        rows = run_batch(sweep, b, names)
-        table.append(rows)
-        failed += sum(row[-2] == "failed" for row in rows)
+    with InstancePool() as pool:
+        for b in _batches(todo, batch):
+            rows = run_batch(sweep, b, names, pool=pool)
+            table.append(rows)
+            failed += sum(row[-2] == "failed" for row in rows)
     return Outcome(len(todo), len(runs) - len(todo), failed, 1, time.perf_counter() - t0)

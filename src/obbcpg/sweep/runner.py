@@ -7,7 +7,9 @@ cycle it repeats, else "N-beat"), period (updates), duty factors, swing groups,
 convergence (updates from the segment's start until the outputs repeat), silent updates
 (leg x update with flexor and extensor both silent), deadlock (a leg that no longer
 alternates in the steady cycle); and the mean body speed (m/s, from the legs' body
-position, co-simulations with legs). Then the run's wall time (s), status and error.
+position, co-simulations with legs). Then the run's wall time (s), of which a co-simulation's
+set-up (its instances taken, set up and initialised) and stepping (the master's run), status
+and error. Runs given an InstancePool reuse its FMUs and instances (cosim.pool).
 A run that fails is a row with status `failed` and the error, never the end of the sweep.
 """
 
@@ -24,6 +26,7 @@ from ..analysis.segments import segment_reports, update_rows
 from ..core.fast import FastCpg
 from ..core.network import NetworkModel
 from ..cosim.master import CoSimulationError, Master
+from ..cosim.pool import InstancePool
 from ..cosim.recorder import Result
 from ..fmi.catalog import network_of
 from .spec import Sweep, run_scenario_for
@@ -34,7 +37,9 @@ SEGMENT_FIELDS = ("gait", "period", "duty", "swing_groups", "convergence", "sile
 #: (analysis.gait.steady_period: a shorter tail can pass for a short period).
 COVER = 0.5
 #: Measures of the whole run, after the segments.
-RUN_FIELDS = ("wall_time_s", "status", "error")
+RUN_FIELDS = ("wall_time_s", "setup_s", "stepping_s", "status", "error")
+#: The columns of RUN_FIELDS that are times (they differ from run to run of the same values).
+TIME_FIELDS = ("wall_time_s", "setup_s", "stepping_s")
 
 
 def segment_labels(sweep: Sweep) -> list[str]:
@@ -125,10 +130,16 @@ def _cpg_metrics(result: Result, period: float | None, k0: int, k1: int) -> Gait
     return gait_metrics(swing, stance, [f.split(".flexor_")[1] for f, _ in pairs], cover=COVER)
 
 
-def _run_scenario(sweep: Sweep, values: dict[str, Any], names, fmus: dict[str, Path] | None) -> list[Any]:
+def _run_scenario(sweep: Sweep, values: dict[str, Any], names, fmus: dict[str, Path] | None,
+                  pool: InstancePool | None, times: list[float]) -> list[Any]:
+    """The run's segment cells; appends its set-up and stepping times (s) to `times`."""
     scenario = run_scenario_for(sweep.scenario, values, fmus)
-    with Master(scenario, log=None) as master:
+    t0 = time.perf_counter()
+    with Master(scenario, log=None, pool=pool) as master:
+        t1 = time.perf_counter()
+        times.append(t1 - t0)
         result = master.run()
+        times.append(time.perf_counter() - t1)
     period = next((float(inst.start_value(inst.variables["update_period"])) for inst in scenario.instances.values()
                    if "update_period" in inst.variables), None)
     cells = []
@@ -139,23 +150,26 @@ def _run_scenario(sweep: Sweep, values: dict[str, Any], names, fmus: dict[str, P
 
 
 def run_one(sweep: Sweep, number: int, values: dict[str, Any], names: dict[tuple, str],
-            fmus: dict[str, Path] | None = None) -> list[Any]:
-    """The row of run `number` (values from `Sweep.runs`); `fmus` are local copies of the base's FMUs."""
+            fmus: dict[str, Path] | None = None, pool: InstancePool | None = None) -> list[Any]:
+    """The row of run `number` (values from `Sweep.runs`); `fmus` are local copies of the base's FMUs,
+    `pool` the instances to reuse (none: this run extracts, loads and frees its own)."""
     t0 = time.perf_counter()
     blank = [""] * (len(SEGMENT_FIELDS) * len(segment_labels(sweep)))
+    times: list[float] = []
     try:
         cells = (_run_network(sweep, values, names) if sweep.network is not None
-                 else _run_scenario(sweep, values, names, fmus))
+                 else _run_scenario(sweep, values, names, fmus, pool, times))
         status, error = "ok", ""
     except (CoSimulationError, ValueError, ArithmeticError) as failure:
         cells, status, error = blank, "failed", " ".join(str(failure).split())
-    return [number] + sweep.cells(values) + cells + [time.perf_counter() - t0, status, error]
+    times += [""] * (2 - len(times))
+    return [number] + sweep.cells(values) + cells + [time.perf_counter() - t0, *times, status, error]
 
 
 def run_batch(sweep: Sweep, batch: list[tuple[int, dict[str, Any]]], names: dict[tuple, str],
-              fmus: dict[str, Path] | None = None) -> list[list[Any]]:
+              fmus: dict[str, Path] | None = None, pool: InstancePool | None = None) -> list[list[Any]]:
     """The rows of a batch of runs, in the batch's order."""
-    return [run_one(sweep, number, values, names, fmus) for number, values in batch]
+    return [run_one(sweep, number, values, names, fmus, pool) for number, values in batch]
 
 
 def names_for(sweep: Sweep) -> dict[tuple, str]:

@@ -1,0 +1,104 @@
+"""Instances kept between runs: many runs of one scenario (a sweep's worker) extract and load
+each FMU once and reuse its instances.
+
+`Master(scenario, pool=pool)` takes each instance from the pool: a kept one, reset by the
+FMU's own fmi2Reset / fmi3Reset (the state right after instantiation: a native FMU clears
+its model, a Python FMU makes its Python object anew), or a new one instantiated from the
+FMU the pool extracted and loaded the first time (the folder and the loaded binary are
+kept). The run then sets it up as a fresh one (setup experiment, start values,
+initialisation). A run that ends well gives its instances back (terminate, reset); one that
+fails frees them. `close()` frees every kept instance, unloads the binaries and removes the
+extracted files.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+from .adapter import Fmi2Adapter, Fmi3Adapter, check_extracted
+from .system import Instance, Scenario
+
+#: sink(instance, status, category, message): where an FMU's log messages go.
+Sink = Callable[[str, int, str, str], None]
+
+
+class InstancePool:
+    """FMUs extracted and loaded once, instances reset and reused (see the module docstring)."""
+
+    def __init__(self):
+        self.folder: Path | None = None
+        self.kept: dict[tuple, list] = {}  #: (FMU file, FMI version, instance name) -> reset adapters
+        self.sink: Sink | None = None  #: the sink of the run now using the pool
+        self._callbacks = None  #: FMI 2 callbacks of every instance, logging to `sink`
+        self._extracted: dict[tuple[str, int], Path] = {}
+
+    def _relay(self, instance: str, status: int, category: str, message: str) -> None:
+        if self.sink is not None:
+            self.sink(instance, status, category, message)
+
+    def take(self, scenario: Scenario, name: str, sink: Sink, extraction_base: str):
+        """(adapter, instantiated already) of instance `name`: a kept one, or a new one not yet
+        instantiated (instantiate it with `callbacks()`). ValueError for an FMU that cannot load."""
+        from fmpy import extract
+
+        from .master import _callbacks
+
+        self.sink = sink
+        inst: Instance = scenario.instances[name]
+        kept = self.kept.get(_key(inst, name))
+        if kept:
+            return kept.pop(), True
+        if self.folder is None:
+            self.folder = Path(tempfile.mkdtemp(prefix="obbcpg-pool-", dir=extraction_base))
+            self._callbacks = _callbacks(self._relay)
+        where = (str(inst.fmu), inst.fmi_version)
+        folder = self._extracted.get(where)
+        if folder is None:
+            folder = self.folder / f"{len(self._extracted)}-{re.sub(r'[^A-Za-z0-9_.-]', '_', inst.fmu.stem)}"
+            extract(str(inst.fmu), unzipdir=str(folder))
+            check_extracted(folder, inst.model_identifier, f"{scenario.path}: instances.{name}.fmu = "
+                                                           f"{str(inst.fmu)!r}", inst.fmi_version)
+            self._extracted[where] = folder
+        fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._relay) if inst.fmi_version == 3 \
+            else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+        return fmu, False
+
+    def callbacks(self):
+        """The FMI 2 callbacks to instantiate a new instance with (its messages go to `sink`)."""
+        return self._callbacks
+
+    def give(self, inst: Instance, name: str, fmu) -> None:
+        """Take back the instance of a run that ended well: terminate and reset it (freed if either
+        is refused)."""
+        try:
+            ok = fmu.terminate() <= 1 and fmu.reset() <= 1
+        except Exception:  # noqa: BLE001 -- an instance that cannot be reset is not kept
+            ok = False
+        if ok:
+            self.kept.setdefault(_key(inst, name), []).append(fmu)
+        else:
+            fmu.free()
+
+    def close(self) -> None:
+        """Free every kept instance, unload the binaries, remove the extracted FMUs. Never raises."""
+        for adapters in self.kept.values():
+            for fmu in adapters:
+                fmu.free()
+        self.kept = {}
+        if self.folder is not None:
+            shutil.rmtree(self.folder, ignore_errors=True)
+        self.folder, self._extracted, self.sink = None, {}, None
+
+    def __enter__(self) -> "InstancePool":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _key(inst: Instance, name: str) -> tuple:
+    return str(inst.fmu), inst.fmi_version, name
