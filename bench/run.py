@@ -46,6 +46,7 @@ BENCH = Path(__file__).resolve().parent
 REPO = BENCH.parent
 sys.path.insert(0, str(BENCH))
 
+import cmaster  # noqa: E402
 import monolithic  # noqa: E402
 import native  # noqa: E402
 import scaling  # noqa: E402
@@ -57,7 +58,7 @@ from obbcpg.cosim.scenario import load_scenario  # noqa: E402
 from obbcpg.cosim.ssp import export_ssp, simulate_exported  # noqa: E402
 
 SCENARIO = REPO / "scenarios" / "hexapod_transitions.toml"
-GOALS = {"ssp": 5.0, "mono": 1.3, "exponent": 1.1, "native": 10.0, "native_ssp": 10.0}
+GOALS = {"ssp": 5.0, "mono": 1.3, "exponent": 1.1, "native": 10.0, "native_ssp": 10.0, "c_step": 1.3, "c_whole": 1.5}
 
 
 class CheckFailed(Exception):
@@ -81,10 +82,11 @@ def spread(values: list[float]) -> tuple[float, float, float]:
 
 
 # -- 1 and 2: the co-simulation against fmpy's SSP master and the monolithic loop -------------
-def ours(scenario):
-    """(result, setup s, stepping loop s) of our Jacobi runner without initial exchange."""
+def ours(scenario, kernel: bool | None = None):
+    """(result, setup s, stepping loop s, whole s) of our Jacobi runner without initial exchange
+    (`kernel`: as Master's; the default steps native FMUs in the C kernel)."""
     t0 = time.perf_counter()
-    with Master(scenario, "jacobi", False, log=None) as master:
+    with Master(scenario, "jacobi", False, log=None, kernel=kernel) as master:
         t1 = time.perf_counter()
         result = master.run()
         t2 = time.perf_counter()
@@ -103,13 +105,14 @@ def check_same_as_fmpy(scenario, result, theirs) -> None:
 
 def cosimulation(scenario, repeats: int, folder: Path, natives: dict | None = None) -> dict:
     """Benchmarks 1 and 2, and with `natives` (flavour -> the scenario on native FMUs) the whole
-    native runs of benchmark 5 in the same repeats."""
+    native runs of benchmark 7 in the same repeats."""
     ssp = export_ssp(scenario, folder / f"{scenario.name}.ssp")
     times = {"ours": [], "ours_setup": [], "ours_loop": [], "fmpy": [], "mono": []}
     native_ssp = export_ssp(natives["native-fmi2"], folder / "native.ssp") if natives else None
+    anchor = cmaster.build(folder) if natives else None
     for _ in range(repeats):
         if natives:
-            native_whole_runs(natives, native_ssp, times)
+            native_whole_runs(natives, native_ssp, times, anchor)
         result, setup, loop, total = ours(scenario)
         times["ours"].append(total)
         times["ours_setup"].append(setup)
@@ -132,20 +135,39 @@ def cosimulation(scenario, repeats: int, folder: Path, natives: dict | None = No
     if natives:
         for flavour in natives:
             out[f"{flavour}_ratios"] = spread([p / n for p, n in zip(times["ours"], times[flavour])])
+            for key, c_key in (("loop", "c_step"), ("", "c_whole")):
+                mine = times[f"{flavour}_{key}" if key else flavour]
+                out[f"{flavour}_{c_key}_ratios"] = spread([o / c for o, c in zip(mine, times[f"{flavour}_{c_key}"])])
+            out[f"{flavour}_kernel_ratios"] = spread([p / k for p, k in zip(times[f"{flavour}_py_loop"],
+                                                                             times[f"{flavour}_loop"])])
         out["native_ssp_ratios"] = spread([f / n for f, n in zip(times["native_ssp"], times["native-fmi2"])])
     out["steps"] = scenario.steps
     return out
 
 
-def native_whole_runs(natives: dict, ssp: Path, times: dict) -> None:
+def native_whole_runs(natives: dict, ssp: Path, times: dict, anchor: Path | None) -> None:
     """One repeat of the native whole runs: our master (Jacobi, no initial exchange) on each
-    flavour, simulate_ssp on FMI 2; FMI 2 and FMI 3 runs equal, simulate_ssp's equal ours."""
+    flavour with the C kernel and with its Python loop, the bench's C master (cmaster.c, if a
+    compiler is there), simulate_ssp on FMI 2; all their traces equal, FMI 2's and FMI 3's too."""
     results = {}
     for flavour, scenario in natives.items():
-        results[flavour], setup, loop, total = ours(scenario)
-        times.setdefault(flavour, []).append(total)
-        times.setdefault(f"{flavour}_setup", []).append(setup)
-        times.setdefault(f"{flavour}_loop", []).append(loop)
+        for suffix, kernel in (("", True), ("_py", False)):
+            result, setup, loop, total = ours(scenario, kernel)
+            times.setdefault(f"{flavour}{suffix}", []).append(total)
+            times.setdefault(f"{flavour}{suffix}_setup", []).append(setup)
+            times.setdefault(f"{flavour}{suffix}_loop", []).append(loop)
+            if suffix:
+                if not np.array_equal(result.values, results[flavour].values):
+                    raise CheckFailed(f"{flavour}: the C kernel's trace differs from the Python loop's")
+            else:
+                results[flavour] = result
+        if anchor is not None:
+            c = cmaster.run(anchor, scenario, "jacobi", False)
+            if not np.array_equal(c["rows"], results[flavour].values):
+                raise CheckFailed(f"{flavour}: the C master's trace differs from ours")
+            times.setdefault(f"{flavour}_c_step", []).append(c["stepping"])
+            times.setdefault(f"{flavour}_c_whole", []).append(c["extract"] + c["process"])
+            times.setdefault(f"{flavour}_c_inside", []).append(c["load"] + c["stepping"] + c["write"])
     t0 = time.perf_counter()
     theirs = simulate_exported(natives["native-fmi2"], ssp)
     times.setdefault("native_ssp", []).append(time.perf_counter() - t0)
@@ -247,6 +269,51 @@ def us(seconds: float) -> str:
     return f"{seconds * 1e6:.2f} us"
 
 
+def anchor_report(c: dict, nat: dict) -> list[str]:
+    """Our master's native step and whole run against the bench's C master, in the same repeats."""
+    steps, g = c["steps"], GOALS
+    lines = ["", "Our master against the limit: `bench/cmaster.c`, a C master over the same native FMUs with the same "
+             "semantics (Jacobi, no initial exchange; batched gets and sets, a set only on a change, as ours), its "
+             "trace equal to ours bit for bit, in the same repeats. Per communication step (us): our stepping (the "
+             "whole `run()`: plan, steps, records) with the C kernel and with the Python loop, the C master's "
+             "stepping loop, and the sum of the two FMUs' doSteps alone (the table above):", "",
+             "| | FMI 2 | FMI 3 | goal | met |", "|---|---|---|---|---|"]
+
+    def per_step(key):
+        return [1e6 * c[f"{f}_{key}"][0] / steps for f in native.FLAVOURS]
+
+    def row(label, values, goal="", met=""):
+        return f"| {label} | {values[0]} | {values[1]} | {goal} | {met} |"
+
+    do_steps = [sum(statistics.median(nat["do_step"][n][f]) for n in ("HexapodCpg", "LegDynamics"))
+                for f in native.FLAVOURS]
+    kernel, python, anchor = per_step("loop"), per_step("py_loop"), per_step("c_step")
+    step_ratio = [c[f"{f}_c_step_ratios"] for f in native.FLAVOURS]
+    whole_ratio = [c[f"{f}_c_whole_ratios"] for f in native.FLAVOURS]
+    ok = lambda ratios, goal: "yes" if all(r[0] <= goal for r in ratios) else "no"  # noqa: E731
+    lines += [row("the FMUs' doSteps alone (cpg + legs)", [f"{x:.2f}" for x in do_steps]),
+              row("C master, stepping loop", [f"{x:.2f}" for x in anchor]),
+              row("ours, C kernel (after)", [f"{x:.2f}" for x in kernel]),
+              row("ours, Python loop (before)", [f"{x:.2f}" for x in python]),
+              row("**ours (C kernel) / C master, per step**",
+                  [f"**{r[0]:.2f}x** ({r[1]:.2f} - {r[2]:.2f})" for r in step_ratio], f"<= {g['c_step']}x",
+                  ok(step_ratio, g["c_step"])),
+              row("ours (Python loop) / C master, per step", [f"{p / a:.2f}x" for p, a in zip(python, anchor)]),
+              row("Python loop / C kernel, per step", [f"{c[f'{f}_kernel_ratios'][0]:.2f}x" for f in native.FLAVOURS]),
+              row("ours (C kernel) / the doSteps alone", [f"{k / d:.2f}x" for k, d in zip(kernel, do_steps)]),
+              row("whole run, ours (extract, load, run, free; C kernel)",
+                  [fmt(c[f][0]) for f in native.FLAVOURS]),
+              row("whole run, ours with the Python loop (before)", [fmt(c[f"{f}_py"][0]) for f in native.FLAVOURS]),
+              row("whole run, C master (extract in Python + the process: start, load, run, write the rows, free)",
+                  [fmt(c[f"{f}_c_whole"][0]) for f in native.FLAVOURS]),
+              row("of which the C master's own load + run + write", [fmt(c[f"{f}_c_inside"][0])
+                                                                     for f in native.FLAVOURS]),
+              row("**whole run, ours / C master**", [f"**{r[0]:.2f}x** ({r[1]:.2f} - {r[2]:.2f})"
+                                                     for r in whole_ratio], f"<= {g['c_whole']}x",
+                  ok(whole_ratio, g["c_whole"]))]
+    return lines
+
+
 def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
     """Section 7: the native flavour against the Python flavour."""
     lines = ["", "## 7. The native flavour (C; FMI 2 and FMI 3) against the Python flavour", ""]
@@ -279,8 +346,9 @@ def native_report(cosim: dict, nat: dict | None, repeats: int) -> list[str]:
                  f"[{fmt(c['native_ssp'][1])} - {fmt(c['native_ssp'][2])}] | ours **{ssp:.1f}x** faster (per repeat "
                  f"{c['native_ssp_ratios'][1]:.1f} - {c['native_ssp_ratios'][2]:.1f}) | >= {g['native_ssp']}x | "
                  f"{met(ssp, g['native_ssp'])} |")
+    lines += anchor_report(c, nat)
     p2, p3 = (nat["profile"][f] for f in native.FLAVOURS)
-    lines += ["", "One native communication step taken apart (us per step; as in 4):", "",
+    lines += ["", "One native communication step of our Python loop taken apart (us per step; as in 4):", "",
               "| where | FMI 2 | FMI 3 |", "|---|---|---|"]
     for name in sorted(p2["calls"]):
         lines.append(f"| {name} (FMI call, timed) | {p2['calls'][name]:.2f} | {p3['calls'][name]:.2f} |")
@@ -435,7 +503,7 @@ def main(argv=None) -> int:
             sweep = sweepbench.measure(Path(folder), args.fmus, args.smoke)
             nat = None if natives is None else {
                 "do_step": native.do_step_costs(args.fmus, 200 if args.smoke else 20000, args.repeats),
-                "profile": {f: call_profile(s, cosim[f"{f}_loop"][0], 200 if args.smoke else 20000)
+                "profile": {f: call_profile(s, cosim[f"{f}_py_loop"][0], 200 if args.smoke else 20000)
                             for f, s in natives.items()}}
         except (CheckFailed, sweepbench.RowsDiffer) as failure:
             print(f"bench: check failed: {failure}", file=sys.stderr)
