@@ -35,15 +35,15 @@ def test_runs_on_reset_instances_equal_runs_on_fresh_ones(fmus, native_build, tm
     # The fresh runs first: pythonfmu keeps its logger per process, set by the latest instantiation.
     fresh_runs = [_run(run_scenario_for(base, values)) for values in RUNS]
     with InstancePool() as pool:
-        components = []
+        kept = []
         for values, fresh in zip(RUNS, fresh_runs):
             reused = _run(run_scenario_for(base, values), pool)
             assert reused.error == fresh.error and reused.rows == fresh.rows
             assert np.array_equal(reused.values[:reused.rows], fresh.values[:fresh.rows]), values
-            components.append(sorted(f.component for kept in pool.kept.values() for f in kept))
+            kept.append({id(f): f for adapters in pool.kept.values() for f in adapters})  # the objects held
         assert len(pool._extracted) == 2  # each FMU extracted and loaded once
-        assert components[0] == components[1]  # the same instances, reset
+        assert kept[0].keys() == kept[1].keys() and len(kept[0]) == 2  # the same two instances, reset
         # A refused run's instances are freed (one not yet taken when the CPG refuses to initialise stays).
-        assert len(components[2]) < 2 and components[3] != components[0]
+        assert len(kept[2]) < 2 and kept[3].keys() != kept[0].keys()
         folder = pool.folder
     assert not folder.exists()

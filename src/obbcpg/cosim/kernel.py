@@ -11,8 +11,9 @@ everything else (loading, the plan, the schedule, the records' columns), so a ru
 the same bits either way.
 
 `kernel.c` is compiled on first use with the system C compiler (as the native FMUs are)
-into `build/kernel/`, under the hash of its source and flags; without a compiler the
-master keeps its Python loop. Python FMUs always run in the Python loop (an FMU's Python
+into the build folder's `kernel/` (`paths.build_folder()`), under the hash of its source
+and flags; without a compiler, or where the build folder cannot be written, the master
+keeps its Python loop. Python FMUs always run in the Python loop (an FMU's Python
 code must not run inside a C loop that Ctrl-C cannot reach).
 """
 
@@ -27,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..paths import BUILD
+from ..paths import build_folder
 
 SOURCE = Path(__file__).with_name("kernel.c")
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off")
@@ -73,13 +74,16 @@ def _load():
 
     source = SOURCE.read_bytes()
     digest = hashlib.sha256(source + repr(FLAGS).encode()).hexdigest()[:16]
-    path = BUILD / "kernel" / f"obbcpg_kernel-{digest}.so"
+    path = (build_folder() / "kernel" / f"obbcpg_kernel-{digest}.so").resolve()
     if not path.is_file():
         cc = compiler()
         if cc is None:
             return None
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".kernel-", suffix=".so", dir=path.parent)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=".kernel-", suffix=".so", dir=path.parent)
+        except OSError:
+            return None
         os.close(fd)
         try:
             done = subprocess.run([cc, *FLAGS, str(SOURCE), "-o", tmp], capture_output=True)
