@@ -258,6 +258,18 @@ def test_the_shipped_sweeps_load_with_their_run_counts(fmus):
     assert (initial.count, initial.draws, len(initial.parameter_columns())) == (2000, 1000, 1 + 13)
 
 
+def test_a_sweep_runs_the_flavour_asked_for_with_the_rows_of_the_python_flavour(grid, serial, native_build, tmp_path):
+    native = load_sweep(grid.path, fmus="native-fmi3")
+    assert {i.fmi_version for i in native.scenario.instances.values()} == {3}
+    assert {i.fmi_version for i in grid.scenario.instances.values()} == {2}
+    path = tmp_path / "native.csv"
+    execute_serial(native, table_for(native, path))
+    # The CPG alone: discrete outputs, the same gaits and the same runs refused (in FMI 3's words).
+    for field in ("run", "s0.gait", "s0.period", "status"):
+        assert [r[field] for r in comparable(path)] == [r[field] for r in comparable(serial)], field
+    assert all(float(r["setup_s"]) > 0 and float(r["stepping_s"]) > 0 for r in read_rows(path) if r["status"] == "ok")
+
+
 def test_ctrl_c_stops_the_sweep_and_keeps_the_rows_written(tmp_path):
     text = """
 network = "{models}"

@@ -43,7 +43,7 @@ def _command(args: argparse.Namespace) -> int:
     from ..sweep.spec import load_sweep
     from ..sweep.table import ResultsTable, read_rows
 
-    sweep = load_sweep(args.sweep)
+    sweep = load_sweep(args.sweep, fmus=args.fmus)
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: give at least 1 worker")
     if args.batch is not None and args.batch < 1:
@@ -77,10 +77,14 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
+    from ..cosim.scenario import FLAVOURS
+
     p = file_argument(command(subparsers, "sweep", __doc__, _command), "sweep",
                       "sweep file (.toml), e.g. scenarios/sweeps/gait_map.toml")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                                                          "(default: a LocalCluster on this machine)")
+    p.add_argument("--fmus", choices=FLAVOURS, help="which flavour of the base scenario's FMUs (as for run; default: "
+                   "the scenario's fmus, else python); with native FMUs the runs step in C")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
     p.add_argument("--batch", type=int, help="runs per Dask task (default: about 8 tasks per worker, at most 64 runs)")
     p.add_argument("--out", type=Path, help="results file (default results/sweeps/<sweep>.csv)")

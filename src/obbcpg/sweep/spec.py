@@ -110,8 +110,9 @@ def _draw(axis: Axis, rng: np.random.Generator, network: NetworkModel | None):
     return axis.bounds[int(rng.integers(len(axis.bounds)))]
 
 
-def load_sweep(path: str | Path) -> Sweep:
-    """Read and check a sweep file (format: docs/sweeps.md); the base scenario is loaded too."""
+def load_sweep(path: str | Path, fmus: str | None = None) -> Sweep:
+    """Read and check a sweep file (format: docs/sweeps.md); the base scenario is loaded too, its
+    FMUs in flavour `fmus` (as load_scenario's; default: the scenario's `fmus`)."""
     path = Path(path)
     reader, data, description = read_toml(path, "sweep", _TOP_KEYS)
     scenario = network = None
@@ -122,7 +123,7 @@ def load_sweep(path: str | Path) -> Sweep:
     if "scenario" in data:
         if "updates" in data:
             raise reader.fail("updates: only for a network base (a scenario sets its own stop time)")
-        scenario = load_scenario(_file(reader, data, "scenario"))
+        scenario = load_scenario(_file(reader, data, "scenario"), fmus=fmus)
         check = lambda name, value, where: _check_scenario_value(reader, scenario, name, value, where)
     else:
         network = load(_file(reader, data, "network"))
