@@ -15,6 +15,7 @@ from obbcpg.cosim.master import CoSimulationError, Master
 from obbcpg.cosim.scenario import load_scenario
 
 from conftest import BUILT, SCENARIOS  # noqa: E402
+from test_master import FAILING as FAILING_AT_30  # noqa: E402
 
 NAMES = sorted(p.stem for p in SCENARIOS.glob("*.toml"))
 SEMANTICS = [("gauss-seidel", True), ("jacobi", True), ("jacobi", False)]
@@ -50,20 +51,8 @@ def test_the_kernel_gives_the_python_loops_trace_bit_for_bit(compiled, tmp_path,
         assert a.read_bytes() == b.read_bytes()
 
 
-FAILING = """
-connections = ["cpg.flexor_* -> legs.flexor_*", "cpg.extensor_* -> legs.extensor_*"]
-[experiment]
-stop = 8.0
-step = 0.01
-[instances.cpg]
-fmu = "../build/HexapodCpg.fmu"
-parameters = { dr_flexor = 0, s_flexor = false }
-[instances.legs]
-fmu = "../build/LegDynamics.fmu"
-[[schedule]]
-time = 6.0
-set = { cpg.s_extensor = true, cpg.dr_extensor = -1 }
-"""
+#: test_master's refused run, shortened: r_extensor = 1 - 1 = 0 commanded at 6 s.
+FAILING = FAILING_AT_30.replace("stop = 40.0", "stop = 8.0").replace("time = 30.0", "time = 6.0")
 
 
 @pytest.mark.parametrize("flavour", ["native-fmi2", "native-fmi3"])

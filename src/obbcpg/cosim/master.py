@@ -14,7 +14,9 @@ One batched get per instance per value type per step, and one batched set when t
 inputs' values changed (bit for bit) since the last set, straight through the FMI
 functions with value-reference arrays and buffers made once: outputs are read into a
 shared store per type, and an instance's inputs are gathered from it (or read in place
-when they sit there in order). FMU log messages are forwarded with
+when they sit there in order). With native FMUs the steps between two schedule changes,
+progress points or interrupt checks run in C (`kernel`), on the same buffers and in the
+same order. FMU log messages are forwarded with
 the instance name. Every path out -- success, FMU error, Python error, Ctrl-C --
 terminates and frees every instance and removes the extracted FMUs.
 """
