@@ -6,6 +6,7 @@ and writes the record rows, which must equal our master's bit for bit."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import tempfile
 import time
@@ -81,25 +82,25 @@ def plan(scenario: Scenario, folders: dict[str, Path], algorithm: str, initial_e
 
 
 def run(binary: Path, scenario: Scenario, algorithm: str, initial_exchange: bool) -> dict:
-    """One run of the C master (the FMUs extracted first, not timed): its record rows and its own
-    times -- load (dlopen, instantiate, initialise), stepping, write and free -- the process's
-    wall time from start to exit, and the extraction's and plan's (in Python, before it)."""
+    """One run of the C master: its record rows, its own times -- load (dlopen, instantiate,
+    initialise), stepping, write and free -- and the whole run as ours is timed: the FMUs
+    extracted (in Python, as ours), the process from start to exit, the folder removed."""
     from fmpy import extract
 
-    with tempfile.TemporaryDirectory(prefix="obbcpg-cmaster-") as tmp:
-        t0 = time.perf_counter()
+    t0 = time.perf_counter()
+    tmp = Path(tempfile.mkdtemp(prefix="obbcpg-cmaster-"))
+    try:
         folders = {}
         for name, inst in scenario.instances.items():
-            folders[name] = Path(tmp) / name
+            folders[name] = tmp / name
             extract(str(inst.fmu), unzipdir=str(folders[name]))
-        out = Path(tmp) / "rows.bin"
-        text = plan(scenario, folders, algorithm, initial_exchange, out)
-        extracted = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        done = subprocess.run([str(binary)], input=text, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
+        out = tmp / "rows.bin"
+        done = subprocess.run([str(binary)], input=plan(scenario, folders, algorithm, initial_exchange, out),
+                              capture_output=True, text=True)
         if done.returncode:
             raise RuntimeError(f"cmaster failed: {done.stderr.strip()}")
         load, stepping, write = map(float, done.stdout.split())
         rows = np.fromfile(out, dtype=np.float64).reshape(scenario.rows, len(scenario.record))
-    return {"rows": rows, "load": load, "stepping": stepping, "write": write, "process": wall, "extract": extracted}
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return {"rows": rows, "load": load, "stepping": stepping, "write": write, "whole": time.perf_counter() - t0}

@@ -166,7 +166,7 @@ def native_whole_runs(natives: dict, ssp: Path, times: dict, anchor: Path | None
             if not np.array_equal(c["rows"], results[flavour].values):
                 raise CheckFailed(f"{flavour}: the C master's trace differs from ours")
             times.setdefault(f"{flavour}_c_step", []).append(c["stepping"])
-            times.setdefault(f"{flavour}_c_whole", []).append(c["extract"] + c["process"])
+            times.setdefault(f"{flavour}_c_whole", []).append(c["whole"])
             times.setdefault(f"{flavour}_c_inside", []).append(c["load"] + c["stepping"] + c["write"])
     t0 = time.perf_counter()
     theirs = simulate_exported(natives["native-fmi2"], ssp)
@@ -304,7 +304,8 @@ def anchor_report(c: dict, nat: dict) -> list[str]:
               row("whole run, ours (extract, load, run, free; C kernel)",
                   [fmt(c[f][0]) for f in native.FLAVOURS]),
               row("whole run, ours with the Python loop (before)", [fmt(c[f"{f}_py"][0]) for f in native.FLAVOURS]),
-              row("whole run, C master (extract in Python + the process: start, load, run, write the rows, free)",
+              row("whole run, C master (extract in Python, the process: start, load, run, write the rows, free; "
+                  "remove the folder)",
                   [fmt(c[f"{f}_c_whole"][0]) for f in native.FLAVOURS]),
               row("of which the C master's own load + run + write", [fmt(c[f"{f}_c_inside"][0])
                                                                      for f in native.FLAVOURS]),

@@ -77,12 +77,14 @@ def _measure(folder: Path, fmus: Path, flavour: str, smoke: bool) -> dict:
         return seconds, rows
 
     fresh, fresh_rows = plain_loop(False, "fresh")
-    before, _ = plain_loop(True, "pooled")
+    before, pooled_rows = plain_loop(True, "pooled")
     if _rows(folder / f"{flavour}_pooled.csv") != _rows(folder / f"{flavour}_fresh.csv"):
         raise RowsDiffer(f"{flavour}: the runs on reused instances differ from the runs on fresh ones")
     out = {"runs": len(runs), "fresh": fresh,
            "fresh_setup": sum(r[-4] for r in fresh_rows) / len(runs),
-           "fresh_stepping": sum(r[-3] for r in fresh_rows) / len(runs)}
+           "fresh_stepping": sum(r[-3] for r in fresh_rows) / len(runs),
+           "pooled_setup": sum(r[-4] for r in pooled_rows) / len(runs),
+           "pooled_stepping": sum(r[-3] for r in pooled_rows) / len(runs)}
     for workers in (1, 2):
         path = folder / f"{flavour}_workers{workers}.csv"
         outcome = execute(sweep, ResultsTable(path, header(sweep), expected), workers=workers)
@@ -114,7 +116,8 @@ def report_lines(measured: dict) -> list[str]:
             f"{m['fresh']:.2f} s = {m['runs'] / m['fresh']:.2f} runs per second (set-up {1000 * m['fresh_setup']:.1f} ms, "
             f"stepping {1000 * m['fresh_stepping']:.1f} ms per run) | | |",
             f"| {label}: plain loop, instances reused (as a worker runs them) | {m['plain']:.2f} s = "
-            f"{m['runs'] / m['plain']:.2f} runs per second | | |",
+            f"{m['runs'] / m['plain']:.2f} runs per second (set-up {1000 * m['pooled_setup']:.1f} ms, stepping "
+            f"{1000 * m['pooled_stepping']:.1f} ms per run) | | |",
             f"| {label}: 1 worker process (cluster start-up {m[1]['startup']:.1f} s not counted) | "
             f"{m[1]['running']:.2f} s = {m['rate'][1]:.2f} runs per second (set-up {1000 * m[1]['setup']:.1f} ms, "
             f"stepping {1000 * m[1]['stepping']:.1f} ms per run) | | |",

@@ -106,9 +106,8 @@ def _address(x) -> int:
 class Stepper:
     """The kernel's plan of one Master run: the operations of a step and the record rows.
 
-    `phases` and `records` are the master's (`Master.phases`, `Master._raw`); `steps(n0, n1,
-    skip_sets)` runs steps n0 .. n1-1 and returns 0 or, for a refused call, (status,
-    instance, function, step)."""
+    `phases` and `records` are the master's (`Master.phases`, `Master._raw`): the operations
+    point at the master's own buffers, value-reference arrays and record rows."""
 
     def __init__(self, steps_fn, phases, records, start: float, h: float, every: int):
         self.fn = steps_fn

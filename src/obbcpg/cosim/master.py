@@ -157,6 +157,7 @@ class Master:
         self.log = log
         self.progress = progress
         self.kernel = kernel
+        self.done = False  #: the run ended well (its instances may go back to a pool)
         self.stepper: _kernel.Stepper | None = None  #: the C kernel's plan, when it steps this run
         self.messages: list[tuple[str, str, str]] = []
         self.tmp: Path | None = None
@@ -249,7 +250,7 @@ class Master:
         """Terminate and free every instance (or give them back to the pool after a run that
         ended well), then remove the extracted FMUs. Never raises."""
         slaves = list(self.slaves.values())
-        if self.pool is not None and getattr(self, "done", False) and all(x.state == "running" for x in slaves):
+        if self.pool is not None and self.done and all(x.state == "running" for x in slaves):
             for slave in slaves:
                 self.pool.give(self.scenario.instances[slave.name], slave.name, slave.fmu)
             slaves = []
@@ -343,7 +344,8 @@ class Master:
         s = self.scenario
         self._plan()
         names = tuple(v.path for v in s.record)
-        times = np.array([s.time(r * s.record_every) for r in range(s.rows)])
+        # s.time(r * record_every) for every row: start + point * step, the same two roundings
+        times = s.start + (np.arange(s.rows, dtype=np.int64) * s.record_every).astype(np.float64) * s.step
         self.result = Result(s, names, tuple(v.type for v in s.record), times, np.zeros((s.rows, len(names))),
                              messages=self.messages)
         # Each record copies the stores whole (one copy per type); the columns are picked out at the end.
@@ -379,7 +381,7 @@ class Master:
                     self.progress(n / s.steps)
             if self.interrupted:
                 raise KeyboardInterrupt
-            self.done = True  #: the run ended well (its instances may go back to a pool)
+            self.done = True
         except _Stepped as failure:
             raise self._failure(failure) from None
         finally:
