@@ -25,7 +25,7 @@ ALLOWED = {
 #: fmpy only for the FMI headers it ships (fmi/native/build.py compiles against them).
 EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"}, "cosim": {"numpy", "fmpy", "libcosimpy"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
-            "sweep": {"numpy", "fmpy", "distributed"}, "cli": set()}
+            "sweep": {"numpy", "fmpy", "distributed", "dask"}, "cli": set()}
 
 
 def imports(path: Path) -> list[tuple[str, int]]:
