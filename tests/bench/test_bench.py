@@ -11,6 +11,7 @@ from conftest import BUILT, REPO  # noqa: E402
 
 sys.path.insert(0, str(REPO / "bench"))
 
+import cmaster  # noqa: E402
 import monolithic  # noqa: E402
 import run as bench  # noqa: E402
 import scaling  # noqa: E402
@@ -28,7 +29,8 @@ def test_smoke_run_writes_the_table(fmus, tmp_path):
     text = out.read_text()
     for row in ("simulate_ssp / ours", "ours / monolithic", "growth exponent", "legs doStep", "master's own work",
                 "numpy", "pythonfmu", "libcosim / ours", "runs per second, 2 workers / 1", "overhead per run",
-                "| LegDynamics |", "our master, native FMI3", "simulate_ssp, native FMI 2"):
+                "| LegDynamics |", "our master, native FMI3", "simulate_ssp, native FMI 2",
+                "ours (C kernel) / C master, per step", "whole run, ours / C master", "runs per second per core"):
         assert row in text, row
 
 
@@ -76,3 +78,15 @@ def test_ring_networks_start_without_deadlock(legs, r_flexor):
 def test_ring_network_refuses_odd_sizes():
     with pytest.raises(ValueError, match="legs = 5"):
         scaling.ring_network(5)
+
+
+@pytest.mark.parametrize("flavour", ["native-fmi2", "native-fmi3"])
+def test_the_c_master_gives_our_trace_per_semantics_and_not_the_others(native_build, tmp_path, flavour):
+    scenario = bench.scenario_for(0.6, tmp_path, BUILT, flavour)
+    binary = cmaster.build(tmp_path)
+    runs = {semantics: run_scenario(scenario, *semantics, log=None).values
+            for semantics in (("gauss-seidel", True), ("jacobi", True), ("jacobi", False))}
+    for semantics, ours in runs.items():
+        rows = cmaster.run(binary, scenario, *semantics)["rows"]
+        assert np.array_equal(rows, ours), semantics
+        assert all(not np.array_equal(rows, other) for s, other in runs.items() if s != semantics), semantics
