@@ -9,6 +9,11 @@ kept). The run then sets it up as a fresh one (setup experiment, start values,
 initialisation). A run that ends well gives its instances back (terminate, reset); one that
 fails frees them. `close()` frees every kept instance, unloads the binaries and removes the
 extracted files.
+
+A Python-flavour FMU instantiated in the same process outside the pool (a run without it)
+takes over where pythonfmu 0.7.0 sends the messages of the pool's kept instances of that
+FMU (observed: their messages are lost; their values are not affected). A sweep's worker
+runs every run through its pool.
 """
 
 from __future__ import annotations
