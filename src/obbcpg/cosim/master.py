@@ -347,7 +347,7 @@ class Master:
         # s.time(r * record_every) for every row: start + point * step, the same two roundings
         times = s.start + (np.arange(s.rows, dtype=np.int64) * s.record_every).astype(np.float64) * s.step
         self.result = Result(s, names, tuple(v.type for v in s.record), times, np.zeros((s.rows, len(names))),
-                             messages=self.messages)
+                             messages=self.messages, algorithm=self.algorithm)
         # Each record copies the stores whole (one copy per type); the columns are picked out at the end.
         self._raw = [(store, np.zeros((s.rows, len(store))), slots, columns) for store, slots, columns in self.columns]
         every = s.record_every
@@ -505,7 +505,8 @@ class Master:
         message = (f"{failure.instance}: {failure.function}{where} returned {status}"
                    + (f": {own[-1]}" if own else " (the FMU logged no message)"))
         if result is None:
-            result = Result(s, (), (), np.zeros(0), np.zeros((0, 0)), messages=self.messages)
+            result = Result(s, (), (), np.zeros(0), np.zeros((0, 0)), messages=self.messages,
+                            algorithm=self.algorithm)
         result.error = message
         return CoSimulationError(message, result)
 
