@@ -14,7 +14,9 @@ One batched get per instance per value type per step, and one batched set when t
 inputs' values changed (bit for bit) since the last set, straight through the FMI
 functions with value-reference arrays and buffers made once: outputs are read into a
 shared store per type, and an instance's inputs are gathered from it (or read in place
-when they sit there in order). FMU log messages are forwarded with
+when they sit there in order). With native FMUs the steps between two schedule changes,
+progress points or interrupt checks run in C (`kernel`), on the same buffers and in the
+same order. FMU log messages are forwarded with
 the instance name. Every path out -- success, FMU error, Python error, Ctrl-C --
 terminates and frees every instance and removes the extracted FMUs.
 """
@@ -30,19 +32,24 @@ import threading
 import sys
 import tempfile
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from . import kernel as _kernel
 from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter, Fmi3Adapter, check_extracted
 from .recorder import Result
 from .system import Scenario, Variable
 
+if TYPE_CHECKING:
+    from .pool import InstancePool
+
 #: FMI 2.0 (and 3.0, which has no pending) status codes, by value.
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 
-#: Communication steps between two looks at a pending Ctrl-C.
+#: Communication steps between two looks at a pending Ctrl-C: Python loop, C kernel.
 INTERRUPT_CHECK_STEPS = 50
+KERNEL_CHECK_STEPS = 500
 
 #: Characters a file URI carries as they are. pythonfmu 0.7.0 decodes only %20 of the
 #: resource URI, so an FMU extracted under any other character cannot find its script
@@ -125,23 +132,33 @@ class _Slave:
         self.sets: list[tuple] = []
         self.gets: list[tuple] = []  #: (get function, its arguments (into a store view), name)
         self.state = "instantiated"
+        self.native = True  #: no PythonFMU (the C kernel may step it)
 
 
 class Master:
     """Loads the FMUs of a scenario into a temporary folder, runs it, always cleans up.
 
     Use as a context manager; `run()` returns the Result (or raises CoSimulationError).
+    `kernel`: step in C (cosim.kernel) when every FMU is native and a C compiler is there
+    (None, the default), never (False), or always (True: ValueError when it cannot).
+    `pool` (cosim.pool.InstancePool): take the instances from it and give them back after a
+    run that ends well, instead of extracting, loading and freeing the FMUs for this run.
     """
 
     def __init__(self, scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
-                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None):
+                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None,
+                 kernel: bool | None = None, pool: "InstancePool | None" = None):
         self.scenario = scenario
+        self.pool = pool
         self.algorithm = scenario.algorithm if algorithm is None else algorithm
         if self.algorithm not in ("gauss-seidel", "jacobi"):
             raise ValueError(f"algorithm = {self.algorithm!r}: must be gauss-seidel or jacobi")
         self.initial_exchange = scenario.initial_exchange if initial_exchange is None else initial_exchange
         self.log = log
         self.progress = progress
+        self.kernel = kernel
+        self.done = False  #: the run ended well (its instances may go back to a pool)
+        self.stepper: _kernel.Stepper | None = None  #: the C kernel's plan, when it steps this run
         self.messages: list[tuple[str, str, str]] = []
         self.tmp: Path | None = None
         self.slaves: dict[str, _Slave] = {}
@@ -183,20 +200,28 @@ class Master:
         from fmpy import extract
 
         s = self.scenario
-        self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{re.sub(r'[^A-Za-z0-9_.-]', '_', s.name)}-",
-                                         dir=extraction_base()))
-        self.callbacks = _callbacks(self._sink)
+        if self.pool is None:
+            self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{re.sub(r'[^A-Za-z0-9_.-]', '_', s.name)}-",
+                                             dir=extraction_base()))
+            self.callbacks = _callbacks(self._sink)
         for name in s.order:
             inst = s.instances[name]
-            folder = self.tmp / name
-            extract(str(inst.fmu), unzipdir=str(folder))
-            check_extracted(folder, inst.model_identifier, f"{s.path}: instances.{name}.fmu = {str(inst.fmu)!r}",
-                            inst.fmi_version)
-            fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._sink) if inst.fmi_version == 3 \
-                else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+            if self.pool is None:
+                folder = self.tmp / name
+                extract(str(inst.fmu), unzipdir=str(folder))
+                check_extracted(folder, inst.model_identifier, f"{s.path}: instances.{name}.fmu = "
+                                                               f"{str(inst.fmu)!r}", inst.fmi_version)
+                fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._sink) \
+                    if inst.fmi_version == 3 else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+                kept, callbacks = False, self.callbacks
+            else:
+                fmu, kept = self.pool.take(s, name, self._sink, extraction_base())
+                callbacks = self.pool.callbacks()
             slave = _Slave(name, fmu)
+            slave.native = not (Path(fmu.fmu.unzipDirectory) / "resources" / "slavemodule.txt").is_file()
             self.slaves[name] = slave
-            self._call(slave, "instantiate", lambda: fmu.instantiate(self.callbacks))
+            if not kept:
+                self._call(slave, "instantiate", lambda: fmu.instantiate(callbacks))
             slave.component, slave.state = fmu.component, "instantiated"
             slave.do_step = fmu.step_call()
             self._call(slave, "setupExperiment", lambda: fmu.setup_experiment(s.start, s.stop))
@@ -222,8 +247,14 @@ class Master:
             raise _Stepped(slave.name, f"{what} ({error})", 3) from None
 
     def close(self) -> None:
-        """Terminate and free every instance, then remove the extracted FMUs. Never raises."""
-        for slave in reversed(list(self.slaves.values())):
+        """Terminate and free every instance (or give them back to the pool after a run that
+        ended well), then remove the extracted FMUs. Never raises."""
+        slaves = list(self.slaves.values())
+        if self.pool is not None and self.done and all(x.state == "running" for x in slaves):
+            for slave in slaves:
+                self.pool.give(self.scenario.instances[slave.name], slave.name, slave.fmu)
+            slaves = []
+        for slave in reversed(slaves):
             if slave.state in ("running", "initialising"):
                 try:
                     slave.fmu.terminate()
@@ -313,14 +344,17 @@ class Master:
         s = self.scenario
         self._plan()
         names = tuple(v.path for v in s.record)
-        times = np.array([s.time(r * s.record_every) for r in range(s.rows)])
+        # s.time(r * record_every) for every row: start + point * step, the same two roundings
+        times = s.start + (np.arange(s.rows, dtype=np.int64) * s.record_every).astype(np.float64) * s.step
         self.result = Result(s, names, tuple(v.type for v in s.record), times, np.zeros((s.rows, len(names))),
                              messages=self.messages, algorithm=self.algorithm)
         # Each record copies the stores whole (one copy per type); the columns are picked out at the end.
         self._raw = [(store, np.zeros((s.rows, len(store))), slots, columns) for store, slots, columns in self.columns]
         every = s.record_every
         changes = dict(self.changes)
-        checks = range(INTERRUPT_CHECK_STEPS, s.steps, INTERRUPT_CHECK_STEPS)
+        self.stepper = self._stepper()
+        check = INTERRUPT_CHECK_STEPS if self.stepper is None else KERNEL_CHECK_STEPS
+        checks = range(check, s.steps, check)
         boundaries = sorted(set(changes) | set(self._progress_points()) | set(checks) | {s.steps})
         n = 0
         previous = self._defer_interrupts()
@@ -331,13 +365,13 @@ class Master:
             self._record(0)
             if self.algorithm == "jacobi" and not self.initial_exchange:
                 # No exchange at the start: the first step runs on the inputs' start values.
-                self._steps(0, 1, [([], phase[1]) for phase in self.phases])
+                self._stretch(0, 1, True)
                 n = 1
             for end in boundaries:
                 if self.interrupted:
                     raise KeyboardInterrupt
                 if end > n:
-                    self._steps(n, end, self.phases)
+                    self._stretch(n, end, False)
                     n = end
                 if end in changes:
                     self._apply(changes[end])
@@ -347,6 +381,7 @@ class Master:
                     self.progress(n / s.steps)
             if self.interrupted:
                 raise KeyboardInterrupt
+            self.done = True
         except _Stepped as failure:
             raise self._failure(failure) from None
         finally:
@@ -397,6 +432,33 @@ class Master:
         for _, raw, slots, columns in self._raw:
             self.result.values[:rows, columns] = raw[:rows][:, slots]
 
+    def _stepper(self) -> "_kernel.Stepper | None":
+        """The C kernel's plan for this run, or None for the Python loop (see `kernel` of Master)."""
+        if self.kernel is False:
+            return None
+        slaves = list(self.slaves.values())
+        steps = _kernel.library() if _kernel.eligible(slaves) else None
+        if steps is None:
+            if self.kernel:
+                raise ValueError(f"{self.scenario.path}: the C kernel cannot step this run (it needs native FMUs "
+                                 f"and a C compiler)")
+            return None
+        s = self.scenario
+        return _kernel.Stepper(steps, self.phases, self._raw, s.start, s.step, s.record_every)
+
+    def _stretch(self, n0: int, n1: int, no_exchange: bool) -> None:
+        """Communication steps n0 .. n1-1 in the C kernel or the Python loop; `no_exchange`:
+        no sets (the first step without an initial exchange)."""
+        if self.stepper is None:
+            self._steps(n0, n1, [([], phase[1]) for phase in self.phases] if no_exchange else self.phases)
+            return
+        self.result.rows, failure = self.stepper.steps(n0, n1, no_exchange, self.result.rows)
+        if failure is not None:
+            status, instance, function, point = failure
+            refused = _Stepped(instance, function, status)
+            refused.point = point
+            raise refused
+
     def _steps(self, n0: int, n1: int, phases) -> None:
         """Communication steps n0 .. n1-1, recording after each step that ends on a recorded point."""
         s = self.scenario
@@ -435,7 +497,7 @@ class Master:
         slave = self.slaves.get(failure.instance)
         if slave is not None and failure.status >= 3:
             slave.state = "error" if failure.status == 3 else "fatal"
-        own = [m for inst, status, m in self.messages if inst == failure.instance and status in ("error", "fatal")]
+        own = [m for inst, status, m in self.messages if inst == failure.instance and status in ("discard", "error", "fatal")]
         status = STATUS[failure.status] if 0 <= failure.status < len(STATUS) else str(failure.status)
         result = getattr(self, "result", None)
         point = getattr(failure, "point", None)
@@ -475,14 +537,15 @@ def _check(status: int, instance: str, fn) -> None:
 
 
 def run_scenario(scenario: Scenario, algorithm: str | None = None, initial_exchange: bool | None = None,
-                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None) -> Result:
+                 log: LogSink | None = print_log, progress: Callable[[float], None] | None = None,
+                 kernel: bool | None = None, pool: "InstancePool | None" = None) -> Result:
     """Run a scenario (from `load_scenario`) and return what it recorded.
 
     `algorithm` and `initial_exchange` override the scenario's. FMU messages go to `log`
     (default: stderr, `[instance] status: message`; None keeps them only in
-    `Result.messages`). `progress(fraction)` is called about a hundred times.
+    `Result.messages`). `progress(fraction)` is called about a hundred times. `kernel`, `pool`: as Master's.
     Raises CoSimulationError, carrying the rows recorded so far, when an FMU fails;
     the FMUs are freed and their folders removed in every case.
     """
-    with Master(scenario, algorithm, initial_exchange, log, progress) as master:
+    with Master(scenario, algorithm, initial_exchange, log, progress, kernel, pool) as master:
         return master.run()
