@@ -27,7 +27,7 @@ ALLOWED = {
 EXTERNAL = {"core": {"numpy"}, "fmi": {"numpy", "pythonfmu", "fmpy"},
             "cosim": {"numpy", "fmpy", "libcosimpy", "pandas"},
             "conformance": {"numpy", "fmpy"}, "analysis": {"numpy"}, "plot": {"numpy", "matplotlib"},
-            "sweep": {"numpy", "fmpy", "distributed"}, "cli": set()}
+            "sweep": {"numpy", "fmpy", "distributed", "dask"}, "cli": set()}
 #: Modules that may import one outside package more than their layer: MuJoCo is the import of
 #: the module that drives it, and of no other (the rest of core stays numpy only).
 MODULE_EXTERNAL = {"core/mujoco_body.py": {"mujoco"}}
