@@ -15,8 +15,16 @@ Layers, each importing only those listed before it (docs/design.md):
 - `sweep`: sweep files, one run's row, the resumable results table, Dask execution.
 - `plot`: pictures and the animation (matplotlib, imported only when a picture is drawn).
 - `cli`: one module per command.
+
+Every Python-flavour FMU carries a copy of this file (as its bundled package's __init__):
+it must import nothing and look nothing up when imported.
 """
 
-from importlib.metadata import version as _version
 
-__version__ = _version("obbcpg")  #: from the package metadata (pyproject.toml)
+def __getattr__(name: str):
+    """`obbcpg.__version__`: the installed version, from the package metadata (pyproject.toml)."""
+    if name == "__version__":
+        from importlib.metadata import version
+
+        return version("obbcpg")
+    raise AttributeError(f"module 'obbcpg' has no attribute {name!r}")
