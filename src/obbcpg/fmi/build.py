@@ -8,7 +8,7 @@ same whether or not the host process has `obbcpg` installed or imported (two FMU
 carried same-named modules would collide in one process), and two FMUs built from the
 same source share one copy. The manifest and its data files go under `resources/`.
 
-An FMU whose sources (script, manifest, bundled modules, data, pythonfmu version) are
+An FMU whose sources (script, manifest, bundled modules, data, pythonfmu and obbcpg versions) are
 unchanged since its last build is left as it is (`force` rebuilds): its fingerprint is kept
 in `resources/obbcpg_fingerprint.txt`.
 """
@@ -150,7 +150,11 @@ def fingerprint(declaration: FmuDeclaration, modules: list[Path], repo: Path) ->
     """A hash of everything an FMU is built from."""
     import pythonfmu
 
-    digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\0{RUNTIME_REQUIREMENTS}\0".encode())
+    from importlib.metadata import version
+
+    # the versions of pythonfmu and obbcpg (modelDescription's generationTool names both)
+    digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\0obbcpg {version('obbcpg')}\0"
+                            f"{RUNTIME_REQUIREMENTS}\0".encode())
     digest.update(f"{ENTRY_MODULE}\0{HANDLE_CLASS}\0".encode())  # the generated modules' templates
     for name, path in _sources(declaration, modules, repo):
         digest.update(name.encode() + b"\0" + path.read_bytes())

@@ -23,6 +23,11 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     [[variables]]
     each = "leg_parameter"             # one Real parameter per entry of leg_parameters
 
+    [default_experiment]               # optional: the run a bare `fmpy simulate X.fmu` makes
+    start = 0.0                        # s (default 0)
+    stop = 20.0                        # s
+    step = 0.1                         # s, the communication step
+
 In names, descriptions and String starts, {leg} expands to each leg of the network (in
 its file's order), {network} to the network file, {presets} to its presets and
 {first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
@@ -32,6 +37,7 @@ outputs discrete unless `check = "continuous"`.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from functools import lru_cache
 from dataclasses import dataclass
@@ -91,6 +97,7 @@ class FmuDeclaration:
     network: str | None  #: repository-relative network file of a CPG
     leg_parameters: str | None
     variables: tuple[Variable, ...]
+    default_experiment: tuple[float, float, float] | None = None  #: (start, stop, step) in s
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:
@@ -107,6 +114,20 @@ class FmuDeclaration:
     def units(self) -> tuple[str, ...]:
         """The units its Reals use, sorted."""
         return tuple(sorted({v.unit for v in self.variables if v.unit}))
+
+
+def generation_tool(flavour: str) -> str:
+    """modelDescription's generationTool: obbcpg with its version, and how the flavour is made."""
+    from importlib.metadata import version
+
+    return f"obbcpg {version('obbcpg')} ({flavour})"
+
+
+def generation_time() -> str:
+    """modelDescription's generationDateAndTime: now, UTC, to the second (ISO 8601)."""
+    from datetime import datetime, timezone
+
+    return datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
 
 
 @lru_cache(maxsize=None)
@@ -245,4 +266,25 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
         if needed and needed not in carried:
             raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
     return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
-                          data=carried, network=network, leg_parameters=leg_parameters, variables=variables)
+                          data=carried, network=network, leg_parameters=leg_parameters, variables=variables,
+                          default_experiment=_default_experiment(data.get("default_experiment"), where))
+
+
+def _default_experiment(table: Any, where: str) -> tuple[float, float, float] | None:
+    """(start, stop, step) in s of a manifest's [default_experiment], None without one."""
+    if table is None:
+        return None
+    at = f"{where} default_experiment"
+    if not isinstance(table, dict) or set(table) - {"start", "stop", "step"}:
+        raise _fail(at, "must be a table of start, stop and step (s)")
+    values = []
+    for key in ("start", "stop", "step"):
+        value = table.get(key, 0.0 if key == "start" else None)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise _fail(at, f"{key} = {value!r}: must be a finite number of seconds")
+        values.append(float(value))
+    start, stop, step = values
+    if not stop > start or not 0 < step <= stop - start:
+        raise _fail(at, f"start = {start!r}, stop = {stop!r}, step = {step!r}: need start < stop and "
+                        f"0 < step <= stop - start")
+    return start, stop, step

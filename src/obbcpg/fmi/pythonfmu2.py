@@ -25,9 +25,10 @@ from typing import Any
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu import __version__ as pythonfmu_version
 from pythonfmu.enums import Fmi2Status
 
-from .declarations import UNITS
+from .declarations import UNITS, generation_time, generation_tool
 from .slave import Slave
 
 _KINDS = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
@@ -58,8 +59,15 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
         self.log(message, Fmi2Status.error)
 
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:
-        """pythonfmu's modelDescription plus UnitDefinitions and each Real's unit."""
+        """pythonfmu's modelDescription plus UnitDefinitions, each Real's unit, the default
+        experiment of the manifest and obbcpg as the generation tool (at build time only)."""
+        from pythonfmu.default_experiment import DefaultExperiment
+
+        if self.declaration.default_experiment is not None:
+            self.default_experiment = DefaultExperiment(*self.declaration.default_experiment)
         root = super().to_xml(model_options)
+        root.set("generationTool", generation_tool(f"Python flavour, pythonfmu {pythonfmu_version}"))
+        root.set("generationDateAndTime", generation_time())
         used = self.declaration.units
         if used:
             position = [child.tag for child in root].index("CoSimulation") + 1

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ...paths import BUILD, DATA
-from ..declarations import FmuDeclaration, load_declaration
+from ..declarations import FmuDeclaration, generation_time, load_declaration
 from . import codegen
 
 HERE = Path(__file__).resolve().parent
@@ -181,8 +181,10 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
                                f"{(result.stderr or result.stdout).strip()}")
     fmu.parent.mkdir(parents=True, exist_ok=True)
     partial = fmu.with_suffix(".fmu.part")
+    describe = codegen.model_description_fmi2 if version == 2 else codegen.model_description_fmi3
     with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-        archive.write(generated[f"fmi{version}/modelDescription.xml"], "modelDescription.xml")
+        archive.writestr("modelDescription.xml", describe(declaration, codegen.instantiation_token(
+            declaration, _dependencies(declaration, root)), generation_time()))
         for _, binary, where in binaries:
             archive.write(binary, where)
     partial.replace(fmu)

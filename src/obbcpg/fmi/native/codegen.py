@@ -25,9 +25,8 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 from ...core import legs as leg_model
 from ...core.network import load as load_network
-from ..declarations import UNITS, FmuDeclaration
+from ..declarations import UNITS, FmuDeclaration, generation_tool
 
-GENERATION_TOOL = "obbcpg native (codegen.py)"
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
 C_TYPES = {"Real": "MODEL_REAL", "Integer": "MODEL_INTEGER", "Boolean": "MODEL_BOOLEAN", "String": "MODEL_STRING"}
 C_CAUSALITIES = {"parameter": "MODEL_PARAMETER", "input": "MODEL_INPUT", "output": "MODEL_OUTPUT"}
@@ -216,11 +215,24 @@ def _start_text(var) -> str:
     return str(var.start)
 
 
-def model_description_fmi2(declaration: FmuDeclaration, token: str) -> bytes:
+def _generation(generated_at: str | None) -> dict[str, str]:
+    """generationTool, and generationDateAndTime when given (the FMU's copy: the generated
+    file beside the build leaves it out, so that it changes only when its sources do)."""
+    return {"generationTool": generation_tool("native flavour, C"),
+            **({"generationDateAndTime": generated_at} if generated_at else {})}
+
+
+def _default_experiment(root: Element, declaration: FmuDeclaration) -> None:
+    if declaration.default_experiment is not None:
+        start, stop, step = declaration.default_experiment
+        SubElement(root, "DefaultExperiment", startTime=repr(start), stopTime=repr(stop), stepSize=repr(step))
+
+
+def model_description_fmi2(declaration: FmuDeclaration, token: str, generated_at: str | None = None) -> bytes:
     d = declaration
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": d.model_name, "guid": token, "description": d.description,
-        "author": "obbcpg", "license": "MIT", "generationTool": GENERATION_TOOL,
+        "author": "obbcpg", "license": "MIT", **_generation(generated_at),
         "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
     SubElement(root, "CoSimulation", {
         "modelIdentifier": d.model_name, "canHandleVariableCommunicationStepSize": "true",
@@ -229,6 +241,7 @@ def model_description_fmi2(declaration: FmuDeclaration, token: str) -> bytes:
         "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"})
     _unit_definitions(root, d)
     _log_categories(root)
+    _default_experiment(root, d)
     variables = SubElement(root, "ModelVariables")
     for var in d.variables:
         attributes = {"name": var.name, "valueReference": str(var.vr), "description": var.description,
@@ -255,11 +268,11 @@ def model_description_fmi2(declaration: FmuDeclaration, token: str) -> bytes:
     return tostring(root, encoding="UTF-8", xml_declaration=True) + b"\n"
 
 
-def model_description_fmi3(declaration: FmuDeclaration, token: str) -> bytes:
+def model_description_fmi3(declaration: FmuDeclaration, token: str, generated_at: str | None = None) -> bytes:
     d = declaration
     root = Element("fmiModelDescription", {
         "fmiVersion": "3.0", "modelName": d.model_name, "instantiationToken": token, "description": d.description,
-        "author": "obbcpg", "license": "MIT", "generationTool": GENERATION_TOOL, "variableNamingConvention": "flat"})
+        "author": "obbcpg", "license": "MIT", **_generation(generated_at), "variableNamingConvention": "flat"})
     SubElement(root, "CoSimulation", {
         "modelIdentifier": d.model_name, "canHandleVariableCommunicationStepSize": "true",
         "canGetAndSetFMUState": "true", "canSerializeFMUState": "true", "providesDirectionalDerivatives": "false",
@@ -267,6 +280,7 @@ def model_description_fmi3(declaration: FmuDeclaration, token: str) -> bytes:
         "hasEventMode": "false", "canReturnEarlyAfterIntermediateUpdate": "false", "providesIntermediateUpdate": "false"})
     _unit_definitions(root, d)
     _log_categories(root)
+    _default_experiment(root, d)
     variables = SubElement(root, "ModelVariables")
     SubElement(variables, "Float64", {"name": "time", "valueReference": str(len(d.variables)),
                                       "causality": "independent", "variability": "continuous",
