@@ -17,8 +17,10 @@ run: $(STAMP)
 	$(VENV)/bin/obbcpg build
 	$(VENV)/bin/obbcpg run scenarios/hexapod_transitions.toml
 
+# One pytest worker per core (pytest-xdist), a test file per worker at a time: each worker
+# builds the session's FMUs into its own temporary folder (tests/conftest.py).
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(PY) bench/run.py

@@ -39,15 +39,31 @@ def command(subparsers, name: str, description: str | None, run) -> argparse.Arg
     return parser
 
 
+#: Extra of the package -> the modules of it a command looks for before it starts.
+EXTRAS = {"plot": ("matplotlib", "PIL"), "sweep": ("distributed",)}
+
+
+def require(extra: str, what: str, instead: str = "") -> None:
+    """ValueError (one line, naming the pip command) when a module of `extra` is not installed:
+    `what` (e.g. "pictures") needs it; `instead` says how to do without."""
+    import importlib.util
+
+    missing = next((name for name in EXTRAS[extra] if importlib.util.find_spec(name) is None), None)
+    if missing is not None:
+        package = {"PIL": "pillow", "distributed": "dask[distributed]"}.get(missing, missing)
+        raise ValueError(f"{package} is not installed (for {what}): pip install 'obbcpg[{extra}]'{instead}")
+
+
 def file_argument(parser: argparse.ArgumentParser, name: str, what: str) -> argparse.ArgumentParser:
     """Add the positional argument `name`: one file, `what` says which; returns the parser."""
     parser.add_argument(name, type=Path, metavar=name.upper(), help=what)
     return parser
 
 
-def build_dir_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Add --build-dir DIR, the build folder the command's FMUs are found and built in; returns the parser."""
-    parser.add_argument("--build-dir", type=Path, metavar="DIR",
+def build_dir_option(parser: argparse.ArgumentParser, *aliases: str) -> argparse.ArgumentParser:
+    """Add --build-dir DIR (and `aliases`), the build folder the command's FMUs are found and
+    built in; returns the parser."""
+    parser.add_argument("--build-dir", *aliases, dest="build_dir", type=Path, metavar="DIR",
                         help="build folder (default: $OBBCPG_BUILD_DIR, else build/ of the current directory)")
     return parser
 

@@ -16,7 +16,7 @@ from ..analysis.replay import default_windows, frame_times, replay
 from ..conformance.crosscheck import read_table
 from ..cosim.scenario import load_scenario
 from ..paths import scenario_folder
-from . import build_dir_option, command
+from . import build_dir_option, command, require
 
 
 def _window(text: str) -> tuple[float, float]:
@@ -54,6 +54,7 @@ def animate(result: Path, scenario_path: Path, out: Path, windows=None, frame_st
 
 
 def _command(args: argparse.Namespace) -> int:
+    require("plot", "animations")
     scenario = args.scenario or scenario_folder() / f"{args.result.stem}.toml"
     if not scenario.is_file():
         raise ValueError(f"{args.result}: give --scenario (no {scenario} to take it from)")

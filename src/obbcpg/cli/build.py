@@ -55,7 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("fmus", nargs="*", metavar="FMU", help=f"which ({', '.join(discover())}); default all")
     p.add_argument("--flavour", choices=FLAVOURS, default="all",
                    help="python (pythonfmu), native (C, FMI 2 and FMI 3) or all (default)")
-    build_dir_option(p)
+    build_dir_option(p, "--dest")  # its former name
     p.add_argument("--cross", action="store_true", help="native FMUs also with win64 and darwin binaries, "
-                   "cross-compiled by zig (pip install ziglang); they are not run here")
+                   "cross-compiled by zig (pip install 'obbcpg[cross]'); they are not run here")
     p.add_argument("--force", action="store_true", help="rebuild even the FMUs that are up to date")

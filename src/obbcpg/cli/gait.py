@@ -16,10 +16,11 @@ from ..analysis.gait import format_table
 from ..analysis.gaitrun import run_gait
 from ..core.network import load
 from ..core.simulate import DeadlockError
-from . import command, network_option
+from . import command, network_option, require
 
 
 def _command(args: argparse.Namespace) -> int:
+    require("plot", "the gait diagram")
     from ..plot.gait import run_diagram
 
     net = load(args.model)

@@ -7,10 +7,11 @@ from pathlib import Path
 
 from ..analysis.paper import (DISCREPANCY, TRANSITION_UPDATE, fig2a_trace, fig2b_runs, fig3_trace, format_fig2b,
                               format_table, rows)
-from . import command
+from . import command, require
 
 
 def run(args: argparse.Namespace) -> int:
+    require("plot", "the figures")
     from ..plot.obb import plot_obb, plot_state_space
 
     table = rows()

@@ -20,7 +20,7 @@ from pathlib import Path
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
-from . import build_dir_option, command, file_argument
+from . import build_dir_option, command, file_argument, require
 
 
 class ProgressBar:
@@ -48,6 +48,8 @@ def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
 
 
 def _command(args: argparse.Namespace) -> int:
+    if not args.no_plots or args.animate:
+        require("plot", "pictures", "" if args.animate else "; or give --no-plots")
     scenario = load_scenario(args.scenario, fmus=args.fmus)
     out = args.out or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None

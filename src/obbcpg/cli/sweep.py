@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import build_dir_option, command, file_argument
+from . import build_dir_option, command, file_argument, require
 
 
 class RunsBar:
@@ -37,13 +37,15 @@ class RunsBar:
 
 
 def _command(args: argparse.Namespace) -> int:
-    from ..plot.sweep import plot_sweep
+    require("sweep", "sweeps")
     from ..sweep.engine import execute
     from ..sweep.runner import header
     from ..sweep.spec import load_sweep
     from ..sweep.table import ResultsTable, read_rows
 
     sweep = load_sweep(args.sweep)
+    if sweep.plot:
+        require("plot", f"the picture of [plot] in {args.sweep}")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: give at least 1 worker")
     if args.batch is not None and args.batch < 1:
@@ -68,6 +70,8 @@ def _command(args: argparse.Namespace) -> int:
               f"({outcome.computed / outcome.seconds:.1f} runs/s); {outcome.failed} failed")
     print(f"results: {out}")
     if sweep.plot:
+        from ..plot.sweep import plot_sweep
+
         print(f"picture: {plot_sweep(read_rows(out), sweep.plot, out.with_suffix('.png'), sweep.description)}")
     failed = sum(row["status"] == "failed" for row in read_rows(out))
     if failed:

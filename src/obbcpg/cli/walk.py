@@ -15,10 +15,11 @@ from ..analysis.walking import walk
 from ..core.legs import load_leg_params
 from ..core.network import load
 from ..paths import LEG_PARAMS
-from . import command, network_option
+from . import command, network_option, require
 
 
 def _command(args: argparse.Namespace) -> int:
+    require("plot", "the figure")
     from ..plot.walk import plot_walks
 
     net = load(args.model)

@@ -142,7 +142,7 @@ def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cro
     if cross:
         zig_cc = zig()
         if zig_cc is None:
-            raise NoCompiler("cross-compiling needs zig: pip install ziglang")
+            raise NoCompiler("cross-compiling needs zig, which is not installed: pip install 'obbcpg[cross]'")
         for target, suffix, platforms in CROSS:
             if version in platforms:
                 binary = gen / f"fmi{version}" / target / f"{name}{suffix}"
