@@ -32,6 +32,7 @@ import argparse
 import datetime
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -72,7 +73,7 @@ def scenario_for(stop: float | None, folder: Path, fmus: Path = REPO / "build", 
         text = text.replace("stop = 60.0", f"stop = {stop!r}")
         text = text.replace("time = 20.0", f"time = {stop / 3!r}").replace("time = 40.0", f"time = {2 * stop / 3!r}")
     path = folder / "hexapod_transitions_bench.toml"
-    path.write_text(text.replace("../build/", f"{fmus}/"))
+    path.write_text(re.sub(r'^fmu = "(\w+)"$', rf'fmu = "{fmus.resolve()}/\1.fmu"', text, flags=re.MULTILINE))
     return load_scenario(path, fmus=flavour)
 
 

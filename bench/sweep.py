@@ -11,6 +11,7 @@ the same interval, which a shared machine's changing load cannot skew.
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -29,7 +30,8 @@ class RowsDiffer(AssertionError):
 
 
 def _sweep(folder: Path, fmus: Path, smoke: bool):
-    text = (REPO / "scenarios" / "hexapod_wave.toml").read_text().replace("../build/", f"{fmus.resolve()}/")
+    text = re.sub(r'^fmu = "(\w+)"$', rf'fmu = "{fmus.resolve()}/\1.fmu"',
+                  (REPO / "scenarios" / "hexapod_wave.toml").read_text(), flags=re.MULTILINE)
     if smoke:
         text = text.replace("stop = 20.0", "stop = 2.0")
     (folder / "wave.toml").write_text(text)
