@@ -241,8 +241,7 @@ def test_gait_diagram_writes_a_png(tmp_path):
 
 
 @pytest.fixture
-def obbcpg(monkeypatch, capsys):
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("gait",))
+def obbcpg(capsys):
 
     def run(*argv):
         code = cli.main(list(argv))

@@ -56,8 +56,7 @@ def test_a_result_that_is_not_a_run_of_the_scenario_is_refused(transitions):
         replay(scenario, table.time, changed, [1.0])
 
 
-def test_animate_command_writes_a_gif_of_the_window(transitions, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("animate",))
+def test_animate_command_writes_a_gif_of_the_window(transitions, tmp_path, capsys):
     gif = tmp_path / "t.gif"
     assert cli.main(["animate", str(SCENARIOS / "hexapod_transitions_ref.csv"), "--scenario",
                      str(SCENARIOS / "hexapod_transitions.toml"), "--out", str(gif),

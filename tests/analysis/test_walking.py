@@ -85,8 +85,7 @@ def test_walk_refuses_bad_arguments():
 
 
 @pytest.fixture
-def obbcpg(monkeypatch, capsys):
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("walk",))
+def obbcpg(capsys):
 
     def run(*argv):
         code = cli.main(list(argv))
