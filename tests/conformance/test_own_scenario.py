@@ -10,7 +10,7 @@ from conftest import SCENARIOS
 
 
 def test_check_names_the_command_that_writes_the_references_and_then_passes(fmus, capsys):
-    mine = SCENARIOS.parent / "mine"  # beside build/, so the scenario's ../build/ names the session's FMUs
+    mine = SCENARIOS.parent / "mine"  # in the session's folder; its FMUs, named by model, are the session's build
     mine.mkdir()
     try:
         path = mine / "my_walk.toml"

@@ -81,21 +81,21 @@ def file_fmu(text: str, scenario: Path, flavour: str, where: str) -> Path:
     if fmu.is_file():
         return fmu
     if fmu != given and given.is_file():
-        return _fail(where, text, f"no {flavour} flavour of it ({fmu} does not exist): build the native "
+        raise _error(where, text, f"no {flavour} flavour of it ({fmu} does not exist): build the native "
                      f"flavour beside it (`obbcpg build --flavour native`, needs a C compiler)")
     model = Path(text).stem if Path(text).suffix == ".fmu" else None
     by_name = (f"; or name the model, fmu = {model!r}, to use {paths.build_folder()}/"
                if model in discover() else "")
     if not given.parent.is_dir():
-        return _fail(where, text, f"no such file: the folder {given.parent} does not exist (the path is "
+        raise _error(where, text, f"no such file: the folder {given.parent} does not exist (the path is "
                      f"relative to the scenario's folder {scenario.parent.resolve()}){by_name}")
     beside = sorted(p.name for p in given.parent.glob("*.fmu"))
     there = f"; FMUs there: {', '.join(beside)}" if beside else "; no .fmu files there"
-    return _fail(where, text, f"no such file ({given}){there}{by_name}")
+    raise _error(where, text, f"no such file ({given}){there}{by_name}")
 
 
-def _fail(where: str, text: str, message: str):
-    raise ValueError(f"{where} = {text!r}: {message}")
+def _error(where: str, text: str, message: str) -> ValueError:
+    return ValueError(f"{where} = {text!r}: {message}")
 
 
 def resolve_fmu(text: str, scenario: Path, flavour: str, where: str) -> Path:
