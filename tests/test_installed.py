@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -39,11 +40,29 @@ def git_status() -> str:
                           text=True, check=True).stdout
 
 
+def source_tree(dest: Path) -> Path:
+    """A copy of the checkout's files as git sees them (tracked or new, not ignored; links kept as
+    links): what a fresh clone has, without the build's leftovers (an old egg-info would bring
+    its file list along)."""
+    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=REPO,
+                            capture_output=True, text=True, check=True).stdout.split("\0")
+    for name in filter(None, listed):
+        source, copy = REPO / name, dest / name
+        if source.is_symlink() or source.is_file():
+            copy.parent.mkdir(parents=True, exist_ok=True)
+            if source.is_symlink():
+                copy.symlink_to(os.readlink(source))
+            else:
+                shutil.copy2(source, copy)
+    return dest
+
+
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
-    """The wheel, built from the sdist of the checkout (no network: this venv's setuptools)."""
+    """The wheel, built from the sdist of the checkout's files (no network: this venv's setuptools)."""
     dist = tmp_path_factory.mktemp("dist")
-    done = subprocess.run([sys.executable, "-m", "build", "--no-isolation", "--outdir", str(dist), str(REPO)],
+    tree = source_tree(tmp_path_factory.mktemp("checkout"))
+    done = subprocess.run([sys.executable, "-m", "build", "--no-isolation", "--outdir", str(dist), str(tree)],
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-3000:]
     (built,) = dist.glob("*.whl")
