@@ -128,7 +128,8 @@ def test_from_an_empty_folder_every_command_runs(user):
     demo = empty / "demo"
     assert sorted(p.name for p in demo.iterdir()) == ["README.md", "models", "scenarios"]
     built = run(["obbcpg", "build"], demo).stdout.splitlines()
-    assert len(built) == 12 and all(line.startswith("built build/") for line in built)  # 4 FMUs: python, fmi2, fmi3
+    models = len(list((REPO / "fmu_src").glob("*/fmu.toml")))
+    assert len(built) == 3 * models and all(line.startswith("built build/") for line in built)  # python, fmi2, fmi3
     for name in EXAMPLES:  # pictures (matplotlib from the venv) of one; the CSV and the summary of all
         scenario = f"scenarios/{name}.toml"
         pictures = [] if name == "hexapod_transitions" else ["--no-plots"]
@@ -137,7 +138,8 @@ def test_from_an_empty_folder_every_command_runs(user):
         assert (f"picture: results/{name}/{name}.png" in shown) == (not pictures)
         run(["obbcpg", "run", scenario, "--fmus", "native", "--no-plots", "--out", f"results/{name}_native"], demo)
     checked = run(["obbcpg", "check"], demo).stdout  # every scenario of demo/scenarios, Python flavour
-    assert checked.endswith(f"{len(EXAMPLES)} of {len(EXAMPLES)} scenarios pass\n")
+    every = len(list((demo / "scenarios").glob("*.toml")))
+    assert every >= len(EXAMPLES) and checked.endswith(f"{every} of {every} scenarios pass\n")
     run(["obbcpg", "paper"], demo)
     run(["obbcpg", "gait", "--model", "models/hexapod.toml", "--updates", "60"], demo)
     run(["obbcpg", "walk", "--updates", "60"], demo)
