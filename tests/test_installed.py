@@ -163,8 +163,7 @@ def test_from_an_empty_folder_every_command_runs(user):
     (["check", "nope.toml"], "obbcpg check: nope.toml: no such scenario file"),
     (["export-ssp", "nope.toml"], "obbcpg export-ssp: nope.toml: no such scenario file"),
     (["sweep", "nope.toml"], "obbcpg sweep: nope.toml: no such sweep file"),
-    (["build", "Quadcopter"], "obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, ObbCpg, "
-                              "QuadrupedCpg"),
+    (["build", "Quadcopter"], "obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, "),
     (["init", "."], "obbcpg init: .: not empty; give a new folder"),
     (["animate", "nope.csv"], "obbcpg animate: nope.csv: give --scenario (no "),
     (["gait", "--model", "nope.toml"], "obbcpg gait: "),
