@@ -34,6 +34,7 @@ import argparse
 import datetime
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -73,7 +74,7 @@ def scenario_for(stop: float | None, folder: Path, fmus: Path = REPO / "build", 
     native-fmi3), or the same three gaits compressed to `stop` s (a third each)."""
     text = physics.compressed(SCENARIO.read_text(), stop)
     path = folder / "hexapod_transitions_bench.toml"
-    path.write_text(text.replace("../build/", f"{fmus}/"))
+    path.write_text(re.sub(r'^fmu = "(\w+)"$', rf'fmu = "{fmus.resolve()}/\1.fmu"', text, flags=re.MULTILINE))
     return load_scenario(path, fmus=flavour)
 
 

@@ -16,6 +16,7 @@ every one of them (but the time columns).
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -40,7 +41,8 @@ class RowsDiffer(AssertionError):
 
 
 def _sweep(folder: Path, fmus: Path, flavour: str, smoke: bool):
-    text = (REPO / "scenarios" / "hexapod_wave.toml").read_text().replace("../build/", f"{fmus.resolve()}/")
+    text = re.sub(r'^fmu = "(\w+)"$', rf'fmu = "{fmus.resolve()}/\1.fmu"',
+                  (REPO / "scenarios" / "hexapod_wave.toml").read_text(), flags=re.MULTILINE)
     if smoke:
         text = text.replace("stop = 20.0", "stop = 2.0")
     if flavour == "native":

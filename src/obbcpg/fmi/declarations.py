@@ -24,6 +24,11 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     [[variables]]
     each = "leg_parameter"             # one Real parameter per entry of leg_parameters
 
+    [default_experiment]               # optional: the run a bare `fmpy simulate X.fmu` makes
+    start = 0.0                        # s (default 0)
+    stop = 20.0                        # s
+    step = 0.1                         # s, the communication step
+
 A signal table (`kind = "signal_table"`, e.g. a scenario's input schedule in an SSP
 package) declares outputs only, of type Real, Integer or Boolean, and their values over
 time in a `[table]`: `time` (s, non-decreasing, finite) and one column per output, each
@@ -111,6 +116,7 @@ class FmuDeclaration:
     variables: tuple[Variable, ...]
     mjcf: str | None = None  #: repository-relative MJCF file of a MuJoCo body
     table: "SignalTableData | None" = None  #: kind signal_table: its times and values
+    default_experiment: tuple[float, float, float] | None = None  #: (start, stop, step) in s
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:
@@ -203,6 +209,20 @@ def _signal_table(table: Any, variables: tuple[Variable, ...], where: str) -> Si
         if checked[i] < checked[i - 1]:
             raise _fail(f"{at}.time[{i}]", f"{checked[i]!r} s is before the time before it ({checked[i - 1]!r} s)")
     return SignalTableData(tuple(checked), tuple(zip(*columns)) if columns else tuple(() for _ in checked))
+
+
+def generation_tool(flavour: str) -> str:
+    """modelDescription's generationTool: obbcpg with its version, and how the flavour is made."""
+    from importlib.metadata import version
+
+    return f"obbcpg {version('obbcpg')} ({flavour})"
+
+
+def generation_time() -> str:
+    """modelDescription's generationDateAndTime: now, UTC, to the second (ISO 8601)."""
+    from datetime import datetime, timezone
+
+    return datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
 
 
 @lru_cache(maxsize=None)
@@ -350,4 +370,25 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
             raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
     return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
                           data=carried, network=network, leg_parameters=leg_parameters, variables=variables,
-                          mjcf=mjcf, table=table)
+                          mjcf=mjcf, table=table,
+                          default_experiment=_default_experiment(data.get("default_experiment"), where))
+
+
+def _default_experiment(table: Any, where: str) -> tuple[float, float, float] | None:
+    """(start, stop, step) in s of a manifest's [default_experiment], None without one."""
+    if table is None:
+        return None
+    at = f"{where} default_experiment"
+    if not isinstance(table, dict) or set(table) - {"start", "stop", "step"}:
+        raise _fail(at, "must be a table of start, stop and step (s)")
+    values = []
+    for key in ("start", "stop", "step"):
+        value = table.get(key, 0.0 if key == "start" else None)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise _fail(at, f"{key} = {value!r}: must be a finite number of seconds")
+        values.append(float(value))
+    start, stop, step = values
+    if not stop > start or not 0 < step <= stop - start:
+        raise _fail(at, f"start = {start!r}, stop = {stop!r}, step = {step!r}: need start < stop and "
+                        f"0 < step <= stop - start")
+    return start, stop, step

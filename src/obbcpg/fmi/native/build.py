@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ...paths import BUILD, DATA
-from ..declarations import FmuDeclaration, load_declaration
+from ..declarations import FmuDeclaration, generation_time, load_declaration
 from . import codegen
 
 HERE = Path(__file__).resolve().parent
@@ -189,7 +189,7 @@ def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cro
     if cross and declaration.kind != "mujoco":
         zig_cc = zig()
         if zig_cc is None:
-            raise NoCompiler("cross-compiling needs zig: pip install ziglang")
+            raise NoCompiler("cross-compiling needs zig, which is not installed: pip install 'obbcpg[cross]'")
         for target, suffix, platforms in CROSS:
             if version in platforms:
                 binary = gen / f"fmi{version}" / target / f"{name}{suffix}"
@@ -232,8 +232,10 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
                                f"{(result.stderr or result.stdout).strip()}")
     fmu.parent.mkdir(parents=True, exist_ok=True)
     partial = fmu.with_suffix(".fmu.part")
+    describe = codegen.model_description_fmi2 if version == 2 else codegen.model_description_fmi3
     with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-        archive.write(generated[f"fmi{version}/modelDescription.xml"], "modelDescription.xml")
+        archive.writestr("modelDescription.xml", describe(declaration, codegen.instantiation_token(
+            declaration, _dependencies(declaration, root)), generation_time()))
         for _, binary, where in binaries:
             archive.write(binary, where)
     partial.replace(fmu)
