@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -42,7 +43,7 @@ def real_time_factors(fmus: Path, folder: Path, stop: float | None) -> dict[str,
     its transitions at a third and two thirds of it, when given)."""
     text = compressed(SCENARIO.read_text(), stop)
     path = folder / "mujoco_transitions_bench.toml"
-    path.write_text(text.replace("../build/", f"{fmus}/"))
+    path.write_text(re.sub(r'^fmu = "(\w+)"$', rf'fmu = "{fmus.resolve()}/\1.fmu"', text, flags=re.MULTILINE))
     out = {}
     for flavour in flavours(fmus):
         scenario = load_scenario(path, fmus=flavour)

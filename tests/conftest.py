@@ -29,7 +29,7 @@ os.environ[BUILD_DIR_VARIABLE] = str(BUILT)
 SCENARIOS = WORK / "scenarios"  #: copies of scenarios/
 shutil.copytree(COMMITTED_SCENARIOS, SCENARIOS)
 
-NATIVE_NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics")  #: the FMUs with a native model
+NATIVE_NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics", "SignalTable")  #: the FMUs with a native model
 #: the native physics FMUs: built where the mujoco wheel (its libmujoco) is installed
 PHYSICS_NAMES = ("MujocoHexapod",)
 HOST = Path(__file__).parent / "native" / "host.c"  #: our C importer, for the native FMUs

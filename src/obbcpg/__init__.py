@@ -20,11 +20,11 @@ The Python API (docs/api.md) is at the top: `obbcpg.run`, `obbcpg.check`,
 `obbcpg.load_scenario` and the types they return, `Result`, `Scenario`, `CheckReport`,
 `CoSimulationError`. They are imported at first use, so `import obbcpg` imports no numpy,
 fmpy nor matplotlib.
+
+Every Python-flavour FMU carries a copy of this file (as its bundled package's __init__):
+importing it must import nothing and look nothing up (not even the version's metadata).
 """
 
-from importlib.metadata import version as _version
-
-__version__ = _version("obbcpg")  #: from the package metadata (pyproject.toml)
 
 #: The API's names, each imported from `obbcpg.api` at first use (module __getattr__).
 _API = ("run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError")
@@ -32,6 +32,12 @@ __all__ = ["__version__", *_API]
 
 
 def __getattr__(name: str):
+    """The API's names from `obbcpg.api`, and `__version__`: the installed version, from the
+    package metadata (pyproject.toml)."""
+    if name == "__version__":
+        from importlib.metadata import version
+
+        return version("obbcpg")
     if name in _API:
         from . import api
 
@@ -42,4 +48,4 @@ def __getattr__(name: str):
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_API))
+    return sorted(set(globals()) | {"__version__", *_API})

@@ -55,13 +55,14 @@ def _host_args(c_host: Path, fmu: Path, where: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("mode", ["LD_PRELOAD", "CHOST_DLOPEN"])
-def test_a_plain_c_host_exits_cleanly_20_times_of_20(fmus, c_host, tmp_path, mode):
-    """20 runs per way of providing libpython, spread over the four FMUs (5 each)."""
-    commands = {name: _host_args(c_host, fmus[name], tmp_path / name) for name in PYTHON_FMUS}
+def test_a_plain_c_host_exits_cleanly_5_times_of_5_per_fmu(fmus, c_host, tmp_path, mode):
+    """25 runs per way of providing libpython, spread over the five FMUs (5 each)."""
+    names = PYTHON_FMUS + ["SignalTable"]
+    commands = {name: _host_args(c_host, fmus[name], tmp_path / name) for name in names}
     env = {mode: LIBPYTHON, "PYTHONPATH": NUMPY_SITE, "PYTHONMALLOC": "malloc"}
     codes = {name: [subprocess.run(commands[name], env=env, capture_output=True).returncode for _ in range(5)]
-             for name in PYTHON_FMUS}
-    assert codes == {name: [0] * 5 for name in PYTHON_FMUS}
+             for name in names}
+    assert codes == {name: [0] * 5 for name in names}
 
 
 @pytest.mark.parametrize("name", PYTHON_FMUS)
@@ -77,12 +78,14 @@ def test_a_thousand_cycles_then_a_scenario_in_one_process_exit_cleanly_and_keep_
     assert list(tmp_path.iterdir()) == []  # fmpy's unpacked copies are gone
 
 
-def test_valgrind_finds_no_invalid_access_but_the_dynamic_loaders(fmus, c_host, tmp_path):
-    """One run of ObbCpg in the C host. The only invalid reads left are ld.so's strncmp in
-    is_dst (word-wise reads past a string end, a known false positive); before the fix,
-    pythonfmu's finalizePythonInterpreter read a freed block at exit."""
+@pytest.mark.parametrize("name", ["ObbCpg", "SignalTable"])
+def test_valgrind_finds_no_invalid_access_but_the_dynamic_loaders(fmus, c_host, tmp_path, name):
+    """One run in the C host. The only invalid reads left are ld.so's strncmp in is_dst
+    (word-wise reads past a string end, a known false positive); before the fix, pythonfmu's
+    finalizePythonInterpreter read a freed block at exit (in SignalTable.so too, when the
+    SSP packages carried a plain pythonfmu SignalTable)."""
     env = {"LD_PRELOAD": LIBPYTHON, "PYTHONPATH": NUMPY_SITE, "PYTHONMALLOC": "malloc"}
-    done = subprocess.run(["valgrind", "--num-callers=8", *_host_args(c_host, fmus["ObbCpg"], tmp_path)],
+    done = subprocess.run(["valgrind", "--num-callers=8", *_host_args(c_host, fmus[name], tmp_path)],
                           env=env, capture_output=True, text=True)
     invalid = [block for block in re.split(r"\n==\d+== *\n", done.stderr)  # valgrind's blank lines
                if "Invalid" in block and "is_dst (dl-load.c" not in block]

@@ -93,7 +93,7 @@ def _single_plan(fmu, steps: int = 20, h: float = 0.05) -> str:
     lines = [f"fmu x {fmu.version} {fmu.library} {fmu.token}"]
     declaration = load_declaration(FMU_SRC / fmu.name)
     for v in declaration.variables:
-        if v.causality == "output":
+        if v.causality == "output" and v.type != "Boolean":  # the host records Reals and Integers
             lines.append(f"record x {'R' if v.type == 'Real' else 'I'} {v.vr}")
     if fmu.name in ("LegDynamics", "MujocoHexapod"):
         lines.append(f"set x R {fmu.vr['flexor_L1']} 1.0")
@@ -169,7 +169,7 @@ def test_valgrind_thousand_instantiate_free_cycles_every_fmu(native, host, versi
         lines += [f"fmu {name} {version} {fmu.library} {fmu.token}", f"cycles {name} 250"]
     done = run_host(host, "\n".join(lines) + "\n", valgrind=VALGRIND, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert done.stdout.count("cycles 250") == 4
+    assert done.stdout.count("cycles 250") == len(NAMES)
     assert _valgrind_summary(done.stderr) == (0, 0), done.stderr[-3000:]
 
 

@@ -170,6 +170,20 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
     return out
 
 
+def _table_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration) -> list[dict[str, float]]:
+    """A signal table: at each communication point t_n the row last listed at or before t_n
+    (within a relative 1e-9 of max(|t_n|, step); at the start, of |t_0|), the first before
+    its first time."""
+    times = np.array(declaration.table.times)
+    out = []
+    for n in range(scenario.steps + 1):
+        t = scenario.time(n)
+        reach = t + 1e-9 * max(abs(t), scenario.step if n else 0.0)
+        row = declaration.table.rows[max(int(np.searchsorted(times, reach, side="right")) - 1, 0)]
+        out.append({v.name: float(value) for v, value in zip(declaration.variables, row)})
+    return out
+
+
 def _mujoco_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
                    cpgs: dict) -> list[dict[str, float]]:
     """A MuJoCo body: its outputs at every communication point, stepped by hand with the
@@ -227,6 +241,8 @@ def reference_table(scenario: Scenario) -> Table:
     cpgs = _cpg_outputs(scenario, declarations)
     legs = {name: _PLANTS[declarations[name].kind](scenario, inst, declarations[name], cpgs)
             for name, inst in scenario.instances.items() if declarations[name].kind in _PLANTS}
+    legs.update({name: _table_outputs(scenario, inst, declarations[name])  # outputs per point too
+                 for name, inst in scenario.instances.items() if declarations[name].kind == "signal_table"})
     recorded = {v.path for v in scenario.record}
     points = np.arange(scenario.rows) * scenario.record_every
     names, columns = [], []

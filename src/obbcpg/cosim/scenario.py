@@ -217,7 +217,7 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
     _warn_undriven(reader.label, instances, connections, schedule)
     order = _stepping_order(instances, connections)
     return Scenario(path, path.stem, description, instances, connections, schedule, start, stop, step, steps,
-                    algorithm, initial_exchange, record, every, order)
+                    algorithm, initial_exchange, record, every, order, flavour)
 
 
 def _read_experiment(reader: _Reader, table: Any):

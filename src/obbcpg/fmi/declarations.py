@@ -24,6 +24,20 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     [[variables]]
     each = "leg_parameter"             # one Real parameter per entry of leg_parameters
 
+    [default_experiment]               # optional: the run a bare `fmpy simulate X.fmu` makes
+    start = 0.0                        # s (default 0)
+    stop = 20.0                        # s
+    step = 0.1                         # s, the communication step
+
+A signal table (`kind = "signal_table"`, e.g. a scenario's input schedule in an SSP
+package) declares outputs only, of type Real, Integer or Boolean, and their values over
+time in a `[table]`: `time` (s, non-decreasing, finite) and one column per output, each
+with one entry per time (at most MAX_TABLE_ROWS):
+
+    [table]
+    time = [0.0, 20.0, 40.0]
+    cpg_s_flexor = [false, true, true]
+
 In names, descriptions and String starts, {leg} expands to each leg of the network (in
 its file's order), {network} to the network file, {presets} to its presets and
 {first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
@@ -33,6 +47,7 @@ outputs discrete unless `check = "continuous"`.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from dataclasses import dataclass
 from pathlib import Path
@@ -62,8 +77,13 @@ TYPES = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
 CAUSALITIES = ("parameter", "input", "output")
 CHECKS = ("discrete", "held", "continuous", "contact")
 #: The models an FMU can hold: one OBB, a network CPG of a network file, the leg model, a
-#: MuJoCo body (the six legs of the leg model, its physics from an MJCF file).
-KINDS = ("obb", "network_cpg", "legs", "mujoco")
+#: MuJoCo body (the six legs of the leg model, its physics from an MJCF file), a signal table.
+KINDS = ("obb", "network_cpg", "legs", "mujoco", "signal_table")
+#: Most rows a signal table may have (its times and values are compiled into the native FMU).
+MAX_TABLE_ROWS = 100_000
+#: The types a signal table's outputs may have; the range of an FMI Integer.
+TABLE_TYPES = ("Real", "Integer", "Boolean")
+INT32 = (-2**31, 2**31 - 1)
 _KEYS = {"name", "causality", "type", "start", "unit", "check", "description", "each"}
 
 
@@ -95,6 +115,8 @@ class FmuDeclaration:
     leg_parameters: str | None
     variables: tuple[Variable, ...]
     mjcf: str | None = None  #: repository-relative MJCF file of a MuJoCo body
+    table: "SignalTableData | None" = None  #: kind signal_table: its times and values
+    default_experiment: tuple[float, float, float] | None = None  #: (start, stop, step) in s
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:
@@ -111,6 +133,96 @@ class FmuDeclaration:
     def units(self) -> tuple[str, ...]:
         """The units its Reals use, sorted."""
         return tuple(sorted({v.unit for v in self.variables if v.unit}))
+
+
+@dataclass(frozen=True)
+class SignalTableData:
+    """A signal table's rows: `rows[i]` (one value per variable, declaration order) holds
+    from `times[i]` (s) until the next time."""
+
+    times: tuple[float, ...]
+    rows: tuple[tuple[Any, ...], ...]
+
+    def row_at(self, t: float, step: float = 0.0) -> int:
+        """The row in force at t (s): the last listed at a time <= t, within a relative 1e-9
+        of max(|t|, step); the first row before the first time."""
+        reach = t + 1e-9 * max(abs(t), step)
+        low, high = 0, len(self.times)  # bisect: the first row listed after `reach`
+        while low < high:
+            middle = (low + high) // 2
+            if self.times[middle] <= reach:
+                low = middle + 1
+            else:
+                high = middle
+        return max(low - 1, 0)
+
+
+def _table_value(value: Any, kind: str, where: str) -> Any:
+    """One entry of a table column, checked against its output's type."""
+    if kind == "Boolean":
+        if type(value) is not bool:
+            raise _fail(where, f"{value!r} is not a Boolean (true or false)")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _fail(where, f"{value!r} is not a number")
+    if kind == "Integer":
+        if type(value) is not int or not INT32[0] <= value <= INT32[1]:
+            raise _fail(where, f"{value!r} is not an Integer in {INT32[0]}..{INT32[1]}")
+        return value
+    if not math.isfinite(value):
+        raise _fail(where, f"{value!r} is not a finite Real")
+    return float(value)
+
+
+def _signal_table(table: Any, variables: tuple[Variable, ...], where: str) -> SignalTableData:
+    """The [table] of a signal table, every entry checked (ValueError naming it)."""
+    at = f"{where} table"
+    if not isinstance(table, dict):
+        raise _fail(where, "a signal table needs a [table] with time and one column per output")
+    if not variables:
+        raise _fail(where, "a signal table needs at least one output")
+    for v in variables:
+        if v.causality != "output" or v.type not in TABLE_TYPES:
+            raise _fail(f"{where} {v.name}", f"a signal table has outputs of type {', '.join(TABLE_TYPES)} only "
+                        f"(not a {v.causality} {v.type})")
+        if v.name == "time":
+            raise _fail(f"{where} {v.name}", "'time' is the table's time column (and FMI 3's independent variable)")
+    names = ["time"] + [v.name for v in variables]
+    unknown = [key for key in table if key not in names]
+    if unknown:
+        raise _fail(at, f"column {unknown[0]!r} is no output of the table")
+    missing = [name for name in names if name not in table]
+    if missing:
+        raise _fail(at, f"no column {missing[0]!r}")
+    times = table["time"]
+    if not isinstance(times, list) or not 1 <= len(times) <= MAX_TABLE_ROWS:
+        raise _fail(f"{at}.time", f"needs a list of 1 to {MAX_TABLE_ROWS} times")
+    columns = []
+    for v in variables:
+        column = table[v.name]
+        if not isinstance(column, list) or len(column) != len(times):
+            length = len(column) if isinstance(column, list) else type(column).__name__
+            raise _fail(f"{at}.{v.name}", f"has {length} entries; time has {len(times)}")
+        columns.append([_table_value(x, v.type, f"{at}.{v.name}[{i}]") for i, x in enumerate(column)])
+    checked = [_table_value(t, "Real", f"{at}.time[{i}]") for i, t in enumerate(times)]
+    for i in range(1, len(checked)):
+        if checked[i] < checked[i - 1]:
+            raise _fail(f"{at}.time[{i}]", f"{checked[i]!r} s is before the time before it ({checked[i - 1]!r} s)")
+    return SignalTableData(tuple(checked), tuple(zip(*columns)) if columns else tuple(() for _ in checked))
+
+
+def generation_tool(flavour: str) -> str:
+    """modelDescription's generationTool: obbcpg with its version, and how the flavour is made."""
+    from importlib.metadata import version
+
+    return f"obbcpg {version('obbcpg')} ({flavour})"
+
+
+def generation_time() -> str:
+    """modelDescription's generationDateAndTime: now, UTC, to the second (ISO 8601)."""
+    from datetime import datetime, timezone
+
+    return datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
 
 
 @lru_cache(maxsize=None)
@@ -253,6 +365,11 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate:
         raise _fail(where, f"variable {duplicate!r} is declared twice")
+    table = None
+    if kind == "signal_table":
+        table = _signal_table(data.get("table"), variables, where)
+    elif "table" in data:
+        raise _fail(where, f"table: only a signal table (kind = 'signal_table') has one, not kind = {kind!r}")
     carried = tuple(carried)
     mjcf = data.get("mjcf")
     if kind == "mujoco" and not isinstance(mjcf, str):
@@ -262,4 +379,25 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
             raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
     return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
                           data=carried, network=network, leg_parameters=leg_parameters, variables=variables,
-                          mjcf=mjcf)
+                          mjcf=mjcf, table=table,
+                          default_experiment=_default_experiment(data.get("default_experiment"), where))
+
+
+def _default_experiment(table: Any, where: str) -> tuple[float, float, float] | None:
+    """(start, stop, step) in s of a manifest's [default_experiment], None without one."""
+    if table is None:
+        return None
+    at = f"{where} default_experiment"
+    if not isinstance(table, dict) or set(table) - {"start", "stop", "step"}:
+        raise _fail(at, "must be a table of start, stop and step (s)")
+    values = []
+    for key in ("start", "stop", "step"):
+        value = table.get(key, 0.0 if key == "start" else None)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise _fail(at, f"{key} = {value!r}: must be a finite number of seconds")
+        values.append(float(value))
+    start, stop, step = values
+    if not stop > start or not 0 < step <= stop - start:
+        raise _fail(at, f"start = {start!r}, stop = {stop!r}, step = {step!r}: need start < stop and "
+                        f"0 < step <= stop - start")
+    return start, stop, step

@@ -4,7 +4,7 @@ For each FMU folder `fmu_src/<Name>/` with a `model.c`, `codegen` writes the gen
 headers and both modelDescription.xml files from the folder's `fmu.toml`; the system C
 compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`c/fmi2.c` or
 `c/fmi3.c`), the FMU's `model.c` and the core it needs (`c/cpg_core.c` or
-`c/legs_core.c` with `c/stability.c`) into one shared library, zipped as
+`c/legs_core.c` with `c/stability.c`; a signal table needs none) into one shared library, zipped as
 
     build/native/fmi2/<Name>.fmu   binaries/linux64/<Name>.so
     build/native/fmi3/<Name>.fmu   binaries/x86_64-linux/<Name>.so
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ...paths import BUILD, DATA
-from ..declarations import FmuDeclaration, load_declaration
+from ..declarations import FmuDeclaration, generation_time, load_declaration
 from . import codegen
 
 HERE = Path(__file__).resolve().parent
@@ -113,7 +113,9 @@ class NativeBuild:
 
 
 def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
-    if declaration.kind == "mujoco":
+    if declaration.table is not None:
+        cores = ()  # a signal table: its model.c alone
+    elif declaration.kind == "mujoco":
         cores = ("stability.c",)
     else:
         cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
@@ -187,7 +189,7 @@ def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cro
     if cross and declaration.kind != "mujoco":
         zig_cc = zig()
         if zig_cc is None:
-            raise NoCompiler("cross-compiling needs zig: pip install ziglang")
+            raise NoCompiler("cross-compiling needs zig, which is not installed: pip install 'obbcpg[cross]'")
         for target, suffix, platforms in CROSS:
             if version in platforms:
                 binary = gen / f"fmi{version}" / target / f"{name}{suffix}"
@@ -230,9 +232,11 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
                                f"{(result.stderr or result.stdout).strip()}")
     fmu.parent.mkdir(parents=True, exist_ok=True)
     partial = fmu.with_suffix(".fmu.part")
+    describe = codegen.model_description_fmi2 if version == 2 else codegen.model_description_fmi3
     try:  # an interrupted build leaves the previous FMU (or none), never a partial one
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-            archive.write(generated[f"fmi{version}/modelDescription.xml"], "modelDescription.xml")
+            archive.writestr("modelDescription.xml", describe(declaration, codegen.instantiation_token(
+                declaration, _dependencies(declaration, root)), generation_time()))
             for _, binary, where in binaries:
                 archive.write(binary, where)
         partial.replace(fmu)
