@@ -142,7 +142,7 @@ def test_a_native_package_holds_no_python_fmu(native_build, tmp_path, capsys):
                                               "resources/LegDynamics.fmu", "resources/SignalTable.fmu"]
         table = zipfile.ZipFile(io.BytesIO(package.read("resources/SignalTable.fmu")))
         assert sorted(table.namelist()) == ["binaries/linux64/SignalTable.so", "modelDescription.xml"]
-        assert b'generationTool="obbcpg native' in table.read("modelDescription.xml")
+        assert b'(native flavour, C)"' in table.read("modelDescription.xml")  # generationTool
     assert python_parts(ssp) == []
     # the table generated for this export passes fmpy validate and fmutool's check (FMI 3: test below)
     (tmp_path / "SignalTable.fmu").write_bytes(zipfile.ZipFile(ssp).read("resources/SignalTable.fmu"))

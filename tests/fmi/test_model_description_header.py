@@ -23,7 +23,7 @@ FLAVOURS = {"python": "{name}.fmu", "fmi2": "native/fmi2/{name}.fmu", "fmi3": "n
 CASES = [(name, flavour) for name in NATIVE_NAMES for flavour in FLAVOURS]
 #: the manifests' default experiments, (start, stop, step) in s
 EXPECTED = {"ObbCpg": (0.0, 60.0, 1.0), "HexapodCpg": (0.0, 20.0, 0.1), "QuadrupedCpg": (0.0, 20.0, 0.1),
-            "LegDynamics": (0.0, 5.0, 0.01)}
+            "LegDynamics": (0.0, 5.0, 0.01), "SignalTable": (0.0, 4.0, 0.1)}
 
 
 @pytest.fixture(scope="module")
