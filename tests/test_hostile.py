@@ -298,6 +298,14 @@ def test_the_row_of_a_refused_initialisation_shows_the_requested_values(fmus, tm
     assert (row["cpg.r_flexor_eff"], row["cpg.r_extensor_eff"]) == ("0", "7")
 
 
+def test_a_native_fmu_refusing_its_initialisation_is_one_line(native, tmp_path, main):
+    path = scenario(tmp_path, "refused.toml", WAVE.replace("r_flexor = 5", "r_flexor = 0"))
+    code, _, err = main("run", path, "--fmus", "native", "--out", tmp_path / "out")
+    assert code == 1
+    assert only_line(err) == (f"obbcpg run: {path}: cpg: exitInitializationMode returned error: HexapodCpg 'cpg': "
+                              "reversibility.flexor = 0: a reversibility must be >= 1; initialisation refused")
+
+
 @pytest.mark.parametrize("command", ["run", "check", "export-ssp"])
 def test_a_missing_folder_or_binary_scenario_file_is_named_as_such(tmp_path, main, command):
     binary = tmp_path / "binary.toml"

@@ -13,8 +13,7 @@ class ObbCpg(slave.CpgSlave, pythonfmu2.PythonFmu2Slave):
     def reversibilities_in_force(self, t):
         r = (self.r_i + self.s_i * self.dr_i, self.r_j + self.s_j * self.dr_j)
         for name, value in zip(("r_i", "r_j"), r):
-            if value < 1:
-                raise ValueError(f"effective {name} = {value} at t = {t:g} s; a reversibility must be >= 1")
+            slave.check_effective(name, value, t)
         return r
 
     def publish(self):

@@ -40,11 +40,15 @@ ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE
     if (due <= 0) return due < 0 ? MODEL_DISCARD : MODEL_OK; /* none: the outputs stay */
     const long long r[2] = {(long long)v->integer[VR_r_i] + (v->boolean[VR_s_i] ? v->integer[VR_dr_i] : 0),
                             (long long)v->integer[VR_r_j] + (v->boolean[VR_s_j] ? v->integer[VR_dr_j] : 0)};
-    for (int n = 0; n < 2; n++)
-        if (r[n] < 1) {
-            snprintf(msg, MODEL_MESSAGE_MAX, "effective r_%c = %lld at t = %g s; a reversibility must be >= 1",
-                     "ij"[n], r[n], cpg_next_update_time(&s->model.cpg, s->start_time, s->model.period));
-            return MODEL_DISCARD;
-        }
+    double at = cpg_next_update_time(&s->model.cpg, s->start_time, s->model.period);
+    if (!cpg_model_effective("r_i", r[0], at, msg) || !cpg_model_effective("r_j", r[1], at, msg)) return MODEL_DISCARD;
     return cpg_model_step(s, &OBB, t, h, r, msg);
 }
+
+void model_show_requested(ModelState *s) {
+    ModelValues *v = &s->values;
+    cpg_model_requested(v->integer[VR_r_i], v->boolean[VR_s_i], v->integer[VR_dr_i], &v->integer[VR_r_i_eff]);
+    cpg_model_requested(v->integer[VR_r_j], v->boolean[VR_s_j], v->integer[VR_dr_j], &v->integer[VR_r_j_eff]);
+}
+
+bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) { return cpg_model_check(s, &OBB, msg); }

@@ -56,12 +56,28 @@ ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE
     long long r_extensor =
         (long long)v->integer[VR_r_extensor] + (v->boolean[VR_s_extensor] ? v->integer[VR_dr_extensor] : 0);
     double at = cpg_next_update_time(&s->model.cpg, s->start_time, s->model.period);
-    if (r_flexor < 1 || r_extensor < 1) {
-        snprintf(msg, MODEL_MESSAGE_MAX, "effective r_%s = %lld at t = %g s; a reversibility must be >= 1",
-                 r_flexor < 1 ? "flexor" : "extensor", r_flexor < 1 ? r_flexor : r_extensor, at);
+    if (!cpg_model_effective("r_flexor", r_flexor, at, msg) || !cpg_model_effective("r_extensor", r_extensor, at, msg))
         return MODEL_DISCARD;
-    }
     long long r[NET_N_NEURONS];
     per_neuron(r_flexor, r_extensor, r);
     return cpg_model_step(s, &NET_TOPOLOGY, t, h, r, msg);
+}
+
+void model_show_requested(ModelState *s) {
+    ModelValues *v = &s->values;
+    cpg_model_requested(v->integer[VR_r_flexor], v->boolean[VR_s_flexor], v->integer[VR_dr_flexor],
+                        &v->integer[VR_r_flexor_eff]);
+    cpg_model_requested(v->integer[VR_r_extensor], v->boolean[VR_s_extensor], v->integer[VR_dr_extensor],
+                        &v->integer[VR_r_extensor_eff]);
+}
+
+/* The core's checks, and the network's grouping: every flexor has one r, every extensor one. */
+bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+    const CpgState *c = &s->model.cpg;
+    for (int n = 0; n < NET_N_NEURONS; n++)
+        if (c->r[n] != c->r[NET_GROUP_OF[n] == 0 ? NET_LEG_FLEXOR[0] : NET_LEG_EXTENSOR[0]]) {
+            snprintf(msg, MODEL_MESSAGE_MAX, "reversibilities in force are not one per group");
+            return false;
+        }
+    return cpg_model_check(s, &NET_TOPOLOGY, msg);
 }

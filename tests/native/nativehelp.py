@@ -18,3 +18,26 @@ def run_host(host: Path, plan: str, env_clean: bool = True, valgrind: list[str] 
 
 def valgrind() -> str | None:
     return shutil.which("valgrind")
+
+
+#: The sanitizers of the hostile harness; any report ends the process (-fno-sanitize-recover).
+SANITIZE = ("-fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero", "-fno-sanitize-recover=all",
+            "-fno-omit-frame-pointer", "-g", "-O1")
+HARNESS = Path(__file__).resolve().parent / "harness"
+#: What the harness's children report with (a sanitizer's exit code tells which one spoke).
+SANITIZER_ENV = {"ASAN_OPTIONS": "detect_leaks=1:detect_stack_use_after_return=1:exitcode=23",
+                 "UBSAN_OPTIONS": "print_stacktrace=1:exitcode=24"}
+
+
+def harness_command(folder: Path, gen: Path, output: Path, cc: str, root: Path | None = None) -> list[str]:
+    """The gcc command that builds tests/native/harness/ with one native FMU's sources (its
+    `gen` folder: generated headers; both FMI wrappers) under the sanitizers into `output`."""
+    from obbcpg.fmi.native import build
+
+    root = root or build.REPO
+    declaration = build.load_declaration(folder)
+    command = build.compile_command(declaration, 2, gen, output, [cc], root)
+    sources = {str(p) for v in build.VERSIONS for p in build._sources(declaration, v)}
+    flags = [c for c in command if c.startswith(("-D", "-I", "-std", "-ffp-contract"))]
+    return [cc, *SANITIZE, *flags, f"-I{HARNESS}", *sorted(sources), *map(str, sorted(HARNESS.glob("*.c"))),
+            "-o", str(output), "-lm"]

@@ -51,7 +51,12 @@ def _command(args: argparse.Namespace) -> int:
     out = args.out or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
     failure = None
-    with Master(scenario, algorithm=args.algorithm, progress=bar) as master:
+    try:
+        master = Master(scenario, algorithm=args.algorithm, progress=bar).__enter__()
+    except CoSimulationError as error:  # refused while loading or initialising (a native FMU): nothing to record
+        print(f"obbcpg run: {scenario.path}: {error}", file=sys.stderr)
+        return 1
+    with master:
         try:
             result = master.run()
         except CoSimulationError as error:

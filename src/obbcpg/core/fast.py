@@ -64,8 +64,25 @@ class FastCpg:
         return {"k": self.k, "M": self.M.tolist(), "r": list(self.r), "v": self.v.tolist()}
 
     def set_state(self, state: dict) -> None:
-        """Restore a state from `get_state`."""
-        self.k = int(state["k"])
-        self.M = np.array(state["M"], dtype=float).reshape(-1, 2)
-        self._set_r(tuple(int(x) for x in state["r"]))
-        self.v = np.array(state["v"], dtype=bool)
+        """Restore a state from `get_state`, checked in full first: 0 <= k < 2**62, finite potentials
+        (one pair per edge), one reversibility 1..2**31 - 1 per neuron, and the outputs those the
+        potentials give. ValueError naming what is not, nothing changed."""
+        try:
+            k, M, r, v = state["k"], np.array(state["M"], dtype=float), list(state["r"]), list(state["v"])
+        except (KeyError, TypeError, ValueError) as error:
+            raise ValueError(f"network state: malformed ({error!r})") from None
+        if type(k) is not int or not 0 <= k < 2**62:
+            raise ValueError(f"update counter k = {k!r}: must lie in 0..{2**62 - 1}")
+        if M.shape != self.M.shape or not np.isfinite(M).all():
+            raise ValueError(f"potentials: need {len(self.M)} finite pairs")
+        if len(r) != self._n or any(type(x) is not int or not 1 <= x < 2**31 for x in r):
+            raise ValueError(f"reversibilities in force {r!r}: need {self._n} whole numbers in 1..2147483647")
+        if len(v) != self._n or any(type(x) is not bool for x in v):
+            raise ValueError(f"outputs {v!r}: need {self._n} booleans")
+        before = self.k, self.M, self.r, self._theta, self._minus_w_ab, self._w_ba, self.v
+        self.k, self.M = k, M
+        self._set_r(tuple(r))
+        self.v = self._fire()
+        if self.v.tolist() != v:
+            self.k, self.M, self.r, self._theta, self._minus_w_ab, self._w_ba, self.v = before
+            raise ValueError("outputs are not those of the potentials and reversibilities")

@@ -87,6 +87,21 @@ MEANINGS = {
 #: Physical parameters that must be > 0.
 POSITIVE = ("leg_length", "inertia", "damping", "stiffness", "protractor_torque",
             "retractor_torque", "activation_time_constant", "internal_step", "hip_y")
+#: The geometry: lengths at most MAX_LENGTH in magnitude, so the support polygon's arithmetic stays finite.
+LENGTHS = ("leg_length", "hip_x_front", "hip_x_middle", "hip_x_hind", "hip_y", "com_x")
+MAX_LENGTH = 1e150  #: m
+#: The rates of the linear system (see discretise) times internal_step, by what they are: each must be
+#: finite, else the leg model is not.
+RATES = {
+    "1 / activation_time_constant": lambda p: 1 / p.activation_time_constant * p.internal_step,
+    "protractor_torque / inertia": lambda p: p.protractor_torque / p.inertia * p.internal_step,
+    "retractor_torque / inertia": lambda p: p.retractor_torque / p.inertia * p.internal_step,
+    "stiffness / inertia": lambda p: p.stiffness / p.inertia * p.internal_step,
+    "damping / inertia": lambda p: p.damping / p.inertia * p.internal_step,
+    "stiffness * neutral_angle / inertia": lambda p: p.stiffness * p.neutral_angle / p.inertia * p.internal_step,
+}
+#: The rows of a leg's state, for messages.
+STATE_NAMES = ("flexor activation", "extensor activation", "angle", "angular velocity")
 
 
 def check_parameter(name: str, value: object) -> float:
@@ -100,6 +115,8 @@ def check_parameter(name: str, value: object) -> float:
         raise ValueError(f"{name} = {value!r}: a physical parameter must be > 0 ({UNITS[name]})")
     if name == "command_threshold" and not 0 < number < 1:
         raise ValueError(f"{name} = {value!r}: must lie strictly between 0 and 1")
+    if name in LENGTHS and not abs(number) <= MAX_LENGTH:
+        raise ValueError(f"{name} = {value!r}: a length must be at most 1e+150 m in magnitude")
     return number
 
 
@@ -138,6 +155,10 @@ class LegParams:
                 f"hip_x_hind = {self.hip_x_hind}, hip_x_middle = {self.hip_x_middle}, hip_x_front = "
                 f"{self.hip_x_front}: need hip_x_hind < hip_x_middle < hip_x_front (m)"
             )
+        for what, rate in RATES.items():
+            value = rate(self)
+            if not math.isfinite(value):
+                raise ValueError(f"{what} * internal_step = {value!r}: the leg model is not finite with these parameters")
 
     def replace(self, **changes: float) -> "LegParams":
         """A copy with some parameters changed (validated again)."""
@@ -237,7 +258,8 @@ def discretise(params: LegParams) -> tuple[np.ndarray, np.ndarray]:
     A[3, 2] = -p.stiffness / J
     A[3, 3] = -p.damping / J
     A[3, 6] = p.stiffness * p.neutral_angle / J
-    step = _expm(A * p.internal_step)
+    with np.errstate(all="ignore"):  # a model that is not finite is refused by LegModel
+        step = _expm(A * p.internal_step)
     return step[:4, :4].copy(), step[:4, 4:].copy()
 
 
@@ -281,6 +303,22 @@ class LegModel:
         self.stance = np.ones(len(LEGS), dtype=bool)    #: latched phase, True = foot down
         self.command_on = np.zeros((2, len(LEGS)), dtype=bool)  #: [flexor, extensor] above threshold
         self.body_position = 0.0                        #: m
+        if not (np.isfinite(self._phi).all() and np.isfinite(self._gamma).all()):
+            raise ValueError(f"internal_step = {params.internal_step!r}: the leg model discretised over it is not finite")
+        self._check_finite("at the start")
+
+    def _check_finite(self, when: str) -> None:
+        """ValueError naming the first state variable, then body output, that is not finite."""
+        if np.isfinite(self._x).all():
+            for name in ("body_velocity", "body_position", "stability_margin"):
+                value = getattr(self, name)
+                if not math.isfinite(value):
+                    raise ValueError(f"{name} = {value!r} {when}: the leg model does not stay finite")
+            return
+        for row, what in zip(self._x.tolist(), STATE_NAMES):
+            for leg, value in zip(LEGS, row):
+                if not math.isfinite(value):
+                    raise ValueError(f"{what} of {leg} = {value!r} {when}: the leg model does not stay finite")
 
     @property
     def activation(self) -> np.ndarray:
@@ -376,6 +414,7 @@ class LegModel:
         if not abs(at - self.time) <= STEP_TOLERANCE * max(abs(at), h):
             raise ValueError(f"t = {t} s: the model is at t = {self.time} s (restore a state to go back)")
         u = self._command_values(t, commands)
+        before = self._x, self.steps, self.stance, self.command_on, self.body_position  # replaced, never changed
         self._latch(u)
         self._input[:2].flat = u  # [u_f; u_e; 1]
         drive = self._gamma @ self._input
@@ -391,7 +430,13 @@ class LegModel:
             angles += row
         self._x = x
         self.steps += n
-        self._advance_body(angles, n)
+        with np.errstate(all="ignore"):
+            self._advance_body(angles, n)
+        try:
+            self._check_finite(f"after the step from t = {at!r} s")
+        except ValueError:
+            self._x, self.steps, self.stance, self.command_on, self.body_position = before
+            raise
 
     def _advance_body(self, angles: list[float], n: int) -> None:
         """Body position over n internal steps with the stance set fixed: each step adds the mean over
@@ -457,7 +502,9 @@ class LegModel:
         }
 
     def set_state(self, state: Mapping) -> None:
-        """Restore a state from get_state (of a model with the same parameters)."""
+        """Restore a state from get_state (of a model with the same parameters), checked in full
+        first: finite numbers, 0 <= steps <= 2**53, angles within the limits, booleans that are
+        booleans, the outputs finite. ValueError naming what is not, nothing changed."""
         try:
             start_time = float(state["start_time"])
             steps = int(state["steps"])
@@ -469,9 +516,25 @@ class LegModel:
             position = float(state["body_position"])
         except (KeyError, TypeError, ValueError) as error:
             raise ValueError(f"leg model state: malformed ({error})") from None
+        flags = list(np.ravel(state["stance"])) + list(np.ravel(state["command_on"]))
+        x = np.vstack([activation, angle, velocity])
+        if type(state["steps"]) is not int or not 0 <= steps <= 2**53 or not math.isfinite(start_time):
+            raise ValueError(f"leg model state: start_time = {start_time!r}, steps = {steps!r}")
+        if not (np.isfinite(x).all() and math.isfinite(position)):
+            raise ValueError("leg model state: a number is not finite")
+        if not ((angle >= self.params.angle_min) & (angle <= self.params.angle_max)).all():
+            raise ValueError("leg model state: an angle outside angle_min..angle_max")
+        if any(type(flag) not in (bool, np.bool_) for flag in flags):
+            raise ValueError("leg model state: stance and command flags must be booleans")
+        before = self.start_time, self.steps, self.stance, self.command_on, self._x, self.body_position
         self.start_time, self.steps, self.stance, self.command_on = start_time, steps, stance, command_on
-        self._x = np.vstack([activation, angle, velocity])
+        self._x = x
         self.body_position = position
+        try:
+            self._check_finite("in the state")
+        except ValueError:
+            self.start_time, self.steps, self.stance, self.command_on, self._x, self.body_position = before
+            raise
 
 def drive(model: LegModel, flexor: np.ndarray, extensor: np.ndarray, hold: float,
           comm_step: float | None = None) -> LegTrace:

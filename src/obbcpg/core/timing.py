@@ -11,8 +11,13 @@ from __future__ import annotations
 
 import math
 
-#: Relative tolerance (of the update period) on update instants.
+#: Relative tolerance (of the update period) on update instants; also of a communication
+#: point against the instance's time (of max(|time|, h)).
 TIME_TOLERANCE = 1e-9
+#: Most discrete updates (CPG) or internal steps (legs) one doStep may make, in both
+#: flavours: a step that needs more is refused before it starts (about a second of work
+#: for the Python hexapod CPG; far less natively).
+MAX_WORK_PER_STEP = 10**5
 
 
 def last_update_within(elapsed: float, period: float) -> int:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ..core.fast import FastCpg
 from .declarations import network_file
-from .slave import CpgSlave
+from .slave import CpgSlave, check_effective
 
 
 class NetworkCpg(CpgSlave):
@@ -29,12 +29,18 @@ class NetworkCpg(CpgSlave):
         self._group_neuron = {"flexor": net.flexor[first], "extensor": net.extensor[first]}
         return FastCpg(net.topology, r, preset.potentials)
 
+    def restore_model(self, state) -> None:
+        """The network's state, with one reversibility per group (all flexors, all extensors)."""
+        super().restore_model(state)
+        r = self.cpg.r
+        if tuple(r) != self.net.reversibilities({g: r[n] for g, n in self._group_neuron.items()}):
+            raise ValueError("reversibilities in force are not one per group")
+
     def reversibilities_in_force(self, t: float) -> tuple[int, ...]:
         r = {"flexor": self.r_flexor + self.s_flexor * self.dr_flexor,
              "extensor": self.r_extensor + self.s_extensor * self.dr_extensor}
         for group, value in r.items():
-            if value < 1:
-                raise ValueError(f"effective r_{group} = {value} at t = {t:g} s; a reversibility must be >= 1")
+            check_effective(f"r_{group}", value, t)
         return self.net.reversibilities(r)
 
     def publish(self) -> None:

@@ -20,6 +20,7 @@ state: the next doStep returns Discard.
 from __future__ import annotations
 
 import json
+import math
 from operator import attrgetter
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
@@ -30,6 +31,7 @@ from pythonfmu.enums import Fmi2Status
 from .declarations import UNITS
 from .slave import Slave
 
+_TYPES = {"Real": float, "Integer": int, "Boolean": bool, "String": str}  #: the Python type of each FMI type
 _KINDS = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input, "output": Fmi2Causality.output}
 _VARIABILITY = {"fixed": Fmi2Variability.fixed, "discrete": Fmi2Variability.discrete,
@@ -172,11 +174,12 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
     def _get_fmu_state(self) -> dict[str, Any]:
         state = super()._get_fmu_state()
         state["__model__"] = self.model_state()
+        state["__time__"] = self.time
         return state
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         """Restore a state of this FMU all or nothing; anything else is refused, nothing changed."""
-        expected = {v.name for v in self.vars.values()} | {"__model__"}
+        expected = {v.name for v in self.vars.values()} | {"__model__", "__time__"}
         if not isinstance(state, dict) or set(state) != expected:
             reason = state.get("__invalid__") if isinstance(state, dict) else None
             return self.refuse(f"setFMUstate: {reason or 'not a state of this ' + self.modelName + ' FMU'}")
@@ -192,8 +195,16 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
 
     def _restore(self, state: dict[str, Any]) -> None:
         state = dict(state)
-        model = state.pop("__model__")
+        model, time = state.pop("__model__"), state.pop("__time__")
+        if type(time) is not float or not math.isfinite(time) or time < self.start_time:
+            raise ValueError(f"time = {time!r}")
+        for v in self.declaration.variables:
+            value = state[v.name]
+            if type(value) is not _TYPES[v.type] or (v.type == "Integer" and not -2**31 <= value < 2**31) or \
+                    (v.type == "Real" and v.causality == "output" and not math.isfinite(value)):
+                raise ValueError(f"{v.name} = {value!r}")
         super()._set_fmu_state(state)
+        self.time = time
         self.restore_model(model)
         self.publish()
 

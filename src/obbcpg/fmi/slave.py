@@ -20,15 +20,11 @@ from pathlib import Path
 from typing import Any
 
 from ..core.params import check_update_period
-from ..core.timing import last_update_within
+from ..core.timing import MAX_WORK_PER_STEP, TIME_TOLERANCE, last_update_within
 from .declarations import FmuDeclaration, load_declaration
 
 #: Inside a built FMU: where the manifest and the data files are, under resources/.
 DATA = "data"
-
-#: Most discrete updates one doStep may make: a step that needs more is refused before
-#: it starts (about a second of work for the hexapod, which Ctrl-C cannot interrupt).
-MAX_UPDATES_PER_STEP = 10**5
 
 
 @lru_cache(maxsize=None)
@@ -50,6 +46,7 @@ class Slave:
         """Read the carried declaration; every variable becomes an attribute holding its start."""
         self.declaration = carried_declaration(str(self.resources))
         self.start_time = 0.0  #: s, from setupExperiment
+        self.time = 0.0  #: s, the instance's time: start_time, then t + h after each accepted step
         self._refusal: str | None = None  #: why the instance is in the error state, if it is
         self.mode = "instantiated"  #: FMI 2 state: instantiated, initialisation, stepping
         for variable in self.declaration.variables:
@@ -83,6 +80,7 @@ class Slave:
             self.refuse(f"exitInitializationMode in the {self.mode} state; call enterInitializationMode first")
             return False
         self.mode = "stepping"
+        self.time = self.start_time
         try:
             self.start()
             self.publish()
@@ -100,11 +98,13 @@ class Slave:
             self.log_error(f"{self._refusal}; no step is possible")
             return False
         try:
+            check_step(current_time, step_size, self.time)
             if self.advance(current_time, step_size) is not False:
                 self.publish()
         except Exception as error:  # noqa: BLE001
             self.fail(f"step from t = {current_time:g} s refused, state kept", error)
             return False
+        self.time = current_time + step_size
         return True
 
     def show_requested(self) -> None:
@@ -137,6 +137,23 @@ class Slave:
         """Restore a `model_state()`."""
 
 
+def check_step(t: float, h: float, now: float) -> None:
+    """A communication step as FMI defines it: t (s) finite and the instance's time `now`
+    (within TIME_TOLERANCE of max(|now|, h)), h (s) finite and > 0; else ValueError."""
+    if not math.isfinite(t):
+        raise ValueError(f"currentCommunicationPoint = {t!r}: must be finite")
+    if not (math.isfinite(h) and h > 0):
+        raise ValueError(f"communicationStepSize = {h!r}: must be finite and > 0")
+    if not abs(t - now) <= TIME_TOLERANCE * max(abs(now), h):
+        raise ValueError(f"currentCommunicationPoint = {t!r} s: the instance is at t = {now!r} s")
+
+
+def too_much_work(step: str, needed: float, what: str) -> ValueError:
+    """The refusal of a step that needs more than MAX_WORK_PER_STEP updates or internal steps:
+    "<step> needs <needed> <what>; at most 100000 per step" (`needed` a float, inf past counting)."""
+    return ValueError(f"{step} needs {needed:g} {what}; at most {MAX_WORK_PER_STEP} per step")
+
+
 class CpgSlave(Slave):
     """A CPG of discrete updates: subclasses give `make_cpg()` and `reversibilities_in_force()`."""
 
@@ -145,14 +162,13 @@ class CpgSlave(Slave):
         self.cpg = self.make_cpg()
 
     def advance(self, t: float, h: float) -> bool | None:
-        if not (math.isfinite(h) and h >= 0):
-            raise ValueError(f"step size h = {h!r}: must be finite and >= 0")
+        position = (t + h - self.start_time) / self.update_period + TIME_TOLERANCE
+        due = math.floor(position) - self.cpg.k if math.isfinite(position) else position
+        if due > MAX_WORK_PER_STEP:
+            raise too_much_work(f"step of h = {h:g} s", float(due), f"updates of update_period = {self.update_period:g} s")
         last = last_update_within(t + h - self.start_time, self.update_period)
         if last <= self.cpg.k:
             return False  # no update inside the step: the outputs stay as published
-        if last - self.cpg.k > MAX_UPDATES_PER_STEP:
-            raise ValueError(f"step of h = {h:g} s needs {last - self.cpg.k} updates of update_period = "
-                             f"{self.update_period:g} s; at most {MAX_UPDATES_PER_STEP} per step")
         # Inputs are constant over the step: check them before the first update.
         r = self.reversibilities_in_force(self.start_time + (self.cpg.k + 1) * self.update_period)
         for _ in range(last - self.cpg.k):
@@ -166,16 +182,21 @@ class CpgSlave(Slave):
                 v.name.endswith("_eff") else None
             if group:
                 try:
-                    setattr(self, v.name, int(getattr(self, f"r_{group}")
-                                              + getattr(self, f"s_{group}", 0) * getattr(self, f"dr_{group}", 0)))
+                    value = int(getattr(self, f"r_{group}")
+                                + getattr(self, f"s_{group}", 0) * getattr(self, f"dr_{group}", 0))
                 except Exception:  # noqa: BLE001 -- a value that is no number stays as it was
-                    pass
+                    continue
+                if -2**31 <= value < 2**31:  # an Integer; another stays as it was
+                    setattr(self, v.name, value)
 
     def model_state(self) -> Any:
         return self.cpg.get_state()
 
     def restore_model(self, state: Any) -> None:
+        """The network's state, its update counter the one the instance's time gives."""
         self.cpg.set_state(state)
+        if self.cpg.k != last_update_within(self.time - self.start_time, self.update_period):
+            raise ValueError(f"update counter k = {self.cpg.k} at t = {self.time:g} s")
 
     @abstractmethod
     def make_cpg(self):
@@ -183,4 +204,14 @@ class CpgSlave(Slave):
 
     @abstractmethod
     def reversibilities_in_force(self, t: float) -> tuple[int, ...]:
-        """Per-neuron reversibilities from parameters and inputs; ValueError naming one <= 0 at t (s)."""
+        """Per-neuron reversibilities from parameters and inputs; ValueError naming one not in
+        1..2**31 - 1 (an Integer: the r_*_eff outputs show it) at t (s), see `check_effective`."""
+
+
+def check_effective(name: str, value: int, t: float) -> None:
+    """ValueError unless the effective reversibility `value` of `name` (r_i, r_flexor, ...) at t (s)
+    is 1..2**31 - 1."""
+    if value < 1:
+        raise ValueError(f"effective {name} = {value} at t = {t:g} s; a reversibility must be >= 1")
+    if value >= 2**31:
+        raise ValueError(f"effective {name} = {value} at t = {t:g} s; a reversibility must be <= 2147483647")

@@ -168,7 +168,10 @@ int cpg_step(CpgState *s, const CpgTopology *t, const long long *r, char *msg, s
 
 long long cpg_last_update_within(double elapsed, double period)
 {
-    return (long long)floor(elapsed / period + CPG_TIME_TOLERANCE);
+    double last = floor(elapsed / period + CPG_TIME_TOLERANCE);
+    if (!(last > -CPG_MAX_UPDATE_INDEX)) /* NaN too: a count no step reaches */
+        return -CPG_MAX_UPDATE_INDEX;
+    return last < CPG_MAX_UPDATE_INDEX ? (long long)last : CPG_MAX_UPDATE_INDEX;
 }
 
 long long cpg_updates_due(const CpgState *s, double start_time, double period, double t, double h, char *msg,
@@ -179,7 +182,7 @@ long long cpg_updates_due(const CpgState *s, double start_time, double period, d
     if (!(isfinite(h) && h >= 0))
         return fail(msg, size, "step size h = %s: must be finite and >= 0", numfmt_repr(text, h));
     last = cpg_last_update_within(t + h - start_time, period);
-    return last <= s->k ? 0 : last - s->k;
+    return last <= s->k ? 0 : last - s->k; /* 0 <= k, last <= CPG_MAX_UPDATE_INDEX: no overflow */
 }
 
 double cpg_next_update_time(const CpgState *s, double start_time, double period)
@@ -198,6 +201,32 @@ long long cpg_do_step(CpgState *s, const CpgTopology *t, double start_time, doub
     for (i = 0; i < due; i++)
         cpg_step(s, t, r, NULL, 0);
     return due;
+}
+
+int cpg_check_state(const CpgState *s, const CpgTopology *t, long long max_r, char *msg, size_t size)
+{
+    CpgState derived;
+    int e, n;
+    if (!(s->k >= 0 && s->k < CPG_MAX_UPDATE_INDEX))
+        return fail(msg, size, "update counter k = %lld: must lie in 0..%lld", s->k, CPG_MAX_UPDATE_INDEX - 1);
+    for (n = 0; n < t->n_neurons; n++) {
+        if (!(s->r[n] >= 1 && s->r[n] <= max_r))
+            return fail(msg, size, "r_%s = %lld in force: must lie in 1..%lld", t->neurons[n], s->r[n], max_r);
+        if (s->v[n] > 1)
+            return fail(msg, size, "output of %s = %u: must be 0 or 1", t->neurons[n], (unsigned)s->v[n]);
+    }
+    for (e = 0; e < t->n_edges; e++)
+        if (!isfinite(s->M[e][0]) || !isfinite(s->M[e][1]))
+            return fail(msg, size, "a potential of edge %s-%s is not finite", t->neurons[t->edges[e][0]],
+                        t->neurons[t->edges[e][1]]);
+    memcpy(&derived, s, sizeof derived);
+    set_r(&derived, t, s->r);
+    fire(&derived, t);
+    if (memcmp(derived.theta, s->theta, sizeof s->theta) || memcmp(derived.minus_w_ab, s->minus_w_ab,
+                                                                   sizeof s->minus_w_ab) ||
+        memcmp(derived.w_ba, s->w_ba, sizeof s->w_ba) || memcmp(derived.v, s->v, sizeof s->v))
+        return fail(msg, size, "thresholds, weights or outputs are not those of the potentials and reversibilities");
+    return 0;
 }
 
 /* ---- exact start-up orbit check ---------------------------------------------------------

@@ -35,6 +35,8 @@
 #define CPG_ORBIT_MAX_UPDATES 100000
 /* Largest reversibility the native arithmetic accepts (r' = 10^digits must stay exact). */
 #define CPG_MAX_REVERSIBILITY 999999999999999LL
+/* Update indices are kept within +-2^62 (cpg_last_update_within): counts never overflow. */
+#define CPG_MAX_UPDATE_INDEX 4611686018427387904LL
 /* A message buffer that holds every message of this module. */
 #define CPG_MESSAGE_SIZE 512
 
@@ -98,7 +100,8 @@ int cpg_init(CpgState *s, const CpgTopology *t, const long long *r, const double
  * this update and the weights of the next. A bad r refuses the update, state kept. */
 int cpg_step(CpgState *s, const CpgTopology *t, const long long *r, char *msg, size_t size);
 
-/* fmislave.last_update_within: floor(elapsed / period + 1e-9). */
+/* fmislave.last_update_within: floor(elapsed / period + 1e-9), within +-CPG_MAX_UPDATE_INDEX
+ * (NaN gives -CPG_MAX_UPDATE_INDEX): every float-to-integer conversion is in range. */
 long long cpg_last_update_within(double elapsed, double period);
 
 /* The number of updates a step (t, t + h] performs (update k at start_time + k * period),
@@ -114,6 +117,11 @@ double cpg_next_update_time(const CpgState *s, double start_time, double period)
  * (0: nothing changed) or -1 with a message and the state kept. */
 long long cpg_do_step(CpgState *s, const CpgTopology *t, double start_time, double period,
                       double time, double h, const long long *r, char *msg, size_t size);
+
+/* Is s a state of network t? 0 <= k < CPG_MAX_UPDATE_INDEX, every r in force in 1..max_r,
+ * outputs 0 or 1, finite potentials, and thresholds, weights and outputs exactly those
+ * cpg_init / cpg_step derive from r and M. -1 with a message naming the first that is not. */
+int cpg_check_state(const CpgState *s, const CpgTopology *t, long long max_r, char *msg, size_t size);
 
 /* NetworkModel.check_start: run the exact network (rational start potentials M0, fixed r)
  * to its periodic orbit; refuse naming the first neuron that never fires in it:

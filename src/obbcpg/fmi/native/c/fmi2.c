@@ -49,7 +49,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         REFUSE(MODEL_IDENTIFIER_STR " '%s': fmi2Instantiate: GUID %s is not this FMU's %s", name,
                fmuGUID ? fmuGUID : "NULL", INSTANTIATION_TOKEN);
 #undef REFUSE
-    return instance_new(instanceName, log_fmi2, (void *)logger, environment, functions, loggingOn != fmi2False);
+    return instance_new(instanceName, log_fmi2, (void *)logger, environment, functions, sizeof *functions,
+                        loggingOn != fmi2False);
 }
 
 void fmi2FreeInstance(fmi2Component c) { instance_free(INST); }
@@ -148,7 +149,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     if (!allowed(INST, "fmi2SetFMUstate", GET_SET_MODES)) return fmi2Error;
     if (!FMUstate) { logf_(INST, ST_ERROR, "fmi2SetFMUstate: FMUstate is NULL"); return fmi2Error; }
-    if (!saved_valid(INST, "fmi2SetFMUstate", FMUstate)) return fmi2Error;
+    if (!saved_check(INST, "fmi2SetFMUstate", FMUstate)) return fmi2Error;
     saved_restore(INST, FMUstate);
     return fmi2OK;
 }

@@ -47,7 +47,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (nRequiredIntermediateVariables > 0)
         REFUSE(MODEL_IDENTIFIER_STR " '%s': fmi3InstantiateCoSimulation: no intermediate variables are provided", name);
 #undef REFUSE
-    return instance_new(instanceName, log_fmi3, (void *)logMessage, instanceEnvironment, NULL, loggingOn);
+    return instance_new(instanceName, log_fmi3, (void *)logMessage, instanceEnvironment, NULL, 0, loggingOn);
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -236,7 +236,7 @@ fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
     if (!allowed(INST, "fmi3SetFMUState", GET_SET_MODES)) return fmi3Error;
     if (!FMUState) { logf_(INST, ST_ERROR, "fmi3SetFMUState: FMUState is NULL"); return fmi3Error; }
-    if (!saved_valid(INST, "fmi3SetFMUState", FMUState)) return fmi3Error;
+    if (!saved_check(INST, "fmi3SetFMUState", FMUState)) return fmi3Error;
     saved_restore(INST, FMUState);
     return fmi3OK;
 }

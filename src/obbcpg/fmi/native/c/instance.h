@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "model.h"
+#include "numfmt.h"
 
 enum { ST_OK = 0, ST_WARNING = 1, ST_DISCARD = 2, ST_ERROR = 3, ST_FATAL = 4 };
 
@@ -29,7 +30,8 @@ typedef void (*LogFunction)(struct Instance *instance, int status, const char *c
 typedef struct Instance {
     char *name;                  /* instance name, owned */
     LogFunction log;             /* the wrapper's: calls the importer's logger */
-    const void *callbacks;       /* the wrapper's callback data (fmi2CallbackFunctions copy or env) */
+    void *callbacks;             /* owned copy of the wrapper's callback data (FMI 2: the importer's
+                                    fmi2CallbackFunctions, copied at instantiation), or NULL */
     void *environment;           /* componentEnvironment / instanceEnvironment */
     void *logger;                /* the importer's logger function pointer */
     bool logging;                /* debug logging on: also OK-status messages */
@@ -83,28 +85,37 @@ static bool allowed(Instance *inst, const char *function, unsigned modes) {
 }
 
 
-/* Start values into s->values (model_config_start), s->model zeroed, outputs as the model
- * shows them before initialisation (the start values always start; same as the Python
- * flavour's published start). */
+/* Start values into s->values (model_config_start), outputs as the model shows them
+ * before initialisation (the start values always start; same as the Python flavour's
+ * published start), s->model zeroed: a model not started is all zero bytes. */
 static void model_reset(ModelState *s) {
     memset(&s->values, 0, sizeof s->values);
     memset(&s->model, 0, sizeof s->model);
     model_config_start(&s->values);
     char msg[MODEL_MESSAGE_MAX];
-    if (!model_start(s, msg)) memset(&s->model, 0, sizeof s->model);
+    model_start(s, msg);
+    memset(&s->model, 0, sizeof s->model);
 }
 
+/* A new instance; callbacks[callbacks_size] (may be NULL) is copied, nothing of the
+ * importer's is kept by pointer but the logger and the environment FMI keeps valid. */
 static Instance *instance_new(const char *name, LogFunction log, void *logger, void *environment,
-                              const void *callbacks, bool logging) {
+                              const void *callbacks, size_t callbacks_size, bool logging) {
     Instance *inst = calloc(1, sizeof *inst);
     if (!inst) return NULL;
     inst->name = malloc(strlen(name ? name : "") + 1);
-    if (!inst->name) { free(inst); return NULL; }
+    if (callbacks) inst->callbacks = malloc(callbacks_size);
+    if (!inst->name || (callbacks && !inst->callbacks)) {
+        free(inst->name);
+        free(inst->callbacks);
+        free(inst);
+        return NULL;
+    }
     strcpy(inst->name, name ? name : "");
+    if (callbacks) memcpy(inst->callbacks, callbacks, callbacks_size);
     inst->log = log;
     inst->logger = logger;
     inst->environment = environment;
-    inst->callbacks = callbacks;
     inst->logging = logging;
     inst->mode = MODE_INSTANTIATED;
     model_reset(&inst->s);
@@ -116,6 +127,7 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
 static void instance_free(Instance *inst) {
     if (!inst) return;
     free(inst->name);
+    free(inst->callbacks);
     free(inst);
 }
 
@@ -206,6 +218,8 @@ static int instance_exit_initialization(Instance *inst, const char *function) {
     char msg[MODEL_MESSAGE_MAX] = "";
     if (!model_start(&inst->s, msg)) {
         inst->s.started = false;
+        memset(&inst->s.model, 0, sizeof inst->s.model);
+        model_show_requested(&inst->s);
         inst->mode = MODE_ERROR;
         logf_(inst, ST_ERROR, "%s; initialisation refused", msg);
         return ST_ERROR;
@@ -216,9 +230,29 @@ static int instance_exit_initialization(Instance *inst, const char *function) {
     return ST_OK;
 }
 
+/* Is (t, h) a communication step from the instance's time? One line in msg if not. */
+static bool step_arguments(const Instance *inst, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+    char a[NUMFMT_SIZE], b[NUMFMT_SIZE];
+    double now = inst->s.time;
+    if (!isfinite(t))
+        snprintf(msg, MODEL_MESSAGE_MAX, "currentCommunicationPoint = %s: must be finite", numfmt_repr(a, t));
+    else if (!(isfinite(h) && h > 0))
+        snprintf(msg, MODEL_MESSAGE_MAX, "communicationStepSize = %s: must be finite and > 0", numfmt_repr(a, h));
+    else if (!(fabs(t - now) <= MODEL_TIME_TOLERANCE * fmax(fabs(now), h)))
+        snprintf(msg, MODEL_MESSAGE_MAX, "currentCommunicationPoint = %s s: the instance is at t = %s s",
+                 numfmt_repr(a, t), numfmt_repr(b, now));
+    else
+        return true;
+    return false;
+}
+
 static int instance_do_step(Instance *inst, const char *function, double t, double h) {
     if (!allowed(inst, function, MODE_STEP)) return ST_ERROR;
     char msg[MODEL_MESSAGE_MAX] = "";
+    if (!step_arguments(inst, t, h, msg)) {
+        logf_(inst, ST_DISCARD, "%s; step from t = %g s refused, state kept", msg, t);
+        return ST_DISCARD;
+    }
     ModelStatus status = model_step(&inst->s, t, h, msg);
     if (status == MODEL_OK) {
         inst->s.time = t + h;
@@ -269,6 +303,53 @@ static bool saved_valid(Instance *inst, const char *function, const SavedState *
     return true;
 }
 
+/* The whole of a state checked before it is restored: header, mode, times, every value
+ * in its type's range (the slots of other types zero, booleans 0 or 1, strings ended,
+ * outputs finite), a model not started all zero bytes, a started one model_check_state's.
+ * Logs why not. */
+static bool saved_check(Instance *inst, const char *function, const SavedState *saved) {
+    if (!saved_valid(inst, function, saved)) return false;
+    const ModelState *s = &saved->s;
+    char msg[MODEL_MESSAGE_MAX] = "";
+    unsigned char started;
+    memcpy(&started, &s->started, 1); /* a bool holding 2..255 is not read as one */
+    Mode mode = (Mode)saved->mode;
+    bool ok = false;
+    if (saved->reserved != 0 || started > 1 || (started && (mode & (MODE_INSTANTIATED | MODE_INITIALIZATION))) ||
+        (!started && (mode & (MODE_STEP | MODE_TERMINATED))))
+        snprintf(msg, sizeof msg, "mode %u with started = %u", (unsigned)saved->mode, (unsigned)started);
+    else if (!isfinite(s->start_time) || !isfinite(s->time) || (started ? s->time < s->start_time : s->time != s->start_time))
+        snprintf(msg, sizeof msg, "start time %g s, time %g s", s->start_time, s->time);
+    else
+        ok = true;
+    for (int vr = 0; ok && vr < N_VARIABLES; vr++) {
+        const ModelVariable *v = &MODEL_VARIABLES[vr];
+        unsigned char boolean;
+        memcpy(&boolean, &s->values.boolean[vr], 1);
+        const char *text = s->values.string[vr];
+        bool zero_string = true;
+        for (int i = 0; i < MODEL_STRING_MAX; i++) zero_string = zero_string && text[i] == 0;
+        double zero = 0.0;
+        bool real_ok = v->type == MODEL_REAL ? (v->causality != MODEL_OUTPUT || isfinite(s->values.real[vr]))
+                                              : memcmp(&s->values.real[vr], &zero, sizeof zero) == 0;
+        bool integer_ok = v->type == MODEL_INTEGER || s->values.integer[vr] == 0;
+        bool boolean_ok = v->type == MODEL_BOOLEAN ? boolean <= 1 : boolean == 0;
+        bool string_ok = v->type == MODEL_STRING ? memchr(text, 0, MODEL_STRING_MAX) != NULL : zero_string;
+        if (!(real_ok && integer_ok && boolean_ok && string_ok)) {
+            snprintf(msg, sizeof msg, "variable %s (value reference %d) out of range", v->name, vr);
+            ok = false;
+        }
+    }
+    if (ok && !started) {
+        const unsigned char *model = (const unsigned char *)&s->model;
+        for (size_t i = 0; ok && i < sizeof s->model; i++) ok = model[i] == 0;
+        if (!ok) snprintf(msg, sizeof msg, "a model not started holds data");
+    }
+    if (ok && started) ok = model_check_state(s, msg);
+    if (!ok) logf_(inst, ST_ERROR, "%s: corrupt FMU state (%s); refused, nothing changed", function, msg);
+    return ok;
+}
+
 static void saved_take(const Instance *inst, SavedState *saved) {
     saved_header(&saved->header);
     saved->mode = (uint32_t)inst->mode;
@@ -312,7 +393,7 @@ static int saved_deserialize(Instance *inst, const char *function, const void *b
         return ST_ERROR;
     }
     memcpy(probe, bytes, sizeof *probe);
-    return saved_valid(inst, function, probe) ? ST_OK : ST_ERROR;
+    return saved_check(inst, function, probe) ? ST_OK : ST_ERROR;
 }
 
 #endif

@@ -32,6 +32,8 @@ const char *const LEGS_OUTPUT_NAMES[LEGS_N_OUTPUTS] = {
 
 /* legs.POSITIVE, by index: the physical parameters that must be > 0 */
 static const int POSITIVE[LEGS_N_PARAMS] = {1, 1, 1, 1, 0, 0, 0, 1, 1, 1, 0, 1, 0, 0, 0, 1, 0};
+/* legs.LENGTHS, by index: the geometry, at most LEGS_MAX_LENGTH in magnitude */
+static const int LENGTH[LEGS_N_PARAMS] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1};
 enum { COMMAND_THRESHOLD = 10 };
 
 /* Where each parameter sits in LegParams, in LEGS_PARAM_NAMES order. */
@@ -69,6 +71,28 @@ int legs_check_parameter(int index, double value, char *msg, size_t size)
         return fail(msg, size, "%s = %s: a physical parameter must be > 0 (%s)", name, text, LEGS_PARAM_UNITS[index]);
     if (index == COMMAND_THRESHOLD && !(0 < value && value < 1))
         return fail(msg, size, "%s = %s: must lie strictly between 0 and 1", name, text);
+    if (LENGTH[index] && !(fabs(value) <= LEGS_MAX_LENGTH))
+        return fail(msg, size, "%s = %s: a length must be at most 1e+150 m in magnitude", name, text);
+    return 0;
+}
+
+/* The rates of the leg's linear system times internal_step (legs.RATES): each finite, else
+ * the leg model is not; named by the parameters that make it. */
+static int check_rates(const LegParams *p, char *msg, size_t size)
+{
+    const double J = p->inertia, dt = p->internal_step;
+    const struct { const char *what; double value; } rates[] = {
+        {"1 / activation_time_constant", 1 / p->activation_time_constant * dt},
+        {"protractor_torque / inertia", p->protractor_torque / J * dt},
+        {"retractor_torque / inertia", p->retractor_torque / J * dt},
+        {"stiffness / inertia", p->stiffness / J * dt},
+        {"damping / inertia", p->damping / J * dt},
+        {"stiffness * neutral_angle / inertia", p->stiffness * p->neutral_angle / J * dt}};
+    char value[NUMFMT_SIZE];
+    for (size_t i = 0; i < sizeof rates / sizeof rates[0]; i++)
+        if (!isfinite(rates[i].value))
+            return fail(msg, size, "%s * internal_step = %s: the leg model is not finite with these parameters",
+                        rates[i].what, numfmt_repr(value, rates[i].value));
     return 0;
 }
 
@@ -89,7 +113,7 @@ int legs_check_params(const LegParams *p, char *msg, size_t size)
         return fail(msg, size,
                     "hip_x_hind = %s, hip_x_middle = %s, hip_x_front = %s: need hip_x_hind < hip_x_middle < hip_x_front (m)",
                     numfmt_repr(lo, p->hip_x_hind), numfmt_repr(mid, p->hip_x_middle), numfmt_repr(hi, p->hip_x_front));
-    return 0;
+    return check_rates(p, msg, size);
 }
 
 /* c = a @ b for n x n row-major matrices: each entry sum_k a[i][k] b[k][j], k ascending */
@@ -168,6 +192,36 @@ void legs_discretise(const LegParams *p, double phi[4][4], double gamma[4][3])
     }
 }
 
+static int all_finite(const double *x, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(x[i]))
+            return 0;
+    return 1;
+}
+
+const char *const LEGS_STATE_NAMES[4] = {"flexor activation", "extensor activation", "angle", "angular velocity"};
+
+/* LegModel._check_finite: every state variable, then the body's outputs, finite; else one
+ * line naming the first that is not, `when` ("at the start", "after the step from t = ..."). */
+static int check_finite(const LegState *s, const char *when, char *msg, size_t size)
+{
+    char text[NUMFMT_SIZE];
+    double out[LEGS_N_OUTPUTS];
+    int i, leg;
+    for (i = 0; i < 4; i++)
+        for (leg = 0; leg < LEGS_N; leg++)
+            if (!isfinite(s->x[i][leg]))
+                return fail(msg, size, "%s of %s = %s %s: the leg model does not stay finite", LEGS_STATE_NAMES[i],
+                            LEGS_NAMES[leg], numfmt_repr(text, s->x[i][leg]), when);
+    legs_outputs(s, out);
+    for (i = 2 * LEGS_N; i < LEGS_N_OUTPUTS; i++)
+        if (!isfinite(out[i]))
+            return fail(msg, size, "%s = %s %s: the leg model does not stay finite", LEGS_OUTPUT_NAMES[i],
+                        numfmt_repr(text, out[i]), when);
+    return 0;
+}
+
 int legs_init(LegState *s, const LegParams *p, double start_time, char *msg, size_t size)
 {
     char text[NUMFMT_SIZE];
@@ -186,7 +240,10 @@ int legs_init(LegState *s, const LegParams *p, double start_time, char *msg, siz
         s->stance[leg] = 1;
     }
     s->body_position = 0.0;
-    return 0;
+    if (!all_finite(&s->phi[0][0], 16) || !all_finite(&s->gamma[0][0], 12))
+        return fail(msg, size, "internal_step = %s: the leg model discretised over it is not finite",
+                    numfmt_repr(text, p->internal_step));
+    return check_finite(s, "at the start", msg, size);
 }
 
 double legs_time(const LegState *s)
@@ -287,9 +344,10 @@ static void latch(LegState *s, const double u[LEGS_N_COMMANDS])
     memcpy(s->command_on, on, sizeof on);
 }
 
-int legs_step(LegState *s, double t, double h, const double commands[LEGS_N_COMMANDS], char *msg, size_t size)
+int legs_step(LegState *state, double t, double h, const double commands[LEGS_N_COMMANDS], char *msg, size_t size)
 {
-    char at[NUMFMT_SIZE], now[NUMFMT_SIZE];
+    char at[NUMFMT_SIZE], now[NUMFMT_SIZE], when[64];
+    LegState after = *state, *s = &after; /* committed when finite */
     double drive[4][LEGS_N], x[4][LEGS_N], next[4][LEGS_N], sines[LEGS_N], share[LEGS_N];
     double model_time = legs_time(s), lowest = s->params.angle_min, highest = s->params.angle_max;
     double position = s->body_position, input[3][LEGS_N];
@@ -366,5 +424,34 @@ int legs_step(LegState *s, double t, double h, const double commands[LEGS_N_COMM
     memcpy(s->x, x, sizeof x);
     s->steps += n;
     s->body_position = position;
+    snprintf(when, sizeof when, "after the step from t = %s s", numfmt_repr(at, t));
+    if (check_finite(s, when, msg, size))
+        return -1;
+    *state = after;
     return 0;
+}
+
+int legs_check_state(const LegState *s, char *msg, size_t size)
+{
+    double phi[4][4], gamma[4][3];
+    int leg, i;
+    if (legs_check_params(&s->params, msg, size))
+        return -1;
+    if (!isfinite(s->start_time) || !(s->steps >= 0 && s->steps <= 9007199254740992LL))
+        return fail(msg, size, "start time %g s, %lld internal steps", s->start_time, s->steps);
+    legs_discretise(&s->params, phi, gamma);
+    if (memcmp(phi, s->phi, sizeof phi) || memcmp(gamma, s->gamma, sizeof gamma))
+        return fail(msg, size, "the discretised model is not that of the parameters");
+    for (leg = 0; leg < LEGS_N; leg++) {
+        if (s->stance[leg] > 1 || s->command_on[0][leg] > 1 || s->command_on[1][leg] > 1)
+            return fail(msg, size, "phase or command flags of %s are not 0 or 1", LEGS_NAMES[leg]);
+        if (!(s->x[2][leg] >= s->params.angle_min && s->x[2][leg] <= s->params.angle_max))
+            return fail(msg, size, "angle of %s outside angle_min..angle_max", LEGS_NAMES[leg]);
+    }
+    for (i = 0; i < 4; i++)
+        if (!all_finite(s->x[i], LEGS_N))
+            return fail(msg, size, "a %s is not finite", LEGS_STATE_NAMES[i]);
+    if (!isfinite(s->body_position))
+        return fail(msg, size, "body_position is not finite");
+    return check_finite(s, "in the state", msg, size);
 }

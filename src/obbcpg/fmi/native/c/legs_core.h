@@ -22,6 +22,8 @@
 /* Relative tolerance on "the communication step is a whole number of internal steps". */
 #define LEGS_STEP_TOLERANCE 1e-9
 #define LEGS_MESSAGE_SIZE 512
+/* Largest magnitude of a length parameter (m): the support polygon's arithmetic stays finite. */
+#define LEGS_MAX_LENGTH 1e150
 
 /* Names, units, outputs and commands in their fixed order. */
 extern const char *const LEGS_NAMES[LEGS_N];
@@ -63,11 +65,13 @@ typedef struct {
     double body_position;           /* m */
 } LegState;
 
-/* legs.check_parameter of parameter `index` (LEGS_PARAM_NAMES order). */
+/* legs.check_parameter of parameter `index` (LEGS_PARAM_NAMES order): finite, > 0 if physical,
+ * a length at most LEGS_MAX_LENGTH in magnitude. */
 int legs_check_parameter(int index, double value, char *msg, size_t size);
 
 /* LegParams.__post_init__: every parameter, then angle_min < neutral_angle < angle_max,
- * then hip_x_hind < hip_x_middle < hip_x_front. */
+ * then hip_x_hind < hip_x_middle < hip_x_front, then every rate of the linear system times
+ * internal_step finite (legs.RATES), named. */
 int legs_check_params(const LegParams *p, char *msg, size_t size);
 
 /* Parameters from / into an array in LEGS_PARAM_NAMES order (no check). */
@@ -81,7 +85,8 @@ void legs_expm(int n, const double *a, double *out);
 void legs_discretise(const LegParams *p, double phi[4][4], double gamma[4][3]);
 
 /* LegModel(params, start_time): checks the parameters (as LegParams does) and start_time,
- * then standing: feet down, angles neutral, muscles relaxed, no command on. */
+ * then standing: feet down, angles neutral, muscles relaxed, no command on; refused when
+ * the discretised model or the start's outputs are not finite. */
 int legs_init(LegState *s, const LegParams *p, double start_time, char *msg, size_t size);
 
 /* LegModel.time: start_time + steps * internal_step (s). */
@@ -102,7 +107,13 @@ void legs_outputs(const LegState *s, double out[LEGS_N_OUTPUTS]);
 int legs_internal_steps(const LegState *s, double h, long long *n, char *msg, size_t size);
 
 /* LegModel.step(t, h, commands): t must be the model time, h a multiple of internal_step,
- * commands (LEGS_COMMAND_NAMES order) finite and in [0, 1]; refused with the state kept. */
+ * commands (LEGS_COMMAND_NAMES order) finite and in [0, 1]; refused with the state kept,
+ * also when the result would not be finite (a state variable, body velocity, position or
+ * stability margin). */
 int legs_step(LegState *s, double t, double h, const double commands[LEGS_N_COMMANDS], char *msg, size_t size);
+
+/* Is s a state of a leg model? Valid parameters, its discretisation, a step count in
+ * 0..2^53, flags 0 or 1, angles within the limits, everything finite. */
+int legs_check_state(const LegState *s, char *msg, size_t size);
 
 #endif

@@ -47,6 +47,13 @@ typedef struct {
 #define MODEL_STRING_MAX 64
 /* Longest message a model writes (bytes, including NUL); longer ones are truncated. */
 #define MODEL_MESSAGE_MAX 512
+/* Most discrete updates (CPG) or internal steps (legs) one doStep performs: a step that
+ * needs more is refused before it starts (Discard, state kept). The Python flavour's
+ * slave.MAX_WORK_PER_STEP; a call then takes well under a second. */
+#define MODEL_MAX_WORK_PER_STEP 100000
+/* Relative tolerance of currentCommunicationPoint against the instance's time: |t - time|
+ * <= MODEL_TIME_TOLERANCE * max(|time|, h) (slave.TIME_TOLERANCE). */
+#define MODEL_TIME_TOLERANCE 1e-9
 
 #include "model_config.h"
 
@@ -88,12 +95,24 @@ void model_config_start(ModelValues *v);
  * s->model is unspecified (the wrapper keeps s->started false). */
 bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]);
 
+/* After a refused initialisation: the outputs that echo parameters show the values asked
+ * for (the Python flavour's Slave.show_requested); the others keep their start values. */
+void model_show_requested(ModelState *s);
+
+/* Is s a state this model can be in? Every field in its range (finite reals, counters
+ * consistent with the time, the reversibilities in force valid and grouped as the model
+ * groups them, derived values and outputs equal to what the model derives); false with
+ * one line in msg otherwise. Called on a restored state before anything changes; s->started
+ * is set (the wrapper checks the rest: booleans, strings, times, mode). */
+bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]);
+
 /* Advance from t to t + h (s) with the inputs of s->values held constant. On refusal
  * (bad input, bad effective reversibility, h not a multiple of the internal step, ...)
  * returns MODEL_DISCARD with s COMPLETELY unchanged and one line in msg, such as
  * "effective r_flexor = 0 at t = 4.2 s; a reversibility must be >= 1". On success
  * updates s->model and the outputs in s->values (s->time is advanced by the wrapper). */
 ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]);
+/* The wrapper has checked t (finite, the instance's time) and h (finite, > 0) before. */
 
 /* Serialised FMU state: this header, then sizeof(ModelState) bytes. A state of another
  * model, build or size is refused; restoring is all or nothing. */

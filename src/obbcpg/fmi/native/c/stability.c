@@ -51,11 +51,16 @@ static int before(Point a, Point b) /* tuple order: x, then y */
     return a.x < b.x || (a.x == b.x && a.y < b.y);
 }
 
+/* Room for the corners convex_hull may write: 2 * STABILITY_N_LEGS - 2, which points that
+ * compare as no numbers do (NaN: nothing is popped) reach; finite points give at most n. */
+#define HULL_MAX (2 * STABILITY_N_LEGS)
+
 /* stability.convex_hull: sorted(set(points)), Andrew's monotone chain popping on cross <= 0;
- * writes the corners counter-clockwise into hull, returns their count */
-static int convex_hull(const Point *points, int n, Point *hull)
+ * writes the corners counter-clockwise into hull[HULL_MAX], returns their count; n (at
+ * most STABILITY_N_LEGS) points, whatever their values */
+static int convex_hull(const Point *points, int n, Point hull[HULL_MAX])
 {
-    Point pts[STABILITY_N_LEGS], chain[2 * STABILITY_N_LEGS];
+    Point pts[STABILITY_N_LEGS], chain[HULL_MAX];
     int i, j, count = 0, size = 0, pass;
     for (i = 0; i < n; i++) { /* insertion sort, exact duplicates dropped */
         Point p = points[i];
@@ -91,7 +96,7 @@ static int convex_hull(const Point *points, int n, Point *hull)
 /* stability.signed_margin, support not empty */
 static double signed_margin(const Point *support, int n, Point com)
 {
-    Point hull[STABILITY_N_LEGS];
+    Point hull[HULL_MAX];
     int corners = convex_hull(support, n, hull), edges = corners > 2 ? corners : 1, i;
     double outside, inside = 0.0;
     if (corners == 1)
