@@ -7,10 +7,14 @@
 #include "model_data.h"
 #include "numfmt.h"
 
+static void show(ModelState *s, const double out[LEGS_N_OUTPUTS]) {
+    for (int i = 0; i < LEGS_N_OUTPUTS; i++) s->values.real[LEG_VR_OUTPUTS[i]] = out[i];
+}
+
 static void publish(ModelState *s) {
     double out[LEGS_N_OUTPUTS];
     legs_outputs(&s->model.legs, out);
-    for (int i = 0; i < LEGS_N_OUTPUTS; i++) s->values.real[LEG_VR_OUTPUTS[i]] = out[i];
+    show(s, out);
 }
 
 bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
@@ -35,15 +39,16 @@ ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE
     }
     double commands[LEGS_N_COMMANDS];
     for (int i = 0; i < LEGS_N_COMMANDS; i++) commands[i] = s->values.real[LEG_VR_COMMANDS[i]];
-    if (legs_step(&s->model.legs, t, h, commands, msg, MODEL_MESSAGE_MAX)) return MODEL_DISCARD;
-    publish(s);
+    double out[LEGS_N_OUTPUTS];
+    if (legs_step(&s->model.legs, t, h, commands, out, msg, MODEL_MESSAGE_MAX)) return MODEL_DISCARD;
+    show(s, out);
     return MODEL_OK;
 }
 
 void model_show_requested(ModelState *s) { (void)s; } /* no output echoes a parameter */
 
 /* The core's checks, and the glue's: the parameters in force are the parameter values, the
- * start time and the step count the instance's, the outputs those publish() shows. */
+ * start time and the step count the instance's. */
 bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     const LegState *legs = &s->model.legs;
     double values[LEGS_N_PARAMS], now = legs_time(legs);
@@ -59,12 +64,7 @@ bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
         snprintf(msg, MODEL_MESSAGE_MAX, "the legs are at t = %g s, the instance at t = %g s", now, s->time);
         return false;
     }
-    ModelState shown;
-    memcpy(&shown, s, sizeof shown);
-    publish(&shown);
-    if (memcmp(&shown.values, &s->values, sizeof shown.values) != 0) {
-        snprintf(msg, MODEL_MESSAGE_MAX, "outputs are not those of the model's state");
-        return false;
-    }
     return true;
 }
+
+void model_publish(ModelState *s) { publish(s); }

@@ -51,10 +51,9 @@ static void cpg_model_requested(int32_t r, bool s, int32_t dr, int32_t *out) {
 }
 
 /* model_check_state of a CPG model on network t: the update period in force is the
- * parameter's, the core state is valid with every r an Integer, the update counter is
- * the one the time gives, and the outputs are those publish() shows. */
+ * parameter's, the core state is valid with every r an Integer, and the update counter is
+ * the one the time gives. */
 static bool cpg_model_check(const ModelState *s, const CpgTopology *t, char msg[MODEL_MESSAGE_MAX]) {
-    ModelState shown;
     const CpgState *c = &s->model.cpg;
     double period = s->model.period;
     if (memcmp(&period, &s->values.real[VR_update_period], sizeof period) != 0 ||
@@ -67,14 +66,10 @@ static bool cpg_model_check(const ModelState *s, const CpgTopology *t, char msg[
         snprintf(msg, MODEL_MESSAGE_MAX, "update counter k = %lld at t = %g s", c->k, s->time);
         return false;
     }
-    memcpy(&shown, s, sizeof shown);
-    publish(&shown);
-    if (memcmp(&shown.values, &s->values, sizeof shown.values) != 0) {
-        snprintf(msg, MODEL_MESSAGE_MAX, "outputs are not those of the model's state");
-        return false;
-    }
     return true;
 }
+
+void model_publish(ModelState *s) { publish(s); }
 
 /* The updates of the step from t to t + h with per-neuron r in force, then publish. */
 static ModelStatus cpg_model_step(ModelState *s, const CpgTopology *t, double time, double h, const long long *r,

@@ -241,7 +241,7 @@ int main(void)
             double t = number(), h = number(), u[LEGS_N_COMMANDS];
             for (i = 0; i < LEGS_N_COMMANDS; i++)
                 u[i] = number();
-            if (legs_step(&legs, t, h, u, msg, sizeof msg))
+            if (legs_step(&legs, t, h, u, NULL, msg, sizeof msg))
                 printf("error %s\n", msg);
             else
                 print_outputs();
@@ -258,7 +258,7 @@ int main(void)
                     u[i] = number();
                 for (step = 0; step < per_hold; step++) {
                     double t = t0 + (double)(k * per_hold + step) * h;
-                    if (legs_step(&legs, t, h, u, msg, sizeof msg)) {
+                    if (legs_step(&legs, t, h, u, NULL, msg, sizeof msg)) {
                         printf("error %s\n", msg);
                         return 1;
                     }

@@ -127,3 +127,42 @@ def test_an_effective_r_that_is_no_integer_is_not_shown_either(fmus, native):
     _, python = drive(fmus["ObbCpg"], start, [], ("r_i_eff", "r_j_eff"))
     _, compiled = drive(native[("ObbCpg", 2)].path, start, [], ("r_i_eff", "r_j_eff"))
     assert python == compiled == {"r_i_eff": 0, "r_j_eff": 12}  # r_j_eff keeps its start value (r_j = 12)
+
+
+#: (FMU, a change to the JSON of a Python-flavour state after 12 steps): each refused by setFMUstate.
+PYTHON_STATE_DAMAGE = {
+    "update counter": ("ObbCpg", lambda s: s["__model__"].update(k=s["__model__"]["k"] + 1)),
+    "negative update counter": ("HexapodCpg", lambda s: s["__model__"].update(k=-1)),
+    "reversibility 0": ("ObbCpg", lambda s: s["__model__"].update(r=[0, 12])),
+    "reversibility above the Integer range": ("ObbCpg", lambda s: s["__model__"].update(r=[2**31, 12])),
+    "reversibilities not one per group": ("HexapodCpg", lambda s: s["__model__"]["r"].__setitem__(0, 7)),
+    "an output that is not the potentials'": ("ObbCpg", lambda s: s["__model__"]["v"].reverse()),
+    "a potential that is not finite": ("ObbCpg", lambda s: s["__model__"]["M"][0].__setitem__(0, float("inf"))),
+    "time": ("ObbCpg", lambda s: s.update(__time__="0.12")),
+    "an Integer as a string": ("ObbCpg", lambda s: s.update(dr_i="1")),
+    "an output that is not finite": ("LegDynamics", lambda s: s.update(body_velocity=float("nan"))),
+    "an angle beyond angle_max": ("LegDynamics", lambda s: s["__model__"]["angle"].__setitem__(0, 3.0)),
+    "a step count behind the time": ("LegDynamics", lambda s: s["__model__"].update(steps=3)),
+    "a stance flag that is no boolean": ("LegDynamics", lambda s: s["__model__"]["stance"].__setitem__(0, 2)),
+}
+
+
+@pytest.mark.parametrize("case", sorted(PYTHON_STATE_DAMAGE))
+def test_a_python_state_out_of_range_is_refused_and_nothing_changes(fmus, case):
+    import json
+
+    from fmuhelp import Instance
+
+    name, damage = PYTHON_STATE_DAMAGE[case]
+    with extracted(fmus[name]) as (folder, md):
+        inst = Instance(folder, md, "inst")
+        for k in range(12):
+            inst.fmu.doStep(k * H, H)
+        state = json.loads(inst.fmu.serializeFMUstate(inst.fmu.getFMUstate()))
+        outputs = {v.name: inst.get(v.name) for v in md.modelVariables if v.causality == "output"}
+        damage(state)
+        inst.fmu.setFMUstate(inst.fmu.deSerializeFMUstate(json.dumps(state).encode()))
+        assert {v.name: inst.get(v.name) for v in md.modelVariables if v.causality == "output"} == outputs
+        errors = [m for s, m in inst.log if s == 3]
+        assert len(errors) == 1 and f"{name} 'inst': setFMUstate: not a state of this {name} FMU" in errors[0]
+        inst.free()

@@ -308,12 +308,14 @@ class LegModel:
         self._check_finite("at the start")
 
     def _check_finite(self, when: str) -> None:
-        """ValueError naming the first state variable, then body output, that is not finite."""
+        """ValueError naming the first state variable, then body output, that is not finite; else
+        the body outputs are kept for outputs() (every change of the state ends here)."""
         if np.isfinite(self._x).all():
-            for name in ("body_velocity", "body_position", "stability_margin"):
-                value = getattr(self, name)
+            body = (self.body_velocity, float(self.body_position), self.stability_margin)
+            for name, value in zip(OUTPUTS[-3:], body):
                 if not math.isfinite(value):
                     raise ValueError(f"{name} = {value!r} {when}: the leg model does not stay finite")
+            self._body = body
             return
         for row, what in zip(self._x.tolist(), STATE_NAMES):
             for leg, value in zip(LEGS, row):
@@ -359,8 +361,7 @@ class LegModel:
         """The FMU outputs by name (OUTPUTS): angle_<leg> (rad), contact_<leg>, body_velocity, body_position (m),
         stability_margin (m)."""
         contact = [1.0 if c else 0.0 for c in self.stance.tolist()]
-        return dict(zip(OUTPUTS, self.angle.tolist() + contact + [self.body_velocity, float(self.body_position),
-                                                                  self.stability_margin]))
+        return dict(zip(OUTPUTS, self.angle.tolist() + contact + list(self._body)))
 
     def check_commands(self, t: float, commands: Mapping[str, float]) -> np.ndarray:
         """The commands as a (2, 6) array [flexor, extensor]; ValueError naming a bad one and t."""

@@ -305,7 +305,8 @@ static bool saved_valid(Instance *inst, const char *function, const SavedState *
 
 /* The whole of a state checked before it is restored: header, mode, times, every value
  * in its type's range (the slots of other types zero, booleans 0 or 1, strings ended,
- * outputs finite), a model not started all zero bytes, a started one model_check_state's.
+ * outputs finite), a model not started all zero bytes, a started one model_check_state's
+ * and its outputs model_publish's.
  * Logs why not. */
 static bool saved_check(Instance *inst, const char *function, const SavedState *saved) {
     if (!saved_valid(inst, function, saved)) return false;
@@ -346,6 +347,17 @@ static bool saved_check(Instance *inst, const char *function, const SavedState *
         if (!ok) snprintf(msg, sizeof msg, "a model not started holds data");
     }
     if (ok && started) ok = model_check_state(s, msg);
+    if (ok && started) {
+        ModelState *shown = malloc(sizeof *shown); /* can be large: not on the stack */
+        ok = shown != NULL;
+        if (ok) {
+            memcpy(shown, s, sizeof *shown);
+            model_publish(shown);
+            ok = memcmp(&shown->values, &s->values, sizeof s->values) == 0;
+            free(shown);
+        }
+        if (!ok) snprintf(msg, sizeof msg, "outputs are not those of the model's state");
+    }
     if (!ok) logf_(inst, ST_ERROR, "%s: corrupt FMU state (%s); refused, nothing changed", function, msg);
     return ok;
 }

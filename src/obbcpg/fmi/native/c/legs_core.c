@@ -202,24 +202,41 @@ static int all_finite(const double *x, int n)
 
 const char *const LEGS_STATE_NAMES[4] = {"flexor activation", "extensor activation", "angle", "angular velocity"};
 
-/* LegModel._check_finite: every state variable, then the body's outputs, finite; else one
- * line naming the first that is not, `when` ("at the start", "after the step from t = ..."). */
-static int check_finite(const LegState *s, const char *when, char *msg, size_t size)
+/* LegModel._check_finite: every state variable, then the body's outputs (computed into out),
+ * finite; else one line naming the first that is not, `when` ("at the start", "in the
+ * state", or NULL: "after the step from t = <t> s"; formatted only then). */
+static int check_finite(const LegState *s, const char *when, double t, double out[LEGS_N_OUTPUTS], char *msg,
+                        size_t size)
 {
-    char text[NUMFMT_SIZE];
-    double out[LEGS_N_OUTPUTS];
+    char text[NUMFMT_SIZE], at[NUMFMT_SIZE], after[64];
+    const char *what = NULL, *leg_name = NULL;
+    double value = 0.0;
     int i, leg;
-    for (i = 0; i < 4; i++)
-        for (leg = 0; leg < LEGS_N; leg++)
-            if (!isfinite(s->x[i][leg]))
-                return fail(msg, size, "%s of %s = %s %s: the leg model does not stay finite", LEGS_STATE_NAMES[i],
-                            LEGS_NAMES[leg], numfmt_repr(text, s->x[i][leg]), when);
-    legs_outputs(s, out);
-    for (i = 2 * LEGS_N; i < LEGS_N_OUTPUTS; i++)
-        if (!isfinite(out[i]))
-            return fail(msg, size, "%s = %s %s: the leg model does not stay finite", LEGS_OUTPUT_NAMES[i],
-                        numfmt_repr(text, out[i]), when);
-    return 0;
+    for (i = 0; i < 4 && !what; i++)
+        for (leg = 0; leg < LEGS_N && !what; leg++)
+            if (!isfinite(s->x[i][leg])) {
+                what = LEGS_STATE_NAMES[i];
+                leg_name = LEGS_NAMES[leg];
+                value = s->x[i][leg];
+            }
+    if (!what) {
+        legs_outputs(s, out);
+        for (i = 2 * LEGS_N; i < LEGS_N_OUTPUTS && !what; i++)
+            if (!isfinite(out[i])) {
+                what = LEGS_OUTPUT_NAMES[i];
+                value = out[i];
+            }
+    }
+    if (!what)
+        return 0;
+    if (!when) {
+        snprintf(after, sizeof after, "after the step from t = %s s", numfmt_repr(at, t));
+        when = after;
+    }
+    if (leg_name)
+        return fail(msg, size, "%s of %s = %s %s: the leg model does not stay finite", what, leg_name,
+                    numfmt_repr(text, value), when);
+    return fail(msg, size, "%s = %s %s: the leg model does not stay finite", what, numfmt_repr(text, value), when);
 }
 
 int legs_init(LegState *s, const LegParams *p, double start_time, char *msg, size_t size)
@@ -243,7 +260,8 @@ int legs_init(LegState *s, const LegParams *p, double start_time, char *msg, siz
     if (!all_finite(&s->phi[0][0], 16) || !all_finite(&s->gamma[0][0], 12))
         return fail(msg, size, "internal_step = %s: the leg model discretised over it is not finite",
                     numfmt_repr(text, p->internal_step));
-    return check_finite(s, "at the start", msg, size);
+    double out[LEGS_N_OUTPUTS];
+    return check_finite(s, "at the start", 0.0, out, msg, size);
 }
 
 double legs_time(const LegState *s)
@@ -344,10 +362,12 @@ static void latch(LegState *s, const double u[LEGS_N_COMMANDS])
     memcpy(s->command_on, on, sizeof on);
 }
 
-int legs_step(LegState *state, double t, double h, const double commands[LEGS_N_COMMANDS], char *msg, size_t size)
+int legs_step(LegState *s, double t, double h, const double commands[LEGS_N_COMMANDS], double out[LEGS_N_OUTPUTS],
+              char *msg, size_t size)
 {
-    char at[NUMFMT_SIZE], now[NUMFMT_SIZE], when[64];
-    LegState after = *state, *s = &after; /* committed when finite */
+    double outputs[LEGS_N_OUTPUTS], before_x[4][LEGS_N], before_position;
+    unsigned char before_flags[3][LEGS_N]; /* stance, command_on: restored with x when the step is refused */
+    char at[NUMFMT_SIZE], now[NUMFMT_SIZE];
     double drive[4][LEGS_N], x[4][LEGS_N], next[4][LEGS_N], sines[LEGS_N], share[LEGS_N];
     double model_time = legs_time(s), lowest = s->params.angle_min, highest = s->params.angle_max;
     double position = s->body_position, input[3][LEGS_N];
@@ -361,7 +381,9 @@ int legs_step(LegState *state, double t, double h, const double commands[LEGS_N_
                     numfmt_repr(now, model_time));
     if (check_commands(t, commands, msg, size))
         return -1;
-    /* nothing can be refused from here on */
+    /* from here on only a result that is not finite is refused */
+    memcpy(before_flags[0], s->stance, sizeof s->stance);
+    memcpy(before_flags[1], s->command_on, sizeof s->command_on);
     latch(s, commands);
     for (leg = 0; leg < LEGS_N; leg++) {
         input[0][leg] = commands[leg];
@@ -421,13 +443,20 @@ int legs_step(LegState *state, double t, double h, const double commands[LEGS_N_
             position += advance;
         }
     }
+    memcpy(before_x, s->x, sizeof x);
     memcpy(s->x, x, sizeof x);
-    s->steps += n;
+    before_position = s->body_position;
     s->body_position = position;
-    snprintf(when, sizeof when, "after the step from t = %s s", numfmt_repr(at, t));
-    if (check_finite(s, when, msg, size))
+    if (check_finite(s, NULL, t, outputs, msg, size)) {
+        memcpy(s->x, before_x, sizeof x);
+        memcpy(s->stance, before_flags[0], sizeof s->stance);
+        memcpy(s->command_on, before_flags[1], sizeof s->command_on);
+        s->body_position = before_position;
         return -1;
-    *state = after;
+    }
+    s->steps += n;
+    if (out)
+        memcpy(out, outputs, sizeof outputs);
     return 0;
 }
 
@@ -453,5 +482,6 @@ int legs_check_state(const LegState *s, char *msg, size_t size)
             return fail(msg, size, "a %s is not finite", LEGS_STATE_NAMES[i]);
     if (!isfinite(s->body_position))
         return fail(msg, size, "body_position is not finite");
-    return check_finite(s, "in the state", msg, size);
+    double out[LEGS_N_OUTPUTS];
+    return check_finite(s, "in the state", 0.0, out, msg, size);
 }

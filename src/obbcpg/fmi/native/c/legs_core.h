@@ -109,8 +109,9 @@ int legs_internal_steps(const LegState *s, double h, long long *n, char *msg, si
 /* LegModel.step(t, h, commands): t must be the model time, h a multiple of internal_step,
  * commands (LEGS_COMMAND_NAMES order) finite and in [0, 1]; refused with the state kept,
  * also when the result would not be finite (a state variable, body velocity, position or
- * stability margin). */
-int legs_step(LegState *s, double t, double h, const double commands[LEGS_N_COMMANDS], char *msg, size_t size);
+ * stability margin). out (may be NULL) receives legs_outputs of the new state. */
+int legs_step(LegState *s, double t, double h, const double commands[LEGS_N_COMMANDS], double out[LEGS_N_OUTPUTS],
+              char *msg, size_t size);
 
 /* Is s a state of a leg model? Valid parameters, its discretisation, a step count in
  * 0..2^53, flags 0 or 1, angles within the limits, everything finite. */

@@ -99,12 +99,16 @@ bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]);
  * for (the Python flavour's Slave.show_requested); the others keep their start values. */
 void model_show_requested(ModelState *s);
 
-/* Is s a state this model can be in? Every field in its range (finite reals, counters
- * consistent with the time, the reversibilities in force valid and grouped as the model
- * groups them, derived values and outputs equal to what the model derives); false with
- * one line in msg otherwise. Called on a restored state before anything changes; s->started
- * is set (the wrapper checks the rest: booleans, strings, times, mode). */
+/* Is s a state this model can be in? Every field of s->model in its range (finite reals,
+ * counters consistent with the time, the reversibilities in force valid and grouped as
+ * the model groups them, derived values equal to what the model derives) and consistent
+ * with the parameters; false with one line in msg otherwise. Called on a restored state
+ * before anything changes, with s->started set (the wrapper checks the rest: booleans,
+ * strings, times, mode, and that the outputs are those model_publish shows). */
 bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]);
+
+/* The outputs of a started s->model into s->values (what model_start and model_step publish). */
+void model_publish(ModelState *s);
 
 /* Advance from t to t + h (s) with the inputs of s->values held constant. On refusal
  * (bad input, bad effective reversibility, h not a multiple of the internal step, ...)
