@@ -169,7 +169,7 @@ def test_an_update_period_that_needs_too_many_updates_per_step_is_refused_at_onc
     code, out, err = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path)
     assert code == 1
     assert re.fullmatch(r"obbcpg run: .*tiny.toml: cpg: fmi2DoStep in the step from t = 0 s returned discard: "
-                        r"HexapodCpg 'cpg': step of h = 0.01 s needs \d+ updates of update_period = 1e-12 s; "
+                        r"HexapodCpg 'cpg': step of h = 0.01 s needs 1e\+10 updates of update_period = 1e-12 s; "
                         r"at most 100000 per step; step from t = 0 s refused, state kept; results up to t = 0 s "
                         r"written to .*tiny.csv", only_line(err))
 

@@ -56,22 +56,22 @@ def _command(args: argparse.Namespace) -> int:
     except CoSimulationError as error:  # refused while loading or initialising (a native FMU): nothing to record
         print(f"obbcpg run: {scenario.path}: {error}", file=sys.stderr)
         return 1
-    with master:
-        try:
-            result = master.run()
-        except CoSimulationError as error:
-            failure, result = error, error.result
-        except KeyboardInterrupt:
-            if getattr(master, "result", None) is not None and master.result.rows:
-                master.result.error = "interrupted"
-                stem, kept = _stem(out, scenario.name, True)
-                path = master.result.write_csv(out / f"{stem}.csv")
-                print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}{kept}",
-                      file=sys.stderr)
-            raise
-        finally:
-            if bar:
-                bar.end()
+    try:
+        result = master.run()
+    except CoSimulationError as error:
+        failure, result = error, error.result
+    except KeyboardInterrupt:
+        if getattr(master, "result", None) is not None and master.result.rows:
+            master.result.error = "interrupted"
+            stem, kept = _stem(out, scenario.name, True)
+            path = master.result.write_csv(out / f"{stem}.csv")
+            print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}{kept}",
+                  file=sys.stderr)
+        raise
+    finally:
+        if bar:
+            bar.end()
+        master.close()
     stem, kept = _stem(out, scenario.name, failure is not None)
     csv = result.write_csv(out / f"{stem}.csv")
     algorithm = args.algorithm or scenario.algorithm
