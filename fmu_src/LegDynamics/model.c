@@ -17,7 +17,7 @@ static void publish(ModelState *s) {
     show(s, out);
 }
 
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
     double values[LEGS_N_PARAMS];
     for (int i = 0; i < LEGS_N_PARAMS; i++) values[i] = s->values.real[LEG_VR_PARAMS[i]];
     LegParams p;
@@ -29,7 +29,7 @@ bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     return true;
 }
 
-ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
+ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
     char text[NUMFMT_SIZE], step[NUMFMT_SIZE];
     double dt = s->model.legs.params.internal_step, steps = h / dt;
     if (!(steps <= MODEL_MAX_WORK_PER_STEP + 0.5)) {
@@ -49,7 +49,7 @@ void model_show_requested(ModelState *s) { (void)s; } /* no output echoes a para
 
 /* The core's checks, and the glue's: the parameters in force are the parameter values, the
  * start time and the step count the instance's. */
-bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_check_state(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
     const LegState *legs = &s->model.legs;
     double values[LEGS_N_PARAMS], now = legs_time(legs);
     legs_params_to_array(&legs->params, values);
@@ -61,10 +61,10 @@ bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
     if (legs_check_state(legs, msg, MODEL_MESSAGE_MAX)) return false;
     if (memcmp(&legs->start_time, &s->start_time, sizeof legs->start_time) != 0 ||
         !(fabs(now - s->time) <= MODEL_TIME_TOLERANCE * fmax(fabs(s->time), MODEL_MAX_WORK_PER_STEP * legs->params.internal_step))) {
-        snprintf(msg, MODEL_MESSAGE_MAX, "the legs are at t = %g s, the instance at t = %g s", now, s->time);
+        snprintf(msg, MODEL_MESSAGE_MAX, "the model is at t = %g s, the instance at t = %g s", now, s->time);
         return false;
     }
     return true;
 }
 
-void model_publish(ModelState *s) { publish(s); }
+void model_publish(ModelState *s, ModelWorkspace *w) { (void)w; publish(s); }

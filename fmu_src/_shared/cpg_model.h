@@ -69,7 +69,7 @@ static bool cpg_model_check(const ModelState *s, const CpgTopology *t, char msg[
     return true;
 }
 
-void model_publish(ModelState *s) { publish(s); }
+void model_publish(ModelState *s, ModelWorkspace *w) { (void)w; publish(s); }
 
 /* The updates of the step from t to t + h with per-neuron r in force, then publish. */
 static ModelStatus cpg_model_step(ModelState *s, const CpgTopology *t, double time, double h, const long long *r,

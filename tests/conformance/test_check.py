@@ -63,7 +63,7 @@ def first_change(path: Path, signal: str) -> float:
 
 def scenario_copy(tmp_path: Path, name: str, edit=lambda text: text) -> Path:
     """The scenario, edited, under its own name in tmp_path, with the committed references beside it."""
-    text = edit((SCENARIOS / f"{name}.toml").read_text()).replace("../build/", f"{BUILT}/")
+    text = edit((SCENARIOS / f"{name}.toml").read_text())
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     for ref in SCENARIOS.glob(f"{name}_*"):
@@ -83,10 +83,10 @@ def test_every_scenario_passes_through_the_fmus(fmus, capsys):
     code, out, err = check(capsys, *sorted(SCENARIOS.glob("*.toml")))
     assert code == 0, out + err
     for name in ("paper_fig2a", "paper_fig3", "hexapod_wave", "hexapod_tripod", "hexapod_transitions",
-                 "quadruped_walk_trot"):
+                 "quadruped_walk_trot", "mujoco_wave", "mujoco_medium", "mujoco_tripod", "mujoco_transitions"):
         assert f"{name}: PASS" in out
     assert "FAIL" not in out
-    assert "6 of 6 scenarios pass" in out
+    assert "10 of 10 scenarios pass" in out
 
 
 def test_our_own_csv_passes_as_a_result_file(wave_csv, capsys):
@@ -158,8 +158,8 @@ def test_a_leg_parameter_off_by_5_percent_fails(fmus, tmp_path, capsys):
     with open(REPO / "models" / "legs.toml", "rb") as stream:
         torque = tomllib.load(stream)["parameters"]["protractor_torque"]["value"]
     path = scenario_copy(tmp_path, "hexapod_wave", lambda t: t.replace(
-        '[instances.legs]\nfmu = "../build/LegDynamics.fmu"',
-        f'[instances.legs]\nfmu = "../build/LegDynamics.fmu"\nparameters = {{ protractor_torque = {1.05 * torque!r} }}'))
+        '[instances.legs]\nfmu = "LegDynamics"',
+        f'[instances.legs]\nfmu = "LegDynamics"\nparameters = {{ protractor_torque = {1.05 * torque!r} }}'))
     code, out, _ = check(capsys, path)
     assert code == 1
     for leg in LEGS:

@@ -87,9 +87,9 @@ BAD = {
                                  r"cpg.dr_flexor is an input; a connection starts at an output"),
     "input driven twice": (("connections = []", 'connections = ["obb.r_i_eff -> cpg.dr_flexor"]'),
                            r"cpg.dr_flexor is driven by connections\[0\]"),
-    "schedule of a parameter": (("cpg.dr_flexor = -2", "cpg.r_flexor = 3"),
-                                r"schedule\[0\].set.cpg.r_flexor = 3: cpg.r_flexor is a parameter; only inputs can "
-                                r"change during a run; set it once in \[instances.NAME.parameters\]"),
+    "schedule of a parameter": (("cpg.dr_flexor = -2", "cpg.update_period = 0.2"),
+                                r"schedule\[0\].set.cpg.update_period = 0.2: cpg.update_period is a parameter; only "
+                                r"inputs can change during a run; set it once in \[instances.NAME.parameters\]"),
     "schedule after the stop": (("time = 1.0", "time = 2.5"),
                                 r"schedule\[0\].time = 2.5: outside the time span \(0.0 s, 2.0 s\)"),
     "schedule at the start": (("time = 1.0", "time = 0.0"), r"schedule\[0\].time = 0.0: outside the time span"),
@@ -97,7 +97,7 @@ BAD = {
     "schedule value of the wrong type": (("cpg.s_flexor = true", "cpg.s_flexor = 1"),
                                          r"schedule\[0\].set.cpg.s_flexor = 1: cpg.s_flexor is Boolean, give true or false"),
     "missing FMU": (("ObbCpg.fmu", "NoSuch.fmu"),
-                    r"instances.obb.fmu = '.*NoSuch.fmu': no such file .*; run `obbcpg build` first"),
+                    r"instances.obb.fmu = '.*NoSuch.fmu': no such file \(.*NoSuch.fmu\); FMUs there: .*ObbCpg.fmu"),
     "unknown flavour": (("connections = []", 'connections = []\nfmus = "rust"'),
                         r"fmus = 'rust': must be one of python, native, native-fmi2, native-fmi3"),
     "zero step": (("step = 0.01", "step = 0"), r"experiment.step = 0: the communication step must be > 0 s"),

@@ -34,10 +34,14 @@ def harness_command(folder: Path, gen: Path, output: Path, cc: str, root: Path |
     `gen` folder: generated headers; both FMI wrappers) under the sanitizers into `output`."""
     from obbcpg.fmi.native import build
 
-    root = root or build.REPO
+    root = root or build.DATA
     declaration = build.load_declaration(folder)
     command = build.compile_command(declaration, 2, gen, output, [cc], root)
     sources = {str(p) for v in build.VERSIONS for p in build._sources(declaration, v)}
     flags = [c for c in command if c.startswith(("-D", "-I", "-std", "-ffp-contract"))]
+    libraries = ["-lm"]
+    if declaration.kind == "mujoco":  # the wheel's library, found where it is installed
+        library = build.mujoco_library().library
+        libraries = [str(library), f"-Wl,-rpath,{library.parent}", "-lm"]
     return [cc, *SANITIZE, *flags, f"-I{HARNESS}", *sorted(sources), *map(str, sorted(HARNESS.glob("*.c"))),
-            "-o", str(output), "-lm"]
+            "-o", str(output), *libraries]

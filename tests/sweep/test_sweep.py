@@ -15,7 +15,7 @@ import pytest
 from conftest import BUILT, COMMITTED_SCENARIOS, SCENARIOS
 from obbcpg.cli import main
 from obbcpg.sweep.engine import execute, execute_serial
-from obbcpg.sweep.runner import header
+from obbcpg.sweep.runner import TIME_FIELDS, header
 from obbcpg.sweep.spec import load_sweep
 from obbcpg.sweep.table import ResultsTable, read_rows
 
@@ -59,7 +59,7 @@ def table_for(sweep, path) -> ResultsTable:
 
 def comparable(path: Path) -> list[dict]:
     """The rows without their wall time (the one column that differs from run to run)."""
-    return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in read_rows(path)]
+    return [{k: v for k, v in row.items() if k not in TIME_FIELDS} for row in read_rows(path)]
 
 
 @pytest.fixture
@@ -256,6 +256,18 @@ def test_the_shipped_sweeps_load_with_their_run_counts(fmus):
     initial = load_sweep(COMMITTED_SCENARIOS / "sweeps" / "initial_states.toml")  # no FMU; reads models/
     assert (gait_map.count, len(gait_map.runs())) == (240, 240)
     assert (initial.count, initial.draws, len(initial.parameter_columns())) == (2000, 1000, 1 + 13)
+
+
+def test_a_sweep_runs_the_flavour_asked_for_with_the_rows_of_the_python_flavour(grid, serial, native_build, tmp_path):
+    native = load_sweep(grid.path, fmus="native-fmi3")
+    assert {i.fmi_version for i in native.scenario.instances.values()} == {3}
+    assert {i.fmi_version for i in grid.scenario.instances.values()} == {2}
+    path = tmp_path / "native.csv"
+    execute_serial(native, table_for(native, path))
+    # The CPG alone: discrete outputs, the same gaits and the same runs refused (in FMI 3's words).
+    for field in ("run", "s0.gait", "s0.period", "status"):
+        assert [r[field] for r in comparable(path)] == [r[field] for r in comparable(serial)], field
+    assert all(float(r["setup_s"]) > 0 and float(r["stepping_s"]) > 0 for r in read_rows(path) if r["status"] == "ok")
 
 
 def test_ctrl_c_stops_the_sweep_and_keeps_the_rows_written(tmp_path):

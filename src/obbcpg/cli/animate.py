@@ -1,7 +1,7 @@
 """`obbcpg animate RESULT.csv`: an animation of a hexapod run (GIF; MP4 too where ffmpeg is installed).
 
 Left the body from above (legs, stance feet, support polygon, centre of mass, stability
-margin), right the network as in the paper's Fig. 4 (firing neurons black, idle grey, the
+margin; a MuJoCo body also from the side, with its height, roll and pitch), right the network as in the paper's Fig. 4 (firing neurons black, idle grey, the
 shared resources of every edge as the SMER engine holds them). By default the first 2 s
 and each transition (1.5 s before to 3.5 s after), a frame every half CPG update, 10 frames
 per second: the transitions run of `make run` gives a GIF of about 3 MB (240 frames).
@@ -15,8 +15,8 @@ from pathlib import Path
 from ..analysis.replay import default_windows, frame_times, replay
 from ..conformance.crosscheck import read_table
 from ..cosim.scenario import load_scenario
-from ..paths import SCENARIOS
-from . import command
+from ..paths import scenario_folder
+from . import build_dir_option, command, require
 
 
 def _window(text: str) -> tuple[float, float]:
@@ -54,7 +54,8 @@ def animate(result: Path, scenario_path: Path, out: Path, windows=None, frame_st
 
 
 def _command(args: argparse.Namespace) -> int:
-    scenario = args.scenario or SCENARIOS / f"{args.result.stem}.toml"
+    require("plot", "animations")
+    scenario = args.scenario or scenario_folder() / f"{args.result.stem}.toml"
     if not scenario.is_file():
         raise ValueError(f"{args.result}: give --scenario (no {scenario} to take it from)")
     out = args.out or args.result.with_suffix(".gif")
@@ -64,7 +65,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "animate", "animate a hexapod run: body, feet, network (GIF/MP4)", __doc__, _command)
+    p = command(subparsers, "animate", __doc__, _command)
     p.add_argument("result", type=Path, metavar="RESULT.csv", help="a result of `obbcpg run`")
     p.add_argument("--scenario", type=Path, help="its scenario (default scenarios/<RESULT name>.toml)")
     p.add_argument("--out", type=Path, help="GIF to write (default RESULT.gif)")
@@ -73,3 +74,4 @@ def register(subparsers) -> None:
     p.add_argument("--frame-step", type=float, help="simulated seconds per frame (default half an update)")
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of the GIF (default %(default)s)")
     p.add_argument("--still", type=float, metavar="T", help="also write the frame at T s as <GIF name>_still.png")
+    build_dir_option(p)

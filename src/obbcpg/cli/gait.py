@@ -16,10 +16,11 @@ from ..analysis.gait import format_table
 from ..analysis.gaitrun import run_gait
 from ..core.network import load
 from ..core.simulate import DeadlockError
-from . import command, network_option
+from . import command, network_option, require
 
 
 def _command(args: argparse.Namespace) -> int:
+    require("plot", "the gait diagram")
     from ..plot.gait import run_diagram
 
     net = load(args.model)
@@ -37,8 +38,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "gait", "run a legged CPG network through gait transitions; metrics and diagram",
-                __doc__, _command)
+    p = command(subparsers, "gait", __doc__, _command)
     network_option(p)
     p.add_argument("--preset", default="wave", help="initial-state preset (default %(default)s)")
     p.add_argument("--at", action="append", default=[], metavar="K:F/E",

@@ -1,8 +1,10 @@
 """`obbcpg run SCENARIO`: co-simulate a scenario with fmpy (docs/scenarios.md).
 
 Writes results/<scenario>/<scenario>.csv (time first, `instance.variable` columns,
-Booleans 0/1) and <scenario>.png (gait diagram, body speed, reversibilities in force),
-and prints the gait, mean body speed and stability margin per segment between transitions;
+Booleans 0/1) and, unless --no-plots, <scenario>.png (gait diagram, body speed,
+reversibilities in force; for a physical body also <scenario>_physics.png),
+and prints the gait, mean body speed and stability margin per segment between transitions
+(for a physical body also the physics table of analysis.physics);
 with --animate also <scenario>.gif (`obbcpg animate`). When an FMU fails mid-run, the rows
 up to the failure are written and the exit code is 1; a failed or interrupted run never
 replaces an earlier result: when <scenario>.csv exists, its rows go to
@@ -16,10 +18,11 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..analysis.physics import format_physics, physics_reports
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
-from . import command, file_argument
+from . import build_dir_option, command, file_argument, require
 
 
 class ProgressBar:
@@ -47,6 +50,8 @@ def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
 
 
 def _command(args: argparse.Namespace) -> int:
+    if not args.no_plots or args.animate:
+        require("plot", "pictures", "" if args.animate else "; or give --no-plots")
     scenario = load_scenario(args.scenario, fmus=args.fmus)
     out = args.out or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
@@ -79,14 +84,22 @@ def _command(args: argparse.Namespace) -> int:
     print(f"{len(scenario.instances)} FMU instance(s), {algorithm}, step {scenario.step:g} s, "
           f"{scenario.start:g}..{scenario.stop:g} s")
     if result.rows >= 2:
-        from ..plot.run import plot_result, plot_transitions
-
         reports = segment_reports(result)
         print(format_summary(result, reports))
-        print(f"picture: {plot_result(result, out / f'{stem}.png', reports)}")
-        close_up = plot_transitions(result, out / f"{stem}_transitions.png")
-        if close_up is not None:
-            print(f"picture: {close_up}")
+        physics = physics_reports(result, reports)
+        if physics:
+            print(format_physics(physics))
+        if not args.no_plots:
+            from ..plot.run import plot_result, plot_transitions
+
+            print(f"picture: {plot_result(result, out / f'{stem}.png', reports)}")
+            close_up = plot_transitions(result, out / f"{stem}_transitions.png")
+            if close_up is not None:
+                print(f"picture: {close_up}")
+            if physics:
+                from ..plot.physics import plot_physics
+
+                print(f"picture: {plot_physics(result, out / f'{stem}_physics.png', reports)}")
     print(f"results: {csv} ({result.rows} rows)")
     if args.animate and result.rows >= 2:
         from .animate import animate
@@ -101,12 +114,13 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "run", "co-simulate a scenario (FMUs, connections, schedule); CSV, picture, summary",
-                __doc__, _command)
+    p = command(subparsers, "run", __doc__, _command)
     file_argument(p, "scenario", "scenario file (.toml), e.g. scenarios/hexapod_transitions.toml")
     p.add_argument("--fmus", choices=FLAVOURS, help="which flavour of the FMUs: python (pythonfmu, build/), native "
                    "(C, FMI 2, build/native/fmi2/), native-fmi2, native-fmi3 (default: the scenario's fmus, else python)")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="master algorithm (default: the scenario's)")
     p.add_argument("--out", type=Path, help="results folder (default results/<scenario>)")
+    p.add_argument("--no-plots", action="store_true", help="write the CSV and print the summary, no pictures")
     p.add_argument("--animate", action="store_true",
                    help="also write <scenario>.gif, the animation of `obbcpg animate` (a hexapod with legs)")
+    build_dir_option(p)

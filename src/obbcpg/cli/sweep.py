@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import command, file_argument
+from . import build_dir_option, command, file_argument, require
 
 
 class RunsBar:
@@ -37,13 +37,15 @@ class RunsBar:
 
 
 def _command(args: argparse.Namespace) -> int:
-    from ..plot.sweep import plot_sweep
+    require("sweep", "sweeps")
     from ..sweep.engine import execute
     from ..sweep.runner import header
     from ..sweep.spec import load_sweep
     from ..sweep.table import ResultsTable, read_rows
 
-    sweep = load_sweep(args.sweep)
+    sweep = load_sweep(args.sweep, fmus=args.fmus)
+    if sweep.plot:
+        require("plot", f"the picture of [plot] in {args.sweep}")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: give at least 1 worker")
     if args.batch is not None and args.batch < 1:
@@ -68,6 +70,8 @@ def _command(args: argparse.Namespace) -> int:
               f"({outcome.computed / outcome.seconds:.1f} runs/s); {outcome.failed} failed")
     print(f"results: {out}")
     if sweep.plot:
+        from ..plot.sweep import plot_sweep
+
         print(f"picture: {plot_sweep(read_rows(out), sweep.plot, out.with_suffix('.png'), sweep.description)}")
     failed = sum(row["status"] == "failed" for row in read_rows(out))
     if failed:
@@ -77,11 +81,15 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    runs = "many runs of a scenario or of the network core on Dask; CSV row per run, picture"
-    p = file_argument(command(subparsers, "sweep", runs, __doc__, _command), "sweep",
+    from ..cosim.scenario import FLAVOURS
+
+    p = file_argument(command(subparsers, "sweep", __doc__, _command), "sweep",
                       "sweep file (.toml), e.g. scenarios/sweeps/gait_map.toml")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 "
                                                          "(default: a LocalCluster on this machine)")
+    p.add_argument("--fmus", choices=FLAVOURS, help="which flavour of the base scenario's FMUs (as for run; default: "
+                   "the scenario's fmus, else python); with native FMUs the runs step in C")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
     p.add_argument("--batch", type=int, help="runs per Dask task (default: about 8 tasks per worker, at most 64 runs)")
     p.add_argument("--out", type=Path, help="results file (default results/sweeps/<sweep>.csv)")
+    build_dir_option(p)

@@ -15,10 +15,11 @@ from ..analysis.walking import walk
 from ..core.legs import load_leg_params
 from ..core.network import load
 from ..paths import LEG_PARAMS
-from . import command, network_option
+from . import command, network_option, require
 
 
 def _command(args: argparse.Namespace) -> int:
+    require("plot", "the figure")
     from ..plot.walk import plot_walks
 
     net = load(args.model)
@@ -38,8 +39,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = network_option(command(subparsers, "walk", "drive the leg model with the CPG's gait presets; speeds and figure",
-                               __doc__, _command))
+    p = network_option(command(subparsers, "walk", __doc__, _command))
     p.add_argument("gaits", nargs="*", default=["wave", "tetrapod", "tripod"], metavar="PRESET",
                    help="network presets to walk (default: wave tetrapod tripod)")
     p.add_argument("--legs", type=Path, default=LEG_PARAMS, help="leg parameter file (default %(default)s)")

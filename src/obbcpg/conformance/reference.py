@@ -3,7 +3,8 @@
 No FMU, no fmpy, no co-simulation master: the CPGs are the exact rational core
 (`simulate(..., exact=True)`: an OBB, paper Sections II.B and III.A-B; a network CPG such
 as HexapodCpg or QuadrupedCpg, Section III.C, from its network file and presets), the legs
-are `core.legs.LegModel` stepped by hand. Which model an instance holds, its signals and
+are `core.legs.LegModel` stepped by hand, a MuJoCo body is `core.mujoco_body.MujocoBody`
+stepped by hand (the same MuJoCo calls, no FMI). Which model an instance holds, its signals and
 its data files come from the FMU's declaration (fmu_src/<Name>/fmu.toml); only the
 scenario's settings are read from its file. The coupling is rebuilt here from the written
 contract (docs/design.md "Timing", docs/scenarios.md "The master"):
@@ -29,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.legs import COMMANDS, UNITS, LegModel, load_leg_params
+from ..core.mujoco_body import MujocoBody, PhysicsOptions
 from ..core.network import load
 from ..core.params import EdgeParams
 from ..core.simulate import simulate
@@ -38,7 +40,7 @@ from ..cosim.schedule import InputSchedule
 from ..cosim.system import Instance, Scenario
 from ..fmi.catalog import declaration_of
 from ..fmi.declarations import FmuDeclaration
-from ..paths import REPO
+from ..paths import DATA
 from . import crosscheck
 from .crosscheck import Files, Options, Table
 
@@ -106,7 +108,7 @@ def _obb_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration
 
 def _network_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration) -> tuple[np.ndarray, dict]:
     """A network CPG: (K per point, outputs per update) from the exact network core and its preset."""
-    net = load(REPO / declaration.network)
+    net = load(DATA / declaration.network)
     preset = net.preset(_parameter(inst, "gait"))
     groups = {"flexor": _parameter(inst, "r_flexor"), "extensor": _parameter(inst, "r_extensor")}
     r0 = net.reversibilities(groups)
@@ -158,7 +160,7 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
                   cpgs: dict) -> list[dict[str, float]]:
     """The leg model: its outputs at every communication point, stepped by hand with the
     commands the master would pass."""
-    params = load_leg_params(REPO / declaration.leg_parameters)
+    params = load_leg_params(DATA / declaration.leg_parameters)
     overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
     model = LegModel(params.replace(**overrides) if overrides else params)
     out = [model.outputs()]
@@ -168,8 +170,37 @@ def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaratio
     return out
 
 
-#: How the independent path computes each kind of model.
+def _table_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration) -> list[dict[str, float]]:
+    """A signal table: at each communication point t_n the row last listed at or before t_n
+    (within a relative 1e-9 of max(|t_n|, step); at the start, of |t_0|), the first before
+    its first time."""
+    times = np.array(declaration.table.times)
+    out = []
+    for n in range(scenario.steps + 1):
+        t = scenario.time(n)
+        reach = t + 1e-9 * max(abs(t), scenario.step if n else 0.0)
+        row = declaration.table.rows[max(int(np.searchsorted(times, reach, side="right")) - 1, 0)]
+        out.append({v.name: float(value) for v, value in zip(declaration.variables, row)})
+    return out
+
+
+def _mujoco_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
+                   cpgs: dict) -> list[dict[str, float]]:
+    """A MuJoCo body: its outputs at every communication point, stepped by hand with the
+    commands the master would pass (its physics options: the instance's parameters)."""
+    options = PhysicsOptions(*(_parameter(inst, name) for name in
+                               ("physics_step", "solver_iterations", "solver_tolerance", "friction")))
+    model = MujocoBody(DATA / declaration.mjcf, options, scenario.start)
+    out = [model.outputs()]
+    for n, commands in enumerate(_leg_commands(scenario, inst, cpgs)):
+        model.step(scenario.time(n), scenario.step, commands)
+        out.append(model.outputs())
+    return out
+
+
+#: How the independent path computes each kind of model: CPGs, and the plants they drive.
 _CPGS = {"obb": _obb_outputs, "network_cpg": _network_outputs}
+_PLANTS = {"legs": _legs_outputs, "mujoco": _mujoco_outputs}
 
 
 def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
@@ -184,7 +215,7 @@ def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
         found[inst.name] = declaration
     for c in scenario.connections:
         source, target = found[c.source.instance], found[c.target.instance]
-        if source.kind not in _CPGS or target.kind != "legs":
+        if source.kind not in _CPGS or target.kind not in _PLANTS:
             raise ValueError(f"{scenario.path}: {c.entry}: the reference path couples CPG outputs to leg-model "
                              f"inputs only ({c.source.path} is {source.model_name}, {c.target.path} is "
                              f"{target.model_name})")
@@ -208,8 +239,10 @@ def reference_table(scenario: Scenario) -> Table:
     """Every reference signal the scenario records, at every recorded point (start included)."""
     declarations = _declarations(scenario)
     cpgs = _cpg_outputs(scenario, declarations)
-    legs = {name: _legs_outputs(scenario, inst, declarations[name], cpgs)
-            for name, inst in scenario.instances.items() if declarations[name].kind == "legs"}
+    legs = {name: _PLANTS[declarations[name].kind](scenario, inst, declarations[name], cpgs)
+            for name, inst in scenario.instances.items() if declarations[name].kind in _PLANTS}
+    legs.update({name: _table_outputs(scenario, inst, declarations[name])  # outputs per point too
+                 for name, inst in scenario.instances.items() if declarations[name].kind == "signal_table"})
     recorded = {v.path for v in scenario.record}
     points = np.arange(scenario.rows) * scenario.record_every
     names, columns = [], []
@@ -235,12 +268,12 @@ def input_kinds(scenario: Scenario) -> dict[str, str]:
 
 
 def decimate(table: Table, kinds_by_name: dict[str, str]) -> Table:
-    """Keep the rows where a discrete signal changes, the first and last, and every
+    """Keep the rows where a discrete or contact signal changes, the first and last, and every
     CONTINUOUS_EVERY-th row (all rows when there is no continuous signal)."""
     kinds = [kinds_by_name[n] for n in table.names]
     if "continuous" not in kinds:
         return table
-    discrete = table.values[:, [i for i, k in enumerate(kinds) if k == "discrete"]]
+    discrete = table.values[:, [i for i, k in enumerate(kinds) if k in ("discrete", "contact")]]
     rows = len(table.time)
     keep = np.arange(rows) % CONTINUOUS_EVERY == 0
     keep[[0, -1]] = True

@@ -70,6 +70,9 @@ class Change:
     point: int
     values: tuple[tuple[Variable, Any], ...]
     label: str
+    #: reversibilities asked for (r_X = target, as written); `values` holds the transition
+    #: signal that puts each in force (s_X = true, dr_X = target - r_X; scenario.target_values)
+    targets: tuple[tuple[Variable, int], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -91,6 +94,7 @@ class Scenario:
     record: tuple[Variable, ...]
     record_every: int  #: record every this many communication steps
     order: tuple[str, ...]  #: instances in connection-graph order (Gauss-Seidel stepping order)
+    flavour: str = "python"  #: which flavour of the FMUs it runs (scenario.FLAVOURS)
 
     def time(self, point: int) -> float:
         """Time (s) of communication point `point`: start + point * step."""

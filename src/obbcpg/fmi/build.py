@@ -8,7 +8,7 @@ same whether or not the host process has `obbcpg` installed or imported (two FMU
 carried same-named modules would collide in one process), and two FMUs built from the
 same source share one copy. The manifest and its data files go under `resources/`.
 
-An FMU whose sources (script, manifest, bundled modules, data, pythonfmu version) are
+An FMU whose sources (script, manifest, bundled modules, data, pythonfmu and obbcpg versions) are
 unchanged since its last build is left as it is (`force` rebuilds): its fingerprint is kept
 in `resources/obbcpg_fingerprint.txt`.
 """
@@ -24,7 +24,7 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ..paths import BUILD, REPO
+from .. import paths
 from .catalog import discover
 from .declarations import MANIFEST, FmuDeclaration
 from .pythonfmu_fixes import REQUIREMENTS
@@ -150,7 +150,11 @@ def fingerprint(declaration: FmuDeclaration, modules: list[Path], repo: Path) ->
     """A hash of everything an FMU is built from."""
     import pythonfmu
 
-    digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\0{RUNTIME_REQUIREMENTS}\0".encode())
+    from importlib.metadata import version
+
+    # the versions of pythonfmu and obbcpg (modelDescription's generationTool names both)
+    digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\0obbcpg {version('obbcpg')}\0"
+                            f"{RUNTIME_REQUIREMENTS}\0".encode())
     digest.update(f"{ENTRY_MODULE}\0{HANDLE_CLASS}\0".encode())  # the generated modules' templates
     for name, path in _sources(declaration, modules, repo):
         digest.update(name.encode() + b"\0" + path.read_bytes())
@@ -178,7 +182,7 @@ def flat_manifest(declaration: FmuDeclaration) -> str:
     return text[:match.start()] + text[match.end():] + "\n" + shared
 
 
-def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = REPO) -> list[Path]:
+def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = paths.DATA) -> list[Path]:
     """Write what an FMU's slave reads at run time into `folder` (its resources/): the manifest,
     standing alone, and the data files under data/. Returns the top-level entries written."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -190,7 +194,7 @@ def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = REPO
     return [folder / MANIFEST] + ([folder / DATA] if declaration.data else [])
 
 
-def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force: bool = False) -> tuple[Path, bool]:
+def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = paths.DATA, force: bool = False) -> tuple[Path, bool]:
     """Build one FMU into `dest` unless it is up to date; return its path and whether it was built."""
     from pythonfmu.builder import FmuBuilder
 
@@ -235,7 +239,7 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = REPO, force:
         return target, True
 
 
-def build(names: list[str] | None = None, dest: Path = BUILD, force: bool = False) -> list[tuple[Path, bool]]:
+def build(names: list[str] | None = None, dest: Path = paths.BUILD, force: bool = False) -> list[tuple[Path, bool]]:
     """Build the named FMUs (default: every folder of fmu_src/); (path, built) for each."""
     known = discover()
     for name in names or ():

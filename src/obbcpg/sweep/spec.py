@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..core.network import NetworkModel, load
-from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml
+from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml, with_targets
 from ..cosim.system import Scenario
 from ..fmi.catalog import network_of
 
@@ -31,7 +31,7 @@ _TOP_KEYS = {"description", "scenario", "network", "updates", "grid", "random", 
 _RANDOM_KEYS = {"runs", "seed", "draw"}
 _DISTRIBUTIONS = ("uniform", "integers", "choice")
 _PLOT_KEYS = {"kind", "x", "y", "panels", "by"}
-PLOT_KINDS = ("gait_map", "outcomes")
+PLOT_KINDS = ("gait_map", "outcomes", "physics_map")
 #: Digits of a drawn start potential: M_a = k / 10**6, so M_a + M_b is exactly 1.
 POTENTIAL_DIGITS = 6
 
@@ -110,8 +110,9 @@ def _draw(axis: Axis, rng: np.random.Generator, network: NetworkModel | None):
     return axis.bounds[int(rng.integers(len(axis.bounds)))]
 
 
-def load_sweep(path: str | Path) -> Sweep:
-    """Read and check a sweep file (format: docs/sweeps.md); the base scenario is loaded too."""
+def load_sweep(path: str | Path, fmus: str | None = None) -> Sweep:
+    """Read and check a sweep file (format: docs/sweeps.md); the base scenario is loaded too, its
+    FMUs in flavour `fmus` (as load_scenario's; default: the scenario's `fmus`)."""
     path = Path(path)
     reader, data, description = read_toml(path, "sweep", _TOP_KEYS)
     scenario = network = None
@@ -122,7 +123,7 @@ def load_sweep(path: str | Path) -> Sweep:
     if "scenario" in data:
         if "updates" in data:
             raise reader.fail("updates: only for a network base (a scenario sets its own stop time)")
-        scenario = load_scenario(_file(reader, data, "scenario"))
+        scenario = load_scenario(_file(reader, data, "scenario"), fmus=fmus)
         check = lambda name, value, where: _check_scenario_value(reader, scenario, name, value, where)
     else:
         network = load(_file(reader, data, "network"))
@@ -252,7 +253,7 @@ def _read_plot(reader: _Reader, table: Any, axes: list[str]) -> dict[str, Any]:
     reader.check_keys(table, _PLOT_KEYS, "plot")
     if table.get("kind") not in PLOT_KINDS:
         raise reader.fail(f"plot.kind = {table.get('kind')!r}: must be one of {', '.join(PLOT_KINDS)}")
-    needed = ("x", "y") if table["kind"] == "gait_map" else ("by",)
+    needed = ("x", "y") if table["kind"] in ("gait_map", "physics_map") else ("by",)
     for key in needed + tuple(k for k in ("panels",) if k in table):
         if table.get(key) not in axes:
             raise reader.fail(f"plot.{key} = {table.get(key)!r}: must name a swept axis ({', '.join(axes)})")
@@ -260,7 +261,8 @@ def _read_plot(reader: _Reader, table: Any, axes: list[str]) -> dict[str, Any]:
 
 
 def run_scenario_for(scenario: Scenario, values: dict[str, Any], fmus: dict[str, Path] | None = None) -> Scenario:
-    """The base scenario with a run's start values set (and each instance's FMU at `fmus[instance]`, if given)."""
+    """The base scenario with a run's start values set (and each instance's FMU at `fmus[instance]`, if given);
+    the transition signal of each reversibility its schedule asks for follows the new start values."""
     instances = {}
     for name, inst in scenario.instances.items():
         given = {v.name: (v, x) for v, x in inst.parameters}
@@ -270,4 +272,4 @@ def run_scenario_for(scenario: Scenario, values: dict[str, Any], fmus: dict[str,
                 given[variable] = (inst.variables[variable], value)
         fmu = inst.fmu if fmus is None else fmus[name]
         instances[name] = replace(inst, parameters=tuple(given.values()), fmu=fmu)
-    return replace(scenario, instances=instances)
+    return with_targets(replace(scenario, instances=instances))

@@ -6,7 +6,7 @@
  * Suites (every case a fresh instance, freed at its end):
  *   calls      every function of the FMI version's API, benign and hostile arguments, in every
  *              state: Instantiated, Initialization Mode, Step Mode, Terminated, Error after a
- *              refused initialisation, Instantiated after a reset from Step Mode; then a probe
+ *              refused initialisation (a NaN Real parameter, or a NaN start time), Instantiated after a reset from Step Mode; then a probe
  *              (every output, a doStep, a state saved, serialised, read back and restored);
  *   arguments  doStep with every pair of hostile currentCommunicationPoint and step size;
  *   values     every parameter and input set to each hostile value of its type (also with every
@@ -163,16 +163,18 @@ static void steps(void *c, long index, int n) {
 static void *in_state(int s, long index) {
     void *c = fresh();
     if (s == 0) return c;
-    if (s == 4) { /* a refused initialisation */
-        uint32_t vr = (uint32_t)first_real_parameter();
+    double start = 0.0;
+    if (s == 4) { /* a refused initialisation: a NaN Real parameter, or start time if there is none */
+        int vr = first_real_parameter();
         double nan = NAN;
-        api->set_real(c, &vr, 1, &nan);
+        if (vr >= 0) api->set_real(c, (const uint32_t[]){(uint32_t)vr}, 1, &nan);
+        else start = NAN;
     }
-    api->enter_initialization(c, 0.0);
+    api->enter_initialization(c, start);
     if (s == 1) return c;
     int refused = api->exit_initialization(c);
     if (s == 4) {
-        if (!refused) wrong(index, "initialisation with a NaN parameter accepted");
+        if (!refused) wrong(index, "initialisation with a NaN parameter or start time accepted");
         return c;
     }
     check_outputs(c, index, 1);

@@ -36,6 +36,7 @@ typedef struct Instance {
     void *logger;                /* the importer's logger function pointer */
     bool logging;                /* debug logging on: also OK-status messages */
     Mode mode;
+    ModelWorkspace *workspace;   /* the model's scratch memory outside s (model.h), owned; or NULL */
     ModelState s;
 } Instance;
 
@@ -88,12 +89,12 @@ static bool allowed(Instance *inst, const char *function, unsigned modes) {
 /* Start values into s->values (model_config_start), outputs as the model shows them
  * before initialisation (the start values always start; same as the Python flavour's
  * published start), s->model zeroed: a model not started is all zero bytes. */
-static void model_reset(ModelState *s) {
+static void model_reset(ModelState *s, ModelWorkspace *w) {
     memset(&s->values, 0, sizeof s->values);
     memset(&s->model, 0, sizeof s->model);
     model_config_start(&s->values);
     char msg[MODEL_MESSAGE_MAX];
-    model_start(s, msg);
+    model_start(s, w, msg);
     memset(&s->model, 0, sizeof s->model);
 }
 
@@ -118,7 +119,17 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
     inst->environment = environment;
     inst->logging = logging;
     inst->mode = MODE_INSTANTIATED;
-    model_reset(&inst->s);
+#ifdef MODEL_HAS_WORKSPACE
+    char msg[MODEL_MESSAGE_MAX] = "";
+    inst->workspace = model_workspace_new(msg);
+    if (!inst->workspace) {
+        logf_(inst, ST_ERROR, "%s; instantiation refused", msg);
+        free(inst->name);
+        free(inst);
+        return NULL;
+    }
+#endif
+    model_reset(&inst->s, inst->workspace);
     inst->s.start_time = inst->s.time = 0.0;
     inst->s.started = false;
     return inst;
@@ -126,6 +137,9 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
 
 static void instance_free(Instance *inst) {
     if (!inst) return;
+#ifdef MODEL_HAS_WORKSPACE
+    model_workspace_free(inst->workspace);
+#endif
     free(inst->name);
     free(inst->callbacks);
     free(inst);
@@ -133,7 +147,7 @@ static void instance_free(Instance *inst) {
 
 static void instance_reset(Instance *inst) {
     memset(&inst->s, 0, sizeof inst->s);
-    model_reset(&inst->s);
+    model_reset(&inst->s, inst->workspace);
     inst->s.start_time = inst->s.time = 0.0;
     inst->s.started = false;
     inst->mode = MODE_INSTANTIATED;
@@ -216,7 +230,7 @@ static int set_string(Instance *inst, const char *function, uint32_t vr, const c
 static int instance_exit_initialization(Instance *inst, const char *function) {
     if (!allowed(inst, function, MODE_INITIALIZATION)) return ST_ERROR;
     char msg[MODEL_MESSAGE_MAX] = "";
-    if (!model_start(&inst->s, msg)) {
+    if (!model_start(&inst->s, inst->workspace, msg)) {
         inst->s.started = false;
         memset(&inst->s.model, 0, sizeof inst->s.model);
         model_show_requested(&inst->s);
@@ -253,7 +267,7 @@ static int instance_do_step(Instance *inst, const char *function, double t, doub
         logf_(inst, ST_DISCARD, "%s; step from t = %g s refused, state kept", msg, t);
         return ST_DISCARD;
     }
-    ModelStatus status = model_step(&inst->s, t, h, msg);
+    ModelStatus status = model_step(&inst->s, inst->workspace, t, h, msg);
     if (status == MODEL_OK) {
         inst->s.time = t + h;
         return ST_OK;
@@ -346,13 +360,13 @@ static bool saved_check(Instance *inst, const char *function, const SavedState *
         for (size_t i = 0; ok && i < sizeof s->model; i++) ok = model[i] == 0;
         if (!ok) snprintf(msg, sizeof msg, "a model not started holds data");
     }
-    if (ok && started) ok = model_check_state(s, msg);
+    if (ok && started) ok = model_check_state(s, inst->workspace, msg);
     if (ok && started) {
         ModelState *shown = malloc(sizeof *shown); /* can be large: not on the stack */
         ok = shown != NULL;
         if (ok) {
             memcpy(shown, s, sizeof *shown);
-            model_publish(shown);
+            model_publish(shown, inst->workspace);
             ok = memcmp(&shown->values, &s->values, sizeof s->values) == 0;
             free(shown);
         }

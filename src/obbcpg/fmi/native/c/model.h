@@ -89,11 +89,23 @@ typedef enum {
 /* Every variable's start value into v (generated into model_data.h from fmu.toml). */
 void model_config_start(ModelValues *v);
 
+/* A model whose engine keeps memory outside ModelState (MujocoHexapod: MuJoCo's mjModel and
+ * mjData) defines MODEL_HAS_WORKSPACE and struct ModelWorkspace in its model_internal.h and
+ * provides model_workspace_new/free: the wrapper makes one workspace per instance at
+ * instantiation (refused with the message when it cannot) and passes it to every call
+ * below; the others get NULL. A workspace is scratch: everything that determines the
+ * future stays in ModelState, so an FMU state is still a copy of it. */
+typedef struct ModelWorkspace ModelWorkspace;
+#ifdef MODEL_HAS_WORKSPACE
+ModelWorkspace *model_workspace_new(char msg[MODEL_MESSAGE_MAX]);
+void model_workspace_free(ModelWorkspace *w);
+#endif
+
 /* Check the parameters in s->values, build s->model from them, publish the outputs.
  * On failure returns false, writes one line (no model or instance name, no trailing
  * period) such as "r_i = 0: a reversibility must be >= 1" into msg[MODEL_MESSAGE_MAX], and
  * s->model is unspecified (the wrapper keeps s->started false). */
-bool model_start(ModelState *s, char msg[MODEL_MESSAGE_MAX]);
+bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
 
 /* After a refused initialisation: the outputs that echo parameters show the values asked
  * for (the Python flavour's Slave.show_requested); the others keep their start values. */
@@ -101,21 +113,23 @@ void model_show_requested(ModelState *s);
 
 /* Is s a state this model can be in? Every field of s->model in its range (finite reals,
  * counters consistent with the time, the reversibilities in force valid and grouped as
- * the model groups them, derived values equal to what the model derives) and consistent
- * with the parameters; false with one line in msg otherwise. Called on a restored state
- * before anything changes, with s->started set (the wrapper checks the rest: booleans,
- * strings, times, mode, and that the outputs are those model_publish shows). */
-bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]);
+ * the model groups them, MuJoCo's physics state finite, derived values equal to what the
+ * model derives) and consistent with the parameters; false with one line in msg otherwise.
+ * Called on a restored or deserialised state before anything changes, with s->started set
+ * (the wrapper checks the rest: booleans, strings, times, mode, and that the outputs are
+ * those model_publish shows). Every model has it: the one check of a restored state. */
+bool model_check_state(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
 
-/* The outputs of a started s->model into s->values (what model_start and model_step publish). */
-void model_publish(ModelState *s);
+/* The outputs of a started s->model into s->values (what model_start and model_step
+ * publish); may use the workspace as scratch. */
+void model_publish(ModelState *s, ModelWorkspace *w);
 
 /* Advance from t to t + h (s) with the inputs of s->values held constant. On refusal
  * (bad input, bad effective reversibility, h not a multiple of the internal step, ...)
  * returns MODEL_DISCARD with s COMPLETELY unchanged and one line in msg, such as
  * "effective r_flexor = 0 at t = 4.2 s; a reversibility must be >= 1". On success
  * updates s->model and the outputs in s->values (s->time is advanced by the wrapper). */
-ModelStatus model_step(ModelState *s, double t, double h, char msg[MODEL_MESSAGE_MAX]);
+ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]);
 /* The wrapper has checked t (finite, the instance's time) and h (finite, > 0) before. */
 
 /* Serialised FMU state: this header, then sizeof(ModelState) bytes. A state of another
