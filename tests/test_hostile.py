@@ -169,7 +169,7 @@ def test_an_update_period_that_needs_too_many_updates_per_step_is_refused_at_onc
     code, out, err = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path)
     assert code == 1
     assert re.fullmatch(r"obbcpg run: .*tiny.toml: cpg: fmi2DoStep in the step from t = 0 s returned discard: "
-                        r"HexapodCpg 'cpg': step of h = 0.01 s needs \d+ updates of update_period = 1e-12 s; "
+                        r"HexapodCpg 'cpg': step of h = 0.01 s needs 1e\+10 updates of update_period = 1e-12 s; "
                         r"at most 100000 per step; step from t = 0 s refused, state kept; results up to t = 0 s "
                         r"written to .*tiny.csv", only_line(err))
 
@@ -296,6 +296,14 @@ def test_the_row_of_a_refused_initialisation_shows_the_requested_values(fmus, tm
     assert code == 1 and "initialisation refused" in only_line(err)
     (row,) = csv.DictReader((tmp_path / "out" / "refused.csv").open())
     assert (row["cpg.r_flexor_eff"], row["cpg.r_extensor_eff"]) == ("0", "7")
+
+
+def test_a_native_fmu_refusing_its_initialisation_is_one_line(native, tmp_path, main):
+    path = scenario(tmp_path, "refused.toml", WAVE.replace("r_flexor = 5", "r_flexor = 0"))
+    code, _, err = main("run", path, "--fmus", "native", "--out", tmp_path / "out")
+    assert code == 1
+    assert only_line(err) == (f"obbcpg run: {path}: cpg: exitInitializationMode returned error: HexapodCpg 'cpg': "
+                              "reversibility.flexor = 0: a reversibility must be >= 1; initialisation refused")
 
 
 @pytest.mark.parametrize("command", ["run", "check", "export-ssp"])

@@ -12,6 +12,8 @@ from obbcpg.fmi import plant, pythonfmu2
 class MujocoHexapod(plant.PlantSlave, pythonfmu2.PythonFmu2Slave):
     """Flexor/extensor commands in [0, 1] -> MuJoCo contacts, joint angles, body pose, margin and energy."""
 
+    STEP, STEPS = "physics_step", "physics steps"
+
     def start(self):
         options = mujoco_body.PhysicsOptions(self.physics_step, self.solver_iterations, self.solver_tolerance,
                                              self.friction)

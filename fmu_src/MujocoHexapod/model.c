@@ -276,7 +276,8 @@ static bool check_commands(const ModelState *s, double t, char msg[MODEL_MESSAGE
     return true;
 }
 
-/* core.legs.whole_steps: round(h / physics_step), refused unless h is a positive multiple. */
+/* core.legs.whole_steps: round(h / physics_step), refused unless h is a positive multiple of
+ * at most MODEL_MAX_WORK_PER_STEP physics steps (fmi.plant.PlantSlave.advance). */
 static bool whole_steps(double h, double dt, long long *n, char msg[MODEL_MESSAGE_MAX]) {
     char text[NUMFMT_SIZE], step[NUMFMT_SIZE], tolerance[NUMFMT_SIZE];
     if (!isfinite(h) || h <= 0) {
@@ -284,9 +285,9 @@ static bool whole_steps(double h, double dt, long long *n, char msg[MODEL_MESSAG
         return false;
     }
     double q = h / dt, steps;
-    if (!(q < 9007199254740992.0)) { /* 2^53: round() would no longer be a count of steps */
-        snprintf(msg, MODEL_MESSAGE_MAX, "communication step h = %s s: more than 2^53 physics steps of %s s",
-                 numfmt_repr(text, h), numfmt_repr(step, dt));
+    if (!(q <= MODEL_MAX_WORK_PER_STEP + 0.5)) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "communication step h = %s s needs %g physics steps of physics_step = %s s; "
+                 "at most %d per step", numfmt_repr(text, h), q, numfmt_repr(step, dt), MODEL_MAX_WORK_PER_STEP);
         return false;
     }
     steps = nearbyint(q); /* Python's round(): halves to even */
@@ -366,20 +367,26 @@ ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, cha
     return MODEL_OK;
 }
 
-/* A restored state: every number finite, the counters and the body_x pair in their ranges. */
-bool model_state_check(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
+/* No output echoes a parameter: after a refused initialisation the outputs keep their starts. */
+void model_show_requested(ModelState *s) { (void)s; }
+
+/* The state's physics into the workspace's mjData with the parameters, positions computed. */
+static void load(const ModelState *s, ModelWorkspace *w) {
+    apply_parameters(s, w);
+    mj_setState(w->m, w->d, s->model.physics, MJ_STATE_SIG);
+    mj_fwdPosition(w->m, w->d);
+}
+
+/* A restored state: the parameters valid, MuJoCo's state finite within mjMAXVAL, the
+ * counters and sums in their ranges, the physics steps those of the instance's time, at
+ * most one contact per foot. */
+bool model_check_state(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
     char text[NUMFMT_SIZE], other[NUMFMT_SIZE];
-    (void)w;
+    if (!check_parameters(s, msg)) return false;
     for (int i = 0; i < MJ_STATE_SIZE; i++)
         if (!(fabs(s->model.physics[i]) <= mjMAXVAL)) {
             snprintf(msg, MODEL_MESSAGE_MAX, "physics[%d] = %s: MuJoCo's state must be finite, within %g", i,
                      numfmt_repr(text, s->model.physics[i]), mjMAXVAL);
-            return false;
-        }
-    for (int vr = 0; vr < N_VARIABLES; vr++)
-        if (MODEL_VARIABLES[vr].type == MODEL_REAL && !isfinite(s->values.real[vr])) {
-            snprintf(msg, MODEL_MESSAGE_MAX, "%s = %s: must be finite", MODEL_VARIABLES[vr].name,
-                     numfmt_repr(text, s->values.real[vr]));
             return false;
         }
     const ModelInternal *x = &s->model;
@@ -390,5 +397,26 @@ bool model_state_check(const ModelState *s, ModelWorkspace *w, char msg[MODEL_ME
                  numfmt_repr(text, x->energy), numfmt_repr(other, x->h));
         return false;
     }
+    const double dt = s->values.real[VR_physics_step], now = s->start_time + (double)x->steps * dt;
+    if (!(fabs(now - s->time) <= MODEL_TIME_TOLERANCE * fmax(fabs(s->time), MODEL_MAX_WORK_PER_STEP * dt))) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "the model is at t = %s s, the instance at t = %s s", numfmt_repr(text, now),
+                 numfmt_repr(other, s->time));
+        return false;
+    }
+    bool down[N_LEGS], body;
+    double points[N_LEGS][2];
+    int n_points;
+    load(s, w);
+    if (!touching(w, down, points, &n_points, &body)) {
+        snprintf(msg, MODEL_MESSAGE_MAX, "more than one contact per foot with the floor: not a state of %s", MJ_MJCF_FILE);
+        return false;
+    }
     return true;
+}
+
+/* The outputs of the state (model_check_state has found at most one contact per foot). */
+void model_publish(ModelState *s, ModelWorkspace *w) {
+    char msg[MODEL_MESSAGE_MAX];
+    load(s, w);
+    finish(s, w, msg);
 }

@@ -6,7 +6,6 @@
 #ifndef OBBCPG_MODEL_INTERNAL_H
 #define OBBCPG_MODEL_INTERNAL_H
 #define MODEL_HAS_WORKSPACE
-#define MODEL_HAS_STATE_CHECK
 typedef struct {
     double physics[MJ_STATE_SIZE]; /* mj_getState(MJ_STATE_SIG): time, qpos, qvel, act, ctrl, ... */
     long long steps;               /* physics steps since the start time */

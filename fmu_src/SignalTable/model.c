@@ -65,7 +65,7 @@ void model_show_requested(ModelState *s) { (void)s; }
 /* A restored state: its row one of the table's, and the row in force at the instance's time
  * (between the row at t exactly and the one a step of h = t - start reaches, the widest
  * tolerance a step to t can have). */
-bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
+bool model_check_state(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) {
     int32_t row = s->model.row;
     if (row < 0 || row >= TABLE_N_ROWS) {
         snprintf(msg, MODEL_MESSAGE_MAX, "row %d is not a row of this table (0..%d)", (int)row, TABLE_N_ROWS - 1);
@@ -79,4 +79,4 @@ bool model_check_state(const ModelState *s, char msg[MODEL_MESSAGE_MAX]) {
 }
 
 /* The outputs of the row shown. */
-void model_publish(ModelState *s) { publish(s); }
+void model_publish(ModelState *s, ModelWorkspace *w) { (void)w; publish(s); }

@@ -123,6 +123,16 @@ def test_a_step_that_is_not_a_whole_number_of_physics_steps_is_refused(body_fmu)
     fmu.step(0.0005, TRIPOD[0])  # one physics step is a step
 
 
+def test_a_step_of_more_than_100000_physics_steps_is_refused_before_any(body_fmu):
+    fmu = body_fmu()
+    with pytest.raises(FMICallException):
+        fmu.step(50.0005, TRIPOD[0])
+    assert any("communication step h = 50.0005 s needs 100001 physics steps of physics_step = 0.0005 s; "
+               "at most 100000 per step" in m for _, m in fmu.log), fmu.log
+    fmu.t = 0.0
+    fmu.step(0.0005, TRIPOD[0])  # state kept: the instance goes on from t = 0
+
+
 @pytest.mark.parametrize("start, message", [
     ({"physics_step": -0.001}, "physics_step = -0.001: must be a finite number of seconds > 0"),
     ({"solver_iterations": 0}, "solver_iterations = 0: must be an integer >= 1"),

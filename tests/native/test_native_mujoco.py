@@ -205,7 +205,9 @@ def test_a_corrupt_or_foreign_state_is_refused_and_nothing_changes(api, native, 
     before = a.outputs()
     nan = struct.pack("<d", math.nan)
     huge = struct.pack("<d", 1.0000000001e10)  # just beyond MuJoCo's mjMAXVAL
-    cases = [(data[:first] + nan + data[first + 8:], "angle_L1 = nan: must be finite"),
+    cases = [(data[:first] + nan + data[first + 8:], "corrupt FMU state (variable angle_L1 (value reference"),
+             (data[:first] + struct.pack("<d", angle + 0.1) + data[first + 8:],
+              "corrupt FMU state (outputs are not those of the model's state)"),
              (data[:second] + nan + data[second + 8:], "= nan: MuJoCo's state must be finite, within 1e+10"),
              (data[:second] + huge + data[second + 8:], "= 10000000001.0: MuJoCo's state must be finite, within 1e+10"),
              (data[:-8], "bytes; a state of this MujocoHexapod build has"),
@@ -224,9 +226,9 @@ def test_a_corrupt_or_foreign_state_is_refused_and_nothing_changes(api, native, 
 
 @pytest.mark.parametrize("version", VERSIONS)
 def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, version, tmp_path, monkeypatch):
-    """A restored hip angle of 1e5 rad (within mjMAXVAL, so the state is taken): the joint limit
-    then asks an acceleration beyond mjMAXVAL, at which MuJoCo would reset the body to its start
-    and go on; the FMU refuses the step instead. (MuJoCo's warning goes to stdout and to
+    """A restored hip angular velocity of 1e9 rad/s (within mjMAXVAL, and no output shows it, so
+    the state is taken): the step then asks an acceleration beyond mjMAXVAL, at which MuJoCo
+    would reset the body to its start and go on; the FMU refuses the step instead. (MuJoCo's warning goes to stdout and to
     MUJOCO_LOG.TXT in the working directory: here a temporary one.)"""
     monkeypatch.chdir(tmp_path)
     a = api(version)
@@ -236,8 +238,9 @@ def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, ve
         a.step(k * H, H)
     data = a.serialize(a.get_state())
     packed = struct.pack("<d", a.get("angle_L1"))
-    at = data.find(packed, data.find(packed) + 8)
-    state = a.deserialize(data[:at] + struct.pack("<d", 1e5) + data[at + 8:])
+    at = data.find(packed, data.find(packed) + 8)  # yaw_L1's qpos in MuJoCo's state
+    at += 8 * 18  # its qvel: after the 19 qpos (the free joint's 7, the 12 hinges), dof 6 + 0
+    state = a.deserialize(data[:at] + struct.pack("<d", 1e9) + data[at + 8:])
     a.set_state(state)
     before = a.outputs()
     a.messages.clear()
@@ -278,8 +281,10 @@ def test_the_smallest_valid_parameters_start(api, version):
     ({"flexor_L3": math.nan}, 0.1, H, "flexor_L3 = nan at t = 0.1 s: a muscle command must be finite, in [0, 1]"),
     ({}, 0.1, 0.00025, "communication step h = 0.00025 s: not a multiple of physics_step = 0.0005 s "
                        "(within a relative 1e-09)"),
-    ({}, 0.1, -H, "communication step h = -0.01 s: must be finite and > 0"),
-    ({}, 0.2, H, "t = 0.2 s: the model is at t = 0.1 s (restore a state to go back)"),
+    ({}, 0.1, 50.0005, "communication step h = 50.0005 s needs 100001 physics steps of physics_step = 0.0005 s; "
+                       "at most 100000 per step"),
+    ({}, 0.1, -H, "communicationStepSize = -0.01: must be finite and > 0"),  # the wrapper's checks, as every FMU's
+    ({}, 0.2, H, "currentCommunicationPoint = 0.2 s: the instance is at t = 0.09999999999999999 s"),  # 10 x 0.01
 ])
 def test_bad_step_is_refused_with_the_state_kept(api, version, inputs, t, h, message):
     a, b = api(version), api(version, "ref")

@@ -56,22 +56,27 @@ def _command(args: argparse.Namespace) -> int:
     out = output_folder(args.out, "--out") or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
     failure = None
-    with Master(scenario, algorithm=args.algorithm, progress=bar) as master:
-        try:
-            result = master.run()
-        except CoSimulationError as error:
-            failure, result = error, error.result
-        except KeyboardInterrupt:
-            if getattr(master, "result", None) is not None and master.result.rows:
-                master.result.error = "interrupted"
-                stem, kept = _stem(out, scenario.name, True)
-                path = master.result.write_csv(out / f"{stem}.csv")
-                print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}{kept}",
-                      file=sys.stderr)
-            raise
-        finally:
-            if bar:
-                bar.end()
+    try:
+        master = Master(scenario, algorithm=args.algorithm, progress=bar).__enter__()
+    except CoSimulationError as error:  # refused while loading or initialising (a native FMU): nothing to record
+        print(f"obbcpg run: {scenario.path}: {error}", file=sys.stderr)
+        return 1
+    try:
+        result = master.run()
+    except CoSimulationError as error:
+        failure, result = error, error.result
+    except KeyboardInterrupt:
+        if getattr(master, "result", None) is not None and master.result.rows:
+            master.result.error = "interrupted"
+            stem, kept = _stem(out, scenario.name, True)
+            path = master.result.write_csv(out / f"{stem}.csv")
+            print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}{kept}",
+                  file=sys.stderr)
+        raise
+    finally:
+        if bar:
+            bar.end()
+        master.close()
     stem, kept = _stem(out, scenario.name, failure is not None)
     csv = result.write_csv(out / f"{stem}.csv")
     algorithm = args.algorithm or scenario.algorithm

@@ -226,8 +226,12 @@ class MujocoBody:
             x, y = (float(v) for v in state["body_xy"])
             h = float(state["h"])
             physics = np.array(state["physics"], dtype=float)
-            if physics.shape != (size,) or not np.isfinite(physics).all():
-                raise ValueError(f"physics: {physics.size} numbers, {size} finite ones expected")
+            if physics.shape != (size,) or not (np.abs(physics) <= mujoco.mjMAXVAL).all():
+                raise ValueError(f"physics: {physics.size} numbers, {size} finite ones within {mujoco.mjMAXVAL:g} expected")
+            if (type(state["steps"]) is not int or steps < 0 or not 0.0 <= energy < math.inf
+                    or not all(map(math.isfinite, (start_time, distance, advance, x, y)))
+                    or not 0.0 <= h < math.inf or (steps > 0 and not h > 0.0)):
+                raise ValueError(f"steps {state['steps']!r}, energy {energy!r}, h {h!r}")
         except (KeyError, TypeError, ValueError) as error:
             raise ValueError(f"MuJoCo body state: malformed ({error})") from None
         mujoco.mj_setState(m, d, physics, _STATE)

@@ -6,15 +6,23 @@ from __future__ import annotations
 from typing import Any
 
 from ..core.legs import COMMANDS
-from .slave import Slave
+from ..core.timing import MAX_WORK_PER_STEP
+from . import slave
 
 
-class PlantSlave(Slave):
+class PlantSlave(slave.Slave):
     """A body the CPG drives (LegDynamics, MujocoHexapod): `start()` builds `self.model`, which
-    steps with the twelve commands (`step(t, h, commands)`) and has `outputs()`, `get_state()`
-    and `set_state(state)`."""
+    steps with the twelve commands (`step(t, h, commands)`) in fixed steps of the parameter
+    named `STEP` (s), has `time` (s), `outputs()`, `get_state()` (with its "start_time") and
+    `set_state(state)`."""
+
+    STEP = "internal_step"  #: the parameter giving the model's fixed step (s)
+    STEPS = "internal steps"  #: what those steps are called in a refusal
 
     def advance(self, t: float, h: float) -> None:
+        dt = getattr(self, self.STEP)
+        if not h / dt <= MAX_WORK_PER_STEP + 0.5:
+            raise slave.too_much_work(f"communication step h = {h!r} s", h / dt, f"{self.STEPS} of {self.STEP} = {dt!r} s")
         self.model.step(t, h, {name: getattr(self, name) for name in COMMANDS})
 
     def publish(self) -> None:
@@ -25,4 +33,12 @@ class PlantSlave(Slave):
         return self.model.get_state()
 
     def restore_model(self, state: Any) -> None:
+        """The model's state, at the instance's start time and time (else nothing changes)."""
+        if state.get("start_time") != self.start_time:
+            raise ValueError(f"start_time = {state.get('start_time')!r}: the instance started at {self.start_time!r} s")
+        before = self.model.get_state()
         self.model.set_state(state)
+        span = MAX_WORK_PER_STEP * getattr(self, self.STEP)
+        if not abs(self.model.time - self.time) <= slave.TIME_TOLERANCE * max(abs(self.time), span):
+            self.model.set_state(before)
+            raise ValueError(f"the model is at t = {self.model.time!r} s, the instance at t = {self.time!r} s")

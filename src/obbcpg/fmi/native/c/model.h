@@ -47,6 +47,13 @@ typedef struct {
 #define MODEL_STRING_MAX 64
 /* Longest message a model writes (bytes, including NUL); longer ones are truncated. */
 #define MODEL_MESSAGE_MAX 512
+/* Most discrete updates (CPG) or internal steps (legs) one doStep performs: a step that
+ * needs more is refused before it starts (Discard, state kept). The Python flavour's
+ * slave.MAX_WORK_PER_STEP; a call then takes well under a second. */
+#define MODEL_MAX_WORK_PER_STEP 100000
+/* Relative tolerance of currentCommunicationPoint against the instance's time: |t - time|
+ * <= MODEL_TIME_TOLERANCE * max(|time|, h) (slave.TIME_TOLERANCE). */
+#define MODEL_TIME_TOLERANCE 1e-9
 
 #include "model_config.h"
 
@@ -94,19 +101,28 @@ ModelWorkspace *model_workspace_new(char msg[MODEL_MESSAGE_MAX]);
 void model_workspace_free(ModelWorkspace *w);
 #endif
 
-/* A model whose state holds values that no bytes of the right size guarantee (MuJoCo's
- * physics state: finite numbers, unit quaternions) defines MODEL_HAS_STATE_CHECK and
- * model_state_check: a restored or deserialised state is refused with its message (one line
- * naming the entry and the value) before anything changes. */
-#ifdef MODEL_HAS_STATE_CHECK
-bool model_state_check(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
-#endif
-
 /* Check the parameters in s->values, build s->model from them, publish the outputs.
  * On failure returns false, writes one line (no model or instance name, no trailing
  * period) such as "r_i = 0: a reversibility must be >= 1" into msg[MODEL_MESSAGE_MAX], and
  * s->model is unspecified (the wrapper keeps s->started false). */
 bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
+
+/* After a refused initialisation: the outputs that echo parameters show the values asked
+ * for (the Python flavour's Slave.show_requested); the others keep their start values. */
+void model_show_requested(ModelState *s);
+
+/* Is s a state this model can be in? Every field of s->model in its range (finite reals,
+ * counters consistent with the time, the reversibilities in force valid and grouped as
+ * the model groups them, MuJoCo's physics state finite, derived values equal to what the
+ * model derives) and consistent with the parameters; false with one line in msg otherwise.
+ * Called on a restored or deserialised state before anything changes, with s->started set
+ * (the wrapper checks the rest: booleans, strings, times, mode, and that the outputs are
+ * those model_publish shows). Every model has it: the one check of a restored state. */
+bool model_check_state(const ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
+
+/* The outputs of a started s->model into s->values (what model_start and model_step
+ * publish); may use the workspace as scratch. */
+void model_publish(ModelState *s, ModelWorkspace *w);
 
 /* Advance from t to t + h (s) with the inputs of s->values held constant. On refusal
  * (bad input, bad effective reversibility, h not a multiple of the internal step, ...)
@@ -114,6 +130,7 @@ bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]);
  * "effective r_flexor = 0 at t = 4.2 s; a reversibility must be >= 1". On success
  * updates s->model and the outputs in s->values (s->time is advanced by the wrapper). */
 ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]);
+/* The wrapper has checked t (finite, the instance's time) and h (finite, > 0) before. */
 
 /* Serialised FMU state: this header, then sizeof(ModelState) bytes. A state of another
  * model, build or size is refused; restoring is all or nothing. */
