@@ -477,7 +477,7 @@ def test_a_lock_left_by_a_killed_sweep_does_not_block_the_next_and_a_taken_port_
     assert main("sweep", sweep, "--out", out)[0] == 1  # held
     holder.kill()
     holder.wait()
-    assert (tmp_path / "r.csv.lock").read_text() == f"{holder.pid}\n"  # left behind
+    assert (tmp_path / "r.csv.lock").read_text().split() == [str(holder.pid)]  # left behind
     out.unlink()
     port = socket.socket()
     try:
@@ -536,7 +536,7 @@ def test_two_concurrent_sweeps_on_one_file_never_run_a_run_twice(tmp_path, main)
     refused = [(out, message) for out, code, message in ends if code == "1"]
     assert len(refused) >= 1  # the lock was contended
     for out, message in refused:
-        assert re.fullmatch(rf"{re.escape(out)}: another sweep is writing it \(process \d+, lock .*\); wait for it "
+        assert re.fullmatch(rf"{re.escape(out)}: another sweep is writing it \(process (\d+|unknown), lock .*\); wait for it "
                             r"to end or give another --out", message)
     for out in outs:
         runs = [row["run"] for row in csv.DictReader(out.open())]

@@ -19,6 +19,7 @@ import fcntl
 import io
 import os
 import signal
+import time
 from pathlib import Path
 from typing import Any, Iterator, Sequence
 
@@ -27,6 +28,21 @@ from ..core.files import FileError, naming
 
 def _text(value: Any) -> str:
     return repr(value) if isinstance(value, float) else str(value)
+
+
+#: The width of the pid in a lock file (padded, written in one call).
+PID_WIDTH = 20
+
+
+def _holder(fd: int) -> str:
+    """The pid a lock file names; its holder writes it just after locking, so an empty file is
+    read again for up to a second (then "unknown")."""
+    for _ in range(100):
+        text = os.pread(fd, PID_WIDTH + 1, 0).decode(errors="replace").strip()
+        if text:
+            return text
+        time.sleep(0.01)
+    return "unknown"
 
 
 class TableInUse(OSError):
@@ -71,7 +87,7 @@ class ResultsTable:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+                holder = _holder(fd)
                 os.close(fd)
                 raise TableInUse(f"{self.path}: another sweep is writing it (process {holder}, lock {lock}); "
                                  f"wait for it to end or give another --out") from None
@@ -83,8 +99,8 @@ class ResultsTable:
             except FileNotFoundError:
                 same = False
             if same:
-                os.ftruncate(fd, 0)
-                os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+                os.pwrite(fd, f"{os.getpid():<{PID_WIDTH}}\n".encode(), 0)  # one write: never seen empty
+                os.ftruncate(fd, PID_WIDTH + 1)
                 return fd
             os.close(fd)  # the holder removed the file between our open and our lock: take the new one
 
