@@ -9,7 +9,7 @@ renamed when complete, so a reader never sees half a file.
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,20 +49,28 @@ def temporary_beside(path: str | Path):
     path = Path(path)
     with naming("write", path):
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
-        os.close(fd)
-    try:
-        yield Path(tmp)
+    tmp = None
+    try:  # the name is known before the file exists: a signal at any point still removes it
+        with naming("write", path):
+            while True:
+                tmp = path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp{path.suffix}"
+                try:
+                    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+                    break
+                except FileExistsError:
+                    continue
+        yield tmp
         with naming("write", path):
             umask = os.umask(0)
             os.umask(umask)
             os.chmod(tmp, 0o666 & ~umask)
             os.replace(tmp, path)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
         raise
 
 
