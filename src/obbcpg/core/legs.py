@@ -336,21 +336,24 @@ class LegModel:
         #: [flexor activation, extensor activation, angle (rad), angular velocity (rad/s)] x legs
         self._x = np.zeros((4, len(LEGS)))
         self._x[2] = params.neutral_angle
-        self.stance = np.ones(len(LEGS), dtype=bool)    #: latched phase, True = foot down
+        self.stance = np.ones(len(LEGS), dtype=bool)    #: latched phase, True = foot down (replaced, never changed)
+        self._support_of: np.ndarray | None = None      #: the stance array `_support` was worked out for
+        self._hip_rows = stability.hip_rows(params, LEGS)
         self.command_on = np.zeros((2, len(LEGS)), dtype=bool)  #: [flexor, extensor] above threshold
         self.body_position = 0.0                        #: m
         if not (np.isfinite(self._phi).all() and np.isfinite(self._gamma).all()):
             raise ValueError(f"internal_step = {params.internal_step!r}: the leg model discretised over it is not finite")
         self._check_finite("at the start")
 
-    def _check_finite(self, when: str) -> None:
+    def _check_finite(self, when: str, state_finite: bool | None = None) -> None:
         """ValueError naming the first state variable, then body output, that is not finite; else
-        the body outputs are kept for outputs() (every change of the state ends here)."""
-        if np.isfinite(self._x).all():
+        the body outputs are kept for outputs() (every change of the state ends here).
+        `state_finite`: np.isfinite(state).all(), when the caller has it already."""
+        if np.isfinite(self._x).all() if state_finite is None else state_finite:
             body = (self.body_velocity, float(self.body_position), self.stability_margin)
-            for name, value in zip(OUTPUTS[-3:], body):
-                if not math.isfinite(value):
-                    raise ValueError(f"{name} = {value!r} {when}: the leg model does not stay finite")
+            if not (math.isfinite(body[0]) and math.isfinite(body[1]) and math.isfinite(body[2])):
+                name, value = next((n, v) for n, v in zip(OUTPUTS[-3:], body) if not math.isfinite(v))
+                raise ValueError(f"{name} = {value!r} {when}: the leg model does not stay finite")
             self._body = body
             return
         for row, what in zip(self._x.tolist(), STATE_NAMES):
@@ -378,10 +381,21 @@ class LegModel:
         """Model time (s): start_time plus internal steps taken times the internal step."""
         return self.start_time + self.steps * self.params.internal_step
 
+    def _support(self) -> tuple[list[bool], int, np.ndarray]:
+        """(stance as a list, number of feet down, each leg's share -stance L / count of the body's
+        advance), worked out once per stance array (the phases change only at a latch)."""
+        if self._support_of is not self.stance:
+            stance = self.stance.tolist()
+            count = stance.count(True)
+            share = self.stance * (-self.params.leg_length / count) if count else np.zeros(len(LEGS))
+            self._support_cache = stance, count, share
+            self._support_of = self.stance
+        return self._support_cache
+
     @property
     def body_velocity(self) -> float:
         """Forward body speed (m/s): mean over stance legs of -L cos(phi) w; 0 with no foot down."""
-        count = int(np.count_nonzero(self.stance))
+        count = self._support()[1]
         if not count:
             return 0.0
         x = self._x
@@ -391,12 +405,12 @@ class LegModel:
     @property
     def stability_margin(self) -> float:
         """Static stability margin (m): signed distance of the centre of mass to the support polygon."""
-        return stability.stability_margin(self.params, LEGS, self.angle.tolist(), self.stance.tolist())
+        return stability.stability_margin(self.params, LEGS, self._x[2].tolist(), self._support()[0], self._hip_rows)
 
     def outputs(self) -> dict[str, float]:
         """The FMU outputs by name (OUTPUTS): angle_<leg> (rad), contact_<leg>, body_velocity, body_position (m),
         stability_margin (m)."""
-        contact = [1.0 if c else 0.0 for c in self.stance.tolist()]
+        contact = [1.0 if c else 0.0 for c in self._support()[0]]
         return dict(zip(OUTPUTS, self.angle.tolist() + contact + list(self._body)))
 
     def check_commands(self, t: float, commands: Mapping[str, float]) -> np.ndarray:
@@ -420,23 +434,24 @@ class LegModel:
         before = self._x, self.steps, self.stance, self.command_on, self.body_position  # replaced, never changed
         self._latch(u)
         self._input[:2].flat = u  # [u_f; u_e; 1]
-        drive = self._gamma @ self._input
-        x, phi = self._x, self._phi
+        drive = self._gamma.dot(self._input)  # ndarray.dot: the same BLAS product as @, less call overhead
+        x, advance, limit = self._x, self._phi.dot, self._limit
         lowest, highest = self.params.angle_min, self.params.angle_max
         angles = x[2].tolist()  # the six angles after each internal step, one after the other (for the body)
         for _ in range(n):
-            x = phi @ x
+            x = advance(x)
             x += drive
             row = x[2].tolist()
             if min(row) < lowest or max(row) > highest:
-                row = self._limit(x, row)
+                limit(x, row)
             angles += row
         self._x = x
         self.steps += n
-        with np.errstate(all="ignore"):
+        finite = bool(np.isfinite(x).all())
+        if finite:  # else refused below; sin of a finite angle warns of nothing
             self._advance_body(angles, n)
         try:
-            self._check_finite(f"after the step from t = {at!r} s")
+            self._check_finite(f"after the step from t = {at!r} s", finite)
         except ValueError:
             self._x, self.steps, self.stance, self.command_on, self.body_position = before
             raise
@@ -444,11 +459,10 @@ class LegModel:
     def _advance_body(self, angles: list[float], n: int) -> None:
         """Body position over n internal steps with the stance set fixed: each step adds the mean over
         stance legs of -L (sin phi(t+dt) - sin phi(t)), from the angles before and after each step."""
-        count = int(np.count_nonzero(self.stance))
+        _, count, share = self._support()
         if not count:
             return
-        share = self.stance * (-self.params.leg_length / count)
-        sines = np.sin(np.array(angles)).reshape(n + 1, len(LEGS))
+        sines = np.sin(angles).reshape(n + 1, len(LEGS))
         position = self.body_position
         # vecdot takes each row's dot product with the kernel of `share @ row`: the same sums.
         for advance in np.vecdot(sines[1:] - sines[:-1], share).tolist():
@@ -474,22 +488,21 @@ class LegModel:
         self.stance = np.array(stance)
         self.command_on = np.array(on).reshape(2, len(LEGS))
 
-    def _limit(self, x: np.ndarray, angles: list[float]) -> list[float]:
-        """Inelastic joint stops, in place on x (angles = x[2] as a list): an angle beyond a limit is put
-        on it, a velocity pointing outwards is set to 0. Returns the limited angles."""
+    def _limit(self, x: np.ndarray, angles: list[float]) -> None:
+        """Inelastic joint stops, in place on x and on `angles` (x[2] as a list): an angle beyond a
+        limit is put on it, a velocity pointing outwards is set to 0. Only the legs past a stop are
+        touched (usually one or two: this runs in most internal steps)."""
         lowest, highest = self.params.angle_min, self.params.angle_max
-        velocity = x[3].tolist()
+        angle_of, velocity = x[2], x[3]
         for leg, angle in enumerate(angles):
             if angle < lowest:
-                angles[leg] = lowest
+                angles[leg] = angle_of[leg] = lowest
                 if velocity[leg] < 0:
                     velocity[leg] = 0.0
             elif angle > highest:
-                angles[leg] = highest
+                angles[leg] = angle_of[leg] = highest
                 if velocity[leg] > 0:
                     velocity[leg] = 0.0
-        x[2:] = angles, velocity
-        return angles
 
     def get_state(self) -> dict:
         """Everything that determines the future, as plain JSON-able values."""

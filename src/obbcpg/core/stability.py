@@ -33,14 +33,19 @@ HIP_OF = {leg: ({"1": "hip_x_front", "2": "hip_x_middle", "3": "hip_x_hind"}[leg
 Point = tuple[float, float]
 
 
-def feet(params, legs: Sequence[str], angles: Sequence[float]) -> list[Point]:
-    """Foot positions (m, body frame) of `legs` at hip angles `angles` (rad); params: a LegParams."""
+def hip_rows(params, legs: Sequence[str]) -> list[tuple[float, float]]:
+    """(hip x (m, body frame), side: +1 left, -1 right) of each of `legs`; params: a LegParams."""
+    return [(getattr(params, HIP_OF[leg][0]), HIP_OF[leg][1]) for leg in legs]
+
+
+def feet(params, legs: Sequence[str], angles: Sequence[float],
+         rows: Sequence[tuple[float, float]] | None = None) -> list[Point]:
+    """Foot positions (m, body frame) of `legs` at hip angles `angles` (rad); params: a LegParams;
+    rows: their `hip_rows`, when the caller keeps them."""
     length, half_width = params.leg_length, params.hip_y
-    out = []
-    for leg, phi in zip(legs, angles):
-        row, side = HIP_OF[leg]
-        out.append((getattr(params, row) + length * math.sin(phi), side * (half_width + length * math.cos(phi))))
-    return out
+    sin, cos = math.sin, math.cos
+    return [(hip_x + length * sin(phi), side * (half_width + length * cos(phi)))
+            for (hip_x, side), phi in zip(rows or hip_rows(params, legs), angles)]
 
 
 def _chain(points, chain: list[Point]) -> list[Point]:
@@ -87,19 +92,24 @@ def signed_margin(support: Sequence[Point], com: Point) -> float:
     if len(hull) == 2:
         return -segment_distance(com, hull[0], hull[1])
     edges = list(zip(hull, hull[1:] + hull[:1]))
-    # Inside: the distance to the nearest edge's line, (b - a) x (com - a) / |a - b|.
+    # Inside: the distance to the nearest edge's line, (b - a) x (com - a) / |a - b|; the least
+    # as min() takes it (the first, then any smaller).
     cx, cy = com
-    inside = min(((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)) / math.sqrt((ax - bx) * (ax - bx)
-                                                                             + (ay - by) * (ay - by))
-                 for (ax, ay), (bx, by) in edges)
+    sqrt, inside = math.sqrt, None
+    for (ax, ay), (bx, by) in edges:
+        distance = ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)) / sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by))
+        if inside is None or distance < inside:
+            inside = distance
     if inside > 0:
         return inside
     return -min(segment_distance(com, a, b) for a, b in edges)
 
 
-def stability_margin(params, legs: Sequence[str], angles: Sequence[float], stance: Sequence[bool]) -> float:
-    """The stability margin (m) of the body with these hip angles (rad) and phases (True = foot down)."""
-    positions = feet(params, legs, angles)
+def stability_margin(params, legs: Sequence[str], angles: Sequence[float], stance: Sequence[bool],
+                     rows: Sequence[tuple[float, float]] | None = None) -> float:
+    """The stability margin (m) of the body with these hip angles (rad) and phases (True = foot down);
+    rows: the legs' `hip_rows`, when the caller keeps them."""
+    positions = feet(params, legs, angles, rows)
     com = (params.com_x, 0.0)
     support = [p for p, down in zip(positions, stance) if down]
     if not support:

@@ -26,8 +26,8 @@ class PlantSlave(slave.Slave):
         self.model.step(t, h, {name: getattr(self, name) for name in COMMANDS})
 
     def publish(self) -> None:
-        for name, value in self.model.outputs().items():
-            setattr(self, name, value)
+        # Every output is a plain instance attribute (Slave.declare): one update sets them all.
+        vars(self).update(self.model.outputs())
 
     def model_state(self) -> Any:
         return self.model.get_state()
