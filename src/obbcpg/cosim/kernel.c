@@ -2,8 +2,8 @@
  *
  * One call runs the communication steps n0 .. n1-1 of a plan the Python master made: a
  * list of operations per step (batched sets, doSteps, batched gets, in the order of the
- * coupling semantics) on the master's own buffers, and the copy of its value stores
- * into the record rows after each step that ends on a recorded point. Every FMI function
+ * coupling semantics) on the master's own buffers, and the recorded values picked from its
+ * value stores into the result's rows after each step that ends on a recorded point. Every FMI function
  * is the binary's own, called through its address; the arithmetic (t = start + n h, the
  * int-to-double copy of a record) is the Python loop's, so the traces are the same bits.
  * Needs only the C standard library (no FMI header: the FMI types are spelled out).
@@ -34,10 +34,13 @@ typedef struct {
 } obb_op;
 
 typedef struct {
-    const void *store;             /* a value store: n doubles or ints */
+    const void *store;             /* a value store of doubles or ints */
     int kind;
-    size_t n;
-    double *rows;                  /* the record rows of this store, n doubles each */
+    size_t n;                      /* recorded values of this store */
+    const ptrdiff_t *slots;        /* their slots in the store */
+    const ptrdiff_t *columns;      /* their columns in the result's rows */
+    double *rows;                  /* the result's rows, `width` doubles each */
+    size_t width;
 } obb_record;
 
 typedef struct {
@@ -95,11 +98,11 @@ static int set_values(obb_op *op) {
 static void record(obb_plan *plan, long long row) {
     for (int r = 0; r < plan->n_records; r++) {
         const obb_record *rec = &plan->records[r];
-        double *out = rec->rows + (size_t)row * rec->n;
+        double *out = rec->rows + (size_t)row * rec->width;
         if (rec->kind == KIND_REAL)
-            memcpy(out, rec->store, rec->n * sizeof(double));
+            for (size_t j = 0; j < rec->n; j++) out[rec->columns[j]] = ((const double *)rec->store)[rec->slots[j]];
         else
-            for (size_t j = 0; j < rec->n; j++) out[j] = (double)((const int *)rec->store)[j];
+            for (size_t j = 0; j < rec->n; j++) out[rec->columns[j]] = (double)((const int *)rec->store)[rec->slots[j]];
     }
     plan->rows = row + 1;
 }

@@ -47,7 +47,8 @@ class Op(ctypes.Structure):
 
 class Record(ctypes.Structure):
     _fields_ = [("store", ctypes.c_void_p), ("kind", ctypes.c_int), ("n", ctypes.c_size_t),
-                ("rows", ctypes.c_void_p)]
+                ("slots", ctypes.c_void_p), ("columns", ctypes.c_void_p), ("rows", ctypes.c_void_p),
+                ("width", ctypes.c_size_t)]
 
 
 class Plan(ctypes.Structure):
@@ -106,10 +107,11 @@ def _address(x) -> int:
 class Stepper:
     """The kernel's plan of one Master run: the operations of a step and the record rows.
 
-    `phases` and `records` are the master's (`Master.phases`, `Master._raw`): the operations
-    point at the master's own buffers, value-reference arrays and record rows."""
+    `phases` and `columns` are the master's (`Master.phases`, `Master.columns`: per store, the
+    recorded slots and their columns in `values`, the result's rows): the operations point at
+    the master's own buffers and value-reference arrays, the records at the result itself."""
 
-    def __init__(self, steps_fn, phases, records, start: float, h: float, every: int):
+    def __init__(self, steps_fn, phases, columns, values: np.ndarray, start: float, h: float, every: int):
         self.fn = steps_fn
         self.keep: list = []  # every buffer the plan points at, alive as long as the plan
         self.names: list[tuple[str, str]] = []  # (instance, FMI function) per operation
@@ -127,8 +129,16 @@ class Stepper:
                     ops.append(self._values(OP_GET, fn, args, args[3], None))
                     self.names.append((name, fn.__name__))
         self.ops = (Op * max(1, len(ops)))(*ops)
-        recs = [Record(store=store.ctypes.data, kind=KIND_REAL if store.dtype == np.float64 else KIND_INT,
-                       n=len(store), rows=raw.ctypes.data) for store, raw, _, _ in records]
+        if not (values.flags.c_contiguous and values.dtype == np.float64):
+            raise ValueError("the result's rows must be one C-contiguous array of doubles")
+        self.keep.append(values)
+        recs = []
+        for store, slots, cols in columns:
+            slots, cols = np.ascontiguousarray(slots, dtype=np.intp), np.ascontiguousarray(cols, dtype=np.intp)
+            self.keep += [slots, cols]
+            recs.append(Record(store=store.ctypes.data, kind=KIND_REAL if store.dtype == np.float64 else KIND_INT,
+                               n=len(slots), slots=slots.ctypes.data, columns=cols.ctypes.data,
+                               rows=values.ctypes.data, width=values.shape[1]))
         self.records = (Record * max(1, len(recs)))(*recs)
         self.plan = Plan(ops=self.ops, n_ops=len(ops), records=self.records, n_records=len(recs), start=start, h=h,
                          every=every)

@@ -348,11 +348,13 @@ class Master:
         times = s.start + (np.arange(s.rows, dtype=np.int64) * s.record_every).astype(np.float64) * s.step
         self.result = Result(s, names, tuple(v.type for v in s.record), times, np.zeros((s.rows, len(names))),
                              messages=self.messages, algorithm=self.algorithm)
-        # Each record copies the stores whole (one copy per type); the columns are picked out at the end.
-        self._raw = [(store, np.zeros((s.rows, len(store))), slots, columns) for store, slots, columns in self.columns]
+        self.stepper = self._stepper()
+        # The Python loop's records copy the stores whole (one copy per type), the columns picked out
+        # at the end; the kernel's go straight into the result's columns.
+        self._raw = [] if self.stepper is not None else \
+            [(store, np.zeros((s.rows, len(store))), slots, columns) for store, slots, columns in self.columns]
         every = s.record_every
         changes = dict(self.changes)
-        self.stepper = self._stepper()
         check = INTERRUPT_CHECK_STEPS if self.stepper is None else KERNEL_CHECK_STEPS
         checks = range(check, s.steps, check)
         boundaries = sorted(set(changes) | set(self._progress_points()) | set(checks) | {s.steps})
@@ -422,6 +424,10 @@ class Master:
                 store[kind][index] = value
 
     def _record(self, row: int) -> None:
+        if self.stepper is not None:  # as the kernel records: into the result's columns
+            values = self.result.values[row]
+            for store, slots, columns in self.columns:
+                values[columns] = store[slots]
         for store, raw, _, _ in self._raw:
             raw[row] = store
         self.result.rows = row + 1
@@ -444,7 +450,7 @@ class Master:
                                  f"and a C compiler)")
             return None
         s = self.scenario
-        return _kernel.Stepper(steps, self.phases, self._raw, s.start, s.step, s.record_every)
+        return _kernel.Stepper(steps, self.phases, self.columns, self.result.values, s.start, s.step, s.record_every)
 
     def _stretch(self, n0: int, n1: int, no_exchange: bool) -> None:
         """Communication steps n0 .. n1-1 in the C kernel or the Python loop; `no_exchange`:
