@@ -294,6 +294,21 @@ def test_state_save_and_restore_reproduces_the_future():
         other.set_state({"steps": 3})
 
 
+def test_a_restored_state_sees_the_rising_edge_of_the_commands_it_was_saved_before():
+    # A step with the same commands as the last one skips the latch (no edge can be in it); a
+    # restore must forget that: the model is back before the flexor rose, so the next step swings.
+    model = LegModel(PARAMS)
+    start = model.get_state()
+    swing = commands(flexor_L1=1.0, extensor=1.0)
+    model.step(model.time, 0.01, swing)
+    assert model.outputs()["contact_L1"] == 0.0
+    model.set_state(start)
+    model.step(model.time, 0.01, swing)
+    fresh = LegModel(PARAMS)
+    fresh.step(fresh.time, 0.01, swing)
+    assert model.outputs() == fresh.outputs() and model.outputs()["contact_L1"] == 0.0
+
+
 # ---- driven by CPG-like command patterns --------------------------------------------------
 
 #: docs/network.md, "Insect gaits": cycle length in CPG updates and swing-onset update per leg (L3 = 0),

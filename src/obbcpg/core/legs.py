@@ -23,6 +23,7 @@ the communication step as long as it is a multiple of the internal step.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Mapping
@@ -43,6 +44,8 @@ OUTPUTS = tuple(f"angle_{leg}" for leg in LEGS) + tuple(f"contact_{leg}" for leg
     "body_velocity", "body_position", "stability_margin")
 #: Relative tolerance on "the communication step is a whole number of internal steps".
 STEP_TOLERANCE = 1e-9
+#: The twelve commands as the bytes of their doubles (what a step compares with the last step's).
+_COMMAND_BYTES = struct.Struct(f"{len(COMMANDS)}d").pack
 
 #: Parameter -> unit, in the order of LegParams.
 UNITS = {
@@ -338,6 +341,8 @@ class LegModel:
         self._x[2] = params.neutral_angle
         self.stance = np.ones(len(LEGS), dtype=bool)    #: latched phase, True = foot down (replaced, never changed)
         self._support_of: np.ndarray | None = None      #: the stance array `_support` was worked out for
+        #: the commands of the last step (as bytes) and their drive (gamma [u_f; u_e; 1]); None after a restore
+        self._commands: bytes | None = None
         self._hip_rows = stability.hip_rows(params, LEGS)
         self.command_on = np.zeros((2, len(LEGS)), dtype=bool)  #: [flexor, extensor] above threshold
         self.body_position = 0.0                        #: m
@@ -381,14 +386,15 @@ class LegModel:
         """Model time (s): start_time plus internal steps taken times the internal step."""
         return self.start_time + self.steps * self.params.internal_step
 
-    def _support(self) -> tuple[list[bool], int, np.ndarray]:
+    def _support(self) -> tuple[list[bool], int, np.ndarray, list[float]]:
         """(stance as a list, number of feet down, each leg's share -stance L / count of the body's
-        advance), worked out once per stance array (the phases change only at a latch)."""
+        advance, the contact outputs), worked out once per stance array (the phases change only at a
+        latch)."""
         if self._support_of is not self.stance:
             stance = self.stance.tolist()
             count = stance.count(True)
             share = self.stance * (-self.params.leg_length / count) if count else np.zeros(len(LEGS))
-            self._support_cache = stance, count, share
+            self._support_cache = stance, count, share, [1.0 if c else 0.0 for c in stance]
             self._support_of = self.stance
         return self._support_cache
 
@@ -410,8 +416,7 @@ class LegModel:
     def outputs(self) -> dict[str, float]:
         """The FMU outputs by name (OUTPUTS): angle_<leg> (rad), contact_<leg>, body_velocity, body_position (m),
         stability_margin (m)."""
-        contact = [1.0 if c else 0.0 for c in self._support()[0]]
-        return dict(zip(OUTPUTS, self.angle.tolist() + contact + list(self._body)))
+        return dict(zip(OUTPUTS, self._x[2].tolist() + self._support()[3] + list(self._body)))
 
     def check_commands(self, t: float, commands: Mapping[str, float]) -> np.ndarray:
         """The commands as a (2, 6) array [flexor, extensor]; ValueError naming a bad one and t."""
@@ -432,9 +437,13 @@ class LegModel:
             raise ValueError(f"t = {t} s: the model is at t = {self.time} s (restore a state to go back)")
         u = command_values(t, commands)
         before = self._x, self.steps, self.stance, self.command_on, self.body_position  # replaced, never changed
-        self._latch(u)
-        self._input[:2].flat = u  # [u_f; u_e; 1]
-        drive = self._gamma.dot(self._input)  # ndarray.dot: the same BLAS product as @, less call overhead
+        key = _COMMAND_BYTES(*u)  # bit for bit: -0.0 is not 0.0 to the drive
+        if key != self._commands:  # the same commands as the last step's have no edge and the same drive
+            self._latch(u)
+            self._input[:2].flat = u  # [u_f; u_e; 1]
+            self._drive = self._gamma.dot(self._input)  # ndarray.dot: the same BLAS product as @, less overhead
+            self._commands = key
+        drive = self._drive
         x, advance, limit = self._x, self._phi.dot, self._limit
         lowest, highest = self.params.angle_min, self.params.angle_max
         angles = x[2].tolist()  # the six angles after each internal step, one after the other (for the body)
@@ -454,12 +463,13 @@ class LegModel:
             self._check_finite(f"after the step from t = {at!r} s", finite)
         except ValueError:
             self._x, self.steps, self.stance, self.command_on, self.body_position = before
+            self._commands = None
             raise
 
     def _advance_body(self, angles: list[float], n: int) -> None:
         """Body position over n internal steps with the stance set fixed: each step adds the mean over
         stance legs of -L (sin phi(t+dt) - sin phi(t)), from the angles before and after each step."""
-        _, count, share = self._support()
+        count, share = self._support()[1:3]
         if not count:
             return
         sines = np.sin(angles).reshape(n + 1, len(LEGS))
@@ -546,6 +556,7 @@ class LegModel:
         self.start_time, self.steps, self.stance, self.command_on = start_time, steps, stance, command_on
         self._x = x
         self.body_position = position
+        self._commands = None
         try:
             self._check_finite("in the state")
         except ValueError:
