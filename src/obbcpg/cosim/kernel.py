@@ -71,12 +71,12 @@ def library():
 
 
 def _load():
-    from ..fmi.native.build import compiler
-
     source = SOURCE.read_bytes()
     digest = hashlib.sha256(source + repr(FLAGS).encode()).hexdigest()[:16]
     path = (build_folder() / "kernel" / f"obbcpg_kernel-{digest}.so").resolve()
     if not path.is_file():
+        from ..fmi.native.build import compiler  # only to compile: loading an existing kernel needs none of it
+
         cc = compiler()
         if cc is None:
             return None

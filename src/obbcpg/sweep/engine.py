@@ -76,6 +76,10 @@ def _plugin_class() -> type:
         def setup(self, worker=None) -> None:
             import fmpy.fmi2  # noqa: F401 -- what the first run would import, paid at start-up
 
+            from ..cosim import kernel
+
+            kernel.library()  # found (or compiled) and loaded once, at start-up rather than in the first run
+
             folder = Path(tempfile.gettempdir()) / "obbcpg-fmus"
             folder.mkdir(exist_ok=True)
             local = {}
