@@ -32,12 +32,12 @@ def built(fmus: Path) -> bool:
 
 def do_step_costs(fmus: Path, steps: int, repeats: int) -> dict[str, dict[str, list[float]]]:
     """FMU name -> flavour (python and FLAVOURS) -> us per doStep, one value per repeat; the
-    Python flavour takes a twentieth of the steps (it is that much slower), interleaved."""
+    Python flavour takes a tenth of the steps (each takes up to 40 times as long), interleaved."""
     out = {name: {f: [] for f in ("python", *FLAVOURS)} for name in NAMES}
     for _ in range(repeats):
         for name in NAMES:
             for flavour, samples in out[name].items():
-                n = max(steps // 20, 50) if flavour == "python" else steps
+                n = max(steps // 10, 50) if flavour == "python" else steps
                 samples.append(do_step_cost(flavour_fmu(fmus / f"{name}.fmu", flavour), name, n))
     return out
 

@@ -16,9 +16,9 @@ that the load of a shared machine falls on all of them alike):
 5. libcosim (libcosimpy's C++ master) on the same .ssp and FMUs against our runner with the
    same semantics (Jacobi with initial exchange), one run each (load, step, record); traces
    checked identical.
-6. sweep throughput: runs per second on 1 and 2 Dask worker processes and the overhead per
-   run against a plain loop over the same runs (bench/sweep.py; measured once); rows
-   checked identical.
+6. sweep throughput: runs per second on 1 and 2 Dask worker processes and on 1 and 2 bare
+   processes (the machine's ceiling), and the overhead per run against a plain loop over the
+   same runs (bench/sweep.py; --repeats, smoke 1); rows checked identical.
 7. the native flavour (bench/native.py): each FMU's doStep native (FMI 2, FMI 3) against
    Python; hexapod_transitions with our master on native FMI 2 and FMI 3 FMUs (interleaved
    with benchmark 1's runs on the Python FMUs) and with simulate_ssp on the same native FMI 2
@@ -504,7 +504,7 @@ def main(argv=None) -> int:
                                     args.repeats)
             prof = step_profile(scenario, cosim)
             lc = libcosim_vs_ours(scenario, Path(folder))
-            sweep = sweepbench.measure(Path(folder), args.fmus, args.smoke)
+            sweep = sweepbench.measure(Path(folder), args.fmus, args.smoke, repeats=1 if args.smoke else args.repeats)
             nat = None if natives is None else {
                 "do_step": native.do_step_costs(args.fmus, 200 if args.smoke else 20000, args.repeats),
                 "profile": {f: call_profile(s, cosim[f"{f}_py_loop"][0], 200 if args.smoke else 20000)
