@@ -107,3 +107,20 @@ class Plant:
 
     def free(self):
         self.inst.free()
+
+
+@contextmanager
+def plants(fmu: Path, outputs):
+    """The body FMU `fmu` extracted; yields make(name="legs", start=None) -> a new Plant reading
+    `outputs`. Every Plant made is freed, then the folder removed."""
+    with extracted(fmu) as (folder, md):
+        made = []
+
+        def make(name="legs", start=None):
+            made.append(Plant(folder, md, outputs, name, start))
+            return made[-1]
+        try:
+            yield make
+        finally:
+            for instance in made:
+                instance.free()

@@ -11,7 +11,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-from fmuhelp import Instance, Plant, extracted, refused_initialisation
+from fmuhelp import Instance, extracted, plants, refused_initialisation
 from obbcpg.core import network
 from obbcpg.core.legs import COMMANDS, LEGS, UNITS, LegModel, drive, load_leg_params
 from obbcpg.analysis.walking import cpg_commands, walk
@@ -24,15 +24,8 @@ OUTPUTS = [f"angle_{leg}" for leg in LEGS] + [f"contact_{leg}" for leg in LEGS] 
 
 @pytest.fixture
 def legs_fmu(fmus):
-    with extracted(fmus["LegDynamics"]) as (folder, md):
-        made = []
-
-        def make(name="legs", start=None):
-            made.append(Plant(folder, md, OUTPUTS, name, start))
-            return made[-1]
+    with plants(fmus["LegDynamics"], OUTPUTS) as make:
         yield make
-        for instance in made:
-            instance.free()
 
 
 def model_outputs(model):

@@ -14,7 +14,7 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from fmuhelp import Plant, extracted, refused_initialisation
+from fmuhelp import plants, refused_initialisation
 from obbcpg.core.legs import COMMANDS
 from obbcpg.core.mujoco_body import OUTPUTS, MujocoBody, PhysicsOptions
 from obbcpg.paths import REPO
@@ -26,15 +26,8 @@ TRIPOD = [np.array([1, 0, 1, 0, 1, 0, 0, 1, 0, 1, 0, 1], dtype=float),  # flexor
 
 @pytest.fixture
 def body_fmu(fmus):
-    with extracted(fmus["MujocoHexapod"]) as (folder, md):
-        made = []
-
-        def make(name="legs", start=None):
-            made.append(Plant(folder, md, OUTPUTS, name, start))
-            return made[-1]
+    with plants(fmus["MujocoHexapod"], OUTPUTS) as make:
         yield make
-        for instance in made:
-            instance.free()
 
 
 def test_fmpy_validate_finds_no_problems_and_the_fmu_carries_its_mjcf(fmus):
