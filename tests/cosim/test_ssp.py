@@ -143,6 +143,9 @@ def test_a_native_package_holds_no_python_fmu(native_build, tmp_path, capsys):
         table = zipfile.ZipFile(io.BytesIO(package.read("resources/SignalTable.fmu")))
         assert sorted(table.namelist()) == ["binaries/linux64/SignalTable.so", "modelDescription.xml"]
         assert b'(native flavour, C)"' in table.read("modelDescription.xml")  # generationTool
+        # a bare `fmpy simulate` of the table runs the scenario's experiment
+        experiment = etree.fromstring(table.read("modelDescription.xml")).find("DefaultExperiment").attrib
+        assert experiment == {"startTime": "0.0", "stopTime": "60.0", "stepSize": "0.01"}
     assert python_parts(ssp) == []
     # the table generated for this export passes fmpy validate and fmutool's check (FMI 3: test below)
     (tmp_path / "SignalTable.fmu").write_bytes(zipfile.ZipFile(ssp).read("resources/SignalTable.fmu"))
@@ -151,6 +154,10 @@ def test_a_native_package_holds_no_python_fmu(native_build, tmp_path, capsys):
     assert main(["export-ssp", str(SCENARIOS / "hexapod_transitions.toml"), "--out", str(tmp_path / "py.ssp")]) == 0
     assert {part.partition(":")[0] for part in python_parts(tmp_path / "py.ssp")} == {
         "resources/HexapodCpg.fmu", "resources/LegDynamics.fmu", "resources/SignalTable.fmu"}
+    with zipfile.ZipFile(tmp_path / "py.ssp") as package:
+        table = zipfile.ZipFile(io.BytesIO(package.read("resources/SignalTable.fmu")))
+        experiment = etree.fromstring(table.read("modelDescription.xml")).find("DefaultExperiment").attrib
+        assert {k: float(v) for k, v in experiment.items()} == {"startTime": 0.0, "stopTime": 60.0, "stepSize": 0.01}
 
 
 SSP_RUN = """

@@ -130,13 +130,15 @@ def table_flavour(scenario: Scenario) -> str:
 
 def build_schedule_fmu(scenario: Scenario, dest: Path) -> Path:
     """The scenario's input schedule as a SignalTable FMU at `dest`, in the flavour of its
-    FMUs: output `<instance>_<variable>` holds each value from the communication point it is set at."""
+    FMUs: output `<instance>_<variable>` holds each value from the communication point it is set at;
+    its default experiment is the scenario's start, stop and step."""
     schedule = InputSchedule(scenario)
     signals = [(table_output(v), v.type, f"{v.path} as the schedule of {scenario.name} sets it")
                for v in schedule.variables]
     try:
         return build_signal_table(signals, [t for t, _, _ in schedule.rows],
-                                  [list(row) for _, _, row in schedule.rows], dest, table_flavour(scenario))
+                                  [list(row) for _, _, row in schedule.rows], dest, table_flavour(scenario),
+                                  (scenario.start, scenario.stop, scenario.step))
     except ValueError as error:
         raise ValueError(f"{scenario.path}: schedule: {error}") from None
 

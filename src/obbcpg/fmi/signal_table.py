@@ -38,9 +38,15 @@ def _toml(value) -> str:
     return str(value) if isinstance(value, int) else json.dumps(value)
 
 
-def table_manifest(signals: list[tuple[str, str, str]], times: list[float], rows: list[list]) -> str:
+#: (start, stop, step) in s: the run a bare `fmpy simulate` of the table makes (its DefaultExperiment).
+Experiment = tuple[float, float, float]
+
+
+def table_manifest(signals: list[tuple[str, str, str]], times: list[float], rows: list[list],
+                   experiment: Experiment | None = None) -> str:
     """The fmu.toml of a SignalTable with outputs `signals` ((name, FMI type, description)
-    each) holding `rows[i]` from `times[i]` (s, non-decreasing) until the next time."""
+    each) holding `rows[i]` from `times[i]` (s, non-decreasing) until the next time, with
+    `experiment` as its default experiment when given."""
     for name, kind, _ in signals:
         if kind not in TABLE_TYPES or not name.isidentifier():
             raise ValueError(f"signal table: output {name!r} of type {kind!r}: need an identifier and one of "
@@ -52,6 +58,9 @@ def table_manifest(signals: list[tuple[str, str, str]], times: list[float], rows
              'model_name = "SignalTable"', 'kind = "signal_table"',
              f"description = {json.dumps('a table of values over time, as piecewise-constant outputs')}",
              "data = []", ""]
+    if experiment is not None:
+        lines += ["[default_experiment]", *(f"{key} = {_toml(float(value))}" for key, value in
+                                           zip(("start", "stop", "step"), experiment)), ""]
     for k, (name, kind, description) in enumerate(signals):
         lines += ["[[variables]]", f"name = {json.dumps(name)}", 'causality = "output"', f"type = {json.dumps(kind)}",
                   f"start = {_toml(rows[0][k] if rows else 0)}",
@@ -63,15 +72,16 @@ def table_manifest(signals: list[tuple[str, str, str]], times: list[float], rows
     return "\n".join(lines) + "\n"
 
 
-def table_folder(signals: list[tuple[str, str, str]], times: list[float], rows: list[list], folder: Path) -> Path:
-    """`folder`/SignalTable: the model's sources and the table's fmu.toml, checked (ValueError
-    naming the entry, e.g. `signal table: table.n[1]: ...`); its path."""
+def table_folder(signals: list[tuple[str, str, str]], times: list[float], rows: list[list], folder: Path,
+                 experiment: Experiment | None = None) -> Path:
+    """`folder`/SignalTable: the model's sources and the table's fmu.toml (`table_manifest`),
+    checked (ValueError naming the entry, e.g. `signal table: table.n[1]: ...`); its path."""
     target = folder / "SignalTable"
     target.mkdir(parents=True, exist_ok=True)
     for name in SOURCES:
         shutil.copy2(MODEL / name, target / name)
     manifest = target / MANIFEST
-    manifest.write_text(table_manifest(signals, times, rows))
+    manifest.write_text(table_manifest(signals, times, rows, experiment))
     try:
         load_declaration(target, data_root=target)  # every entry checked
     except ValueError as error:  # named by its entry, not by the temporary file
@@ -80,15 +90,15 @@ def table_folder(signals: list[tuple[str, str, str]], times: list[float], rows: 
 
 
 def build_signal_table(signals: list[tuple[str, str, str]], times: list[float], rows: list[list], dest: Path,
-                       flavour: str = "python") -> Path:
+                       flavour: str = "python", experiment: Experiment | None = None) -> Path:
     """Build `dest` (a .fmu path) in `flavour` (FLAVOURS): outputs `signals` holding `rows[i]`
-    from `times[i]` (s) until the next time. The native flavour raises native.build.NoCompiler
-    without a C compiler."""
+    from `times[i]` (s) until the next time; `experiment` (start, stop, step) its default
+    experiment. The native flavour raises native.build.NoCompiler without a C compiler."""
     if flavour not in FLAVOURS:
         raise ValueError(f"signal table: flavour {flavour!r}: one of {', '.join(FLAVOURS)}")
     dest.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="obbcpg_table_") as tmp:
-        folder = table_folder(signals, times, rows, Path(tmp))
+        folder = table_folder(signals, times, rows, Path(tmp), experiment)
         if FLAVOURS[flavour] is not None:
             from .native.build import build_one
 
