@@ -13,6 +13,16 @@ from fmpy import calloc, free
 from fmpy.logging import addLoggerProxy
 from ctypes import byref
 
+#: Physics options (MujocoHexapod parameters) each refused, and the message that names it: the
+#: same from core.mujoco_body and from the native FMU.
+BAD_PHYSICS_OPTIONS = [
+    ({"physics_step": 0.0}, "physics_step = 0.0: must be a finite number of seconds > 0"),
+    ({"physics_step": float("inf")}, "physics_step = inf: must be a finite number of seconds > 0"),
+    ({"solver_iterations": 0}, "solver_iterations = 0: must be an integer >= 1"),
+    ({"solver_tolerance": -1e-9}, "solver_tolerance = -1e-09: must be a finite number >= 0"),
+    ({"friction": 0.0}, "friction = 0.0: must be a finite number > 0"),
+]
+
 
 class Instance:
     """One instantiated, initialised co-simulation FMU with name-based get/set and a log."""
@@ -104,6 +114,40 @@ class Plant:
         self.fmu.setReal(self.in_vr, [float(c) for c in commands])
         self.fmu.doStep(self.t, h)
         self.t += h
+
+    def replays(self, future) -> list:
+        """future() (the outputs of some steps from now on) three times: as it comes, after
+        setFMUstate of the state saved now, after setFMUstate of that state deserialised from its bytes."""
+        saved, t = self.fmu.getFMUstate(), self.t
+        serialised = self.fmu.serializeFMUstate(saved)
+        runs = []
+        for restore in (lambda: None, lambda: self.fmu.setFMUstate(saved),
+                        lambda: self.fmu.setFMUstate(self.fmu.deSerializeFMUstate(serialised))):
+            restore()
+            self.t = t
+            runs.append(future())
+        self.fmu.freeFMUstate(saved)
+        return runs
+
+    def refused_command(self, good, name: str, value: float) -> str:
+        """After a step of 0.05 s with commands `good`, a step with command `name` = `value` is
+        refused with one error line and the state kept, and the next good step goes on; the line."""
+        import numpy as np
+        import pytest
+        from fmpy.fmi1 import FMICallException
+        from obbcpg.core.legs import COMMANDS
+
+        self.step(0.05, good)
+        before = self.outputs()
+        bad = np.array(good, dtype=float)
+        bad[COMMANDS.index(name)] = value
+        with pytest.raises(FMICallException):
+            self.step(0.01, bad)
+        errors = [m for status, m in self.log if status == 3]
+        assert len(errors) == 1 and "\n" not in errors[0], self.log
+        assert np.array_equal(self.outputs(), before)  # refused whole: state kept
+        self.step(0.01, good)  # and the instance goes on
+        return errors[0]
 
     def free(self):
         self.inst.free()

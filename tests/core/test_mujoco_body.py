@@ -9,6 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from fmuhelp import BAD_PHYSICS_OPTIONS
 from obbcpg.core import stability
 from obbcpg.core.legs import COMMANDS, LEGS, load_leg_params
 from obbcpg.core.mujoco_body import OUTPUTS, MujocoBody, PhysicsOptions
@@ -126,13 +127,7 @@ def test_a_step_that_is_not_a_whole_number_of_physics_steps_is_refused():
         body.step(0.5, 0.0099, STANCE)
 
 
-@pytest.mark.parametrize("options, message", [
-    ({"physics_step": 0.0}, "physics_step = 0.0: must be a finite number of seconds > 0"),
-    ({"physics_step": math.inf}, "physics_step = inf: must be a finite number of seconds > 0"),
-    ({"solver_iterations": 0}, "solver_iterations = 0: must be an integer >= 1"),
-    ({"solver_tolerance": -1e-9}, "solver_tolerance = -1e-09: must be a finite number >= 0"),
-    ({"friction": 0.0}, "friction = 0.0: must be a finite number > 0"),
-])
+@pytest.mark.parametrize("options, message", BAD_PHYSICS_OPTIONS)
 def test_bad_physics_options_are_refused_naming_them(options, message):
     with pytest.raises(ValueError, match=re.escape(message)):
         PhysicsOptions(**options)

@@ -120,11 +120,8 @@ def test_fmu_state_save_and_restore_reproduces_the_future(legs_fmu):
     rows = [np.concatenate([flexor[k], extensor[k]]) for k in range(len(flexor))]
     for row in rows[:3]:
         fmu.step(0.1, row)
-    saved, t_saved = fmu.fmu.getFMUstate(), fmu.t
-    serialized = fmu.fmu.serializeFMUstate(saved)
 
     def future():
-        fmu.t = t_saved
         record = []
         for row in rows[3:]:
             for _ in range(5):
@@ -132,12 +129,7 @@ def test_fmu_state_save_and_restore_reproduces_the_future(legs_fmu):
                 record.append(fmu.outputs())
         return np.array(record)
 
-    first = future()
-    fmu.fmu.setFMUstate(saved)
-    again = future()
-    fmu.fmu.setFMUstate(fmu.fmu.deSerializeFMUstate(serialized))
-    third = future()
-    fmu.fmu.freeFMUstate(saved)
+    first, again, third = fmu.replays(future)
     assert np.array_equal(again, first) and np.array_equal(third, first)
     assert len(np.unique(first[:, OUTPUTS.index("contact_L1")])) == 2  # phases change in the replayed span
 
@@ -145,18 +137,8 @@ def test_fmu_state_save_and_restore_reproduces_the_future(legs_fmu):
 @pytest.mark.parametrize("value, why", [(math.nan, "must be finite"), (math.inf, "must be finite"),
                                         (1.5, "must lie in [0, 1]"), (-0.2, "must lie in [0, 1]")])
 def test_fmu_refuses_a_bad_command_naming_input_and_time(legs_fmu, value, why):
-    fmu = legs_fmu()
-    fmu.step(0.05, np.ones(12))
-    before = fmu.outputs()
-    bad = np.ones(12)
-    bad[COMMANDS.index("flexor_R3")] = value
-    with pytest.raises(FMICallException):
-        fmu.step(0.01, bad)
-    errors = [m for status, m in fmu.log if status == 3]
-    assert len(errors) == 1 and "\n" not in errors[0], fmu.log
-    assert f"LegDynamics 'legs': flexor_R3 = {value} at t = 0.05 s: " in errors[0] and why in errors[0]
-    assert np.array_equal(fmu.outputs(), before)  # refused whole: state kept
-    fmu.step(0.01, np.ones(12))  # and the instance goes on
+    error = legs_fmu().refused_command(np.ones(12), "flexor_R3", value)
+    assert f"LegDynamics 'legs': flexor_R3 = {value} at t = 0.05 s: " in error and why in error
 
 
 def test_fmu_refuses_a_step_that_is_not_a_multiple_of_the_internal_step(legs_fmu):

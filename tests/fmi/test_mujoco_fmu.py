@@ -68,23 +68,15 @@ def test_state_get_set_and_serialise_reproduce_the_future(body_fmu):
     fmu = body_fmu()
     for k in range(3):
         fmu.step(0.05, TRIPOD[k % 2])
-    saved, t_saved = fmu.fmu.getFMUstate(), fmu.t
-    serialised = fmu.fmu.serializeFMUstate(saved)
 
     def future():
-        fmu.t = t_saved
         out = []
         for k in range(4):
             fmu.step(0.05, TRIPOD[(k + 1) % 2])
             out.append(fmu.outputs())
         return np.array(out)
 
-    first = future()
-    fmu.fmu.setFMUstate(saved)
-    again = future()
-    fmu.fmu.setFMUstate(fmu.fmu.deSerializeFMUstate(serialised))
-    third = future()
-    fmu.fmu.freeFMUstate(saved)
+    first, again, third = fmu.replays(future)
     assert np.array_equal(again, first) and np.array_equal(third, first)
     assert len(np.unique(first[:, OUTPUTS.index("contact_L1")])) == 2  # contacts change in the replayed span
 
@@ -92,18 +84,8 @@ def test_state_get_set_and_serialise_reproduce_the_future(body_fmu):
 @pytest.mark.parametrize("value, why", [(math.nan, "must be finite"), (1.5, "must lie in [0, 1]"),
                                         (-0.2, "must lie in [0, 1]")])
 def test_a_bad_command_is_refused_naming_input_value_and_time(body_fmu, value, why):
-    fmu = body_fmu()
-    fmu.step(0.05, TRIPOD[1])
-    before = fmu.outputs()
-    bad = TRIPOD[1].copy()
-    bad[COMMANDS.index("extensor_L3")] = value
-    with pytest.raises(FMICallException):
-        fmu.step(0.01, bad)
-    errors = [m for status, m in fmu.log if status == 3]
-    assert len(errors) == 1 and "\n" not in errors[0], fmu.log
-    assert f"MujocoHexapod 'legs': extensor_L3 = {value} at t = 0.05 s: " in errors[0] and why in errors[0]
-    assert np.array_equal(fmu.outputs(), before)  # refused whole: state kept
-    fmu.step(0.01, TRIPOD[1])  # and the instance goes on
+    error = body_fmu().refused_command(TRIPOD[1], "extensor_L3", value)
+    assert f"MujocoHexapod 'legs': extensor_L3 = {value} at t = 0.05 s: " in error and why in error
 
 
 def test_a_step_that_is_not_a_whole_number_of_physics_steps_is_refused(body_fmu):

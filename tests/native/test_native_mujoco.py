@@ -21,6 +21,7 @@ import pytest
 
 from obbcpg.fmi.native import build as native_build_module
 
+from fmuhelp import BAD_PHYSICS_OPTIONS  # noqa: E402
 from nativehelp import run_host, valgrind  # noqa: E402
 from test_native_behaviour import Api, status_of  # noqa: E402
 
@@ -253,13 +254,7 @@ def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, ve
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-@pytest.mark.parametrize("parameters, message", [
-    ({"physics_step": 0.0}, "physics_step = 0.0: must be a finite number of seconds > 0"),
-    ({"physics_step": math.inf}, "physics_step = inf: must be a finite number of seconds > 0"),
-    ({"solver_iterations": 0}, "solver_iterations = 0: must be an integer >= 1"),
-    ({"solver_tolerance": -1e-9}, "solver_tolerance = -1e-09: must be a finite number >= 0"),
-    ({"friction": 0.0}, "friction = 0.0: must be a finite number > 0"),
-])
+@pytest.mark.parametrize("parameters, message", BAD_PHYSICS_OPTIONS)
 def test_bad_parameter_refuses_initialisation_with_one_line(api, version, parameters, message):
     a = api(version)
     assert status_of(lambda: a.init(**parameters)) == 3
