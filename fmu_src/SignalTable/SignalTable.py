@@ -7,8 +7,6 @@ table's last value listed at a time <= t (times compared within a relative 1e-9)
 listed at t_p is what a master hands on for the communication step starting at t_p.
 """
 
-import math
-
 from obbcpg.fmi import pythonfmu2
 
 
@@ -18,9 +16,7 @@ class SignalTable(pythonfmu2.PythonFmu2Slave):
     def start(self):
         self.row = self.declaration.table.row_at(self.start_time)
 
-    def advance(self, t, h):
-        if not (math.isfinite(t) and math.isfinite(h) and h >= 0):
-            raise ValueError(f"step from t = {t!r} s of h = {h!r} s: both must be finite, h >= 0")
+    def advance(self, t, h):  # t and h checked by Slave.step (finite, the instance's time, h > 0)
         row = self.declaration.table.row_at(t + h, h)
         if row == self.row:
             return False

@@ -44,11 +44,7 @@ bool model_start(ModelState *s, ModelWorkspace *w, char msg[MODEL_MESSAGE_MAX]) 
 }
 
 ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, char msg[MODEL_MESSAGE_MAX]) {
-    (void)w;
-    if (!isfinite(t) || !isfinite(h) || h < 0) {
-        snprintf(msg, MODEL_MESSAGE_MAX, "step from t = %g s of h = %g s: both must be finite, h >= 0", t, h);
-        return MODEL_DISCARD;
-    }
+    (void)w; /* t and h checked by the shared wrapper (step_arguments: finite, the instance's time, h > 0) */
     if (s->model.row < 0 || s->model.row >= TABLE_N_ROWS) { /* only a restored state could hold one */
         snprintf(msg, MODEL_MESSAGE_MAX, "row %d is not a row of this table (0..%d)", (int)s->model.row,
                  TABLE_N_ROWS - 1);

@@ -36,6 +36,18 @@ def compiled(native_build):
     assert kernel.library() is not None, "the kernel did not compile"
 
 
+def test_a_kernel_that_does_not_compile_leaves_no_file_and_the_master_its_python_loop(tmp_path, monkeypatch):
+    target = tmp_path / "kernel" / "obbcpg_kernel-x.so"
+    monkeypatch.setattr(kernel, "FLAGS", kernel.FLAGS + ("-fno-such-option",))
+    assert kernel._compile(target) is False
+    assert list(target.parent.iterdir()) == []  # the compiler's temporary output removed
+    monkeypatch.setattr(kernel, "FLAGS", kernel.FLAGS[:-1])
+    monkeypatch.setattr("obbcpg.fmi.native.build.compiler", lambda: None)
+    assert kernel._compile(target) is False and not target.exists()
+    monkeypatch.undo()
+    assert kernel._compile(target) is True and target.is_file()
+
+
 @pytest.mark.parametrize("flavour", ["native-fmi2", "native-fmi3"])
 @pytest.mark.parametrize("name", NAMES)
 def test_the_kernel_gives_the_python_loops_trace_bit_for_bit(compiled, tmp_path, name, flavour):

@@ -413,6 +413,11 @@ class LegModel:
         """Static stability margin (m): signed distance of the centre of mass to the support polygon."""
         return stability.stability_margin(self.params, LEGS, self._x[2].tolist(), self._support()[0], self._hip_rows)
 
+    def body_outputs(self) -> tuple[float, float, float]:
+        """(body_velocity (m/s), body_position (m), stability_margin (m)) of the current state, as
+        worked out and checked finite when it was reached."""
+        return self._body
+
     def outputs(self) -> dict[str, float]:
         """The FMU outputs by name (OUTPUTS): angle_<leg> (rad), contact_<leg>, body_velocity, body_position (m),
         stability_margin (m)."""
@@ -585,8 +590,8 @@ def drive(model: LegModel, flexor: np.ndarray, extensor: np.ndarray, hold: float
     t0 = model.time
 
     def record(i):
-        time[i], velocity[i], position[i] = model.time, model.body_velocity, model.body_position
-        margin[i] = model.stability_margin
+        time[i] = model.time
+        velocity[i], position[i], margin[i] = model.body_outputs()
         angle[i], contact[i] = model.angle, model.stance
 
     record(0)

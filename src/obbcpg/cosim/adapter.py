@@ -34,6 +34,29 @@ PLATFORM = {2: {"linux": "linux64", "darwin": "darwin64", "win32": "win64"}.get(
 _SUFFIX = {"linux": ".so", "darwin": ".dylib", "win32": ".dll"}.get(sys.platform, "")
 
 
+#: pythonfmu's file naming a PythonFMU's script, in an extracted FMU: there only in a PythonFMU.
+PYTHONFMU_MARKER = Path("resources") / "slavemodule.txt"
+
+
+def extract_instance(scenario, name: str, folder: Path) -> None:
+    """Extract the FMU of instance `name` of `scenario` into `folder` and check that it would load
+    (check_extracted: ValueError naming the scenario's entry)."""
+    from fmpy import extract
+
+    inst = scenario.instances[name]
+    extract(str(inst.fmu), unzipdir=str(folder))
+    check_extracted(folder, inst.model_identifier, f"{scenario.path}: instances.{name}.fmu = {str(inst.fmu)!r}",
+                    inst.fmi_version)
+
+
+def adapter_for(inst, folder: Path, name: str, sink=None) -> "Fmi2Adapter | Fmi3Adapter":
+    """An adapter, not yet instantiated, of scenario instance `inst` named `name` on its FMU extracted
+    in `folder`; `sink` gets an FMI 3 instance's messages (FMI 2 logs through its callbacks)."""
+    if inst.fmi_version == 3:
+        return Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, sink)
+    return Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+
+
 def check_extracted(folder: Path, model_identifier: str, where: str, fmi_version: int = 2) -> None:
     """ValueError (naming `where`) when an extracted FMU would crash the host as it loads:
     no binary for this platform, an ELF binary cut short (loading it raises SIGBUS), or a
@@ -45,7 +68,7 @@ def check_extracted(folder: Path, model_identifier: str, where: str, fmi_version
     problem = _elf_problem(binary.read_bytes()) if sys.platform == "linux" else None
     if problem:
         raise ValueError(f"{where}: binaries/{platform}/{binary.name} is not a loadable library ({problem})")
-    module_file = folder / "resources" / "slavemodule.txt"
+    module_file = folder / PYTHONFMU_MARKER
     if module_file.is_file():  # a PythonFMU: the script it names must be there and compile
         module = module_file.read_text(errors="replace").strip()
         script = folder / "resources" / f"{module}.py"
@@ -94,6 +117,11 @@ class _Adapter:
         function = dll._FuncPtr((name, dll))
         function.__name__ = name  # for the messages that name a refused call
         return function
+
+    @property
+    def native(self) -> bool:
+        """No PythonFMU: a compiled model (the C kernel may step it)."""
+        return not (Path(self.fmu.unzipDirectory) / PYTHONFMU_MARKER).is_file()
 
     def instance(self) -> ctypes.c_void_p:
         """The instantiated component as the raw functions take it."""

@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import os
 import subprocess
-import tempfile
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from ..paths import build_folder
+from .recorder import temporary_beside
 
 SOURCE = Path(__file__).with_name("kernel.c")
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off")
@@ -59,45 +59,40 @@ class Plan(ctypes.Structure):
                 ("failed", ctypes.c_int)]
 
 
-_LIBRARY: list = []  #: [the loaded kernel or None], once looked for
-
-
+@lru_cache(maxsize=None)
 def library():
     """The compiled kernel's obb_steps (compiled now if needed), or None without a C compiler
-    or when the compiler fails."""
-    if not _LIBRARY:
-        _LIBRARY.append(_load())
-    return _LIBRARY[0]
-
-
-def _load():
+    or when the compiler fails; looked for once per process."""
     source = SOURCE.read_bytes()
     digest = hashlib.sha256(source + repr(FLAGS).encode()).hexdigest()[:16]
     path = (build_folder() / "kernel" / f"obbcpg_kernel-{digest}.so").resolve()
-    if not path.is_file():
-        from ..fmi.native.build import compiler  # only to compile: loading an existing kernel needs none of it
-
-        cc = compiler()
-        if cc is None:
-            return None
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=".kernel-", suffix=".so", dir=path.parent)
-        except OSError:
-            return None
-        os.close(fd)
-        try:
-            done = subprocess.run([cc, *FLAGS, str(SOURCE), "-o", tmp], capture_output=True)
-            if done.returncode:
-                return None
-            os.replace(tmp, path)  # a concurrent compile of the same source gives the same file
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+    if not path.is_file() and not _compile(path):
+        return None
     steps = ctypes.CDLL(str(path)).obb_steps
     steps.argtypes = (ctypes.POINTER(Plan),)
     steps.restype = ctypes.c_int
     return steps
+
+
+def _compile(path: Path) -> bool:
+    """Compile kernel.c into `path` (written whole or not at all: a concurrent compile of the same
+    source gives the same file); False without a compiler, when it fails or `path` cannot be written."""
+    from ..fmi.native.build import compiler  # only to compile: loading an existing kernel needs none of it
+
+    cc = compiler()
+    if cc is None:
+        return False
+    try:
+        with temporary_beside(path) as tmp:
+            if subprocess.run([cc, *FLAGS, str(SOURCE), "-o", str(tmp)], capture_output=True).returncode:
+                raise _NotCompiled
+    except (OSError, _NotCompiled):  # temporary_beside's FileError is an OSError
+        return False
+    return True
+
+
+class _NotCompiled(Exception):
+    """The compiler refused kernel.c (its temporary output is removed)."""
 
 
 def _address(x) -> int:
@@ -152,7 +147,7 @@ class Stepper:
         if fmi3 and name.endswith("Boolean"):
             kind = KIND_BOOL
         count = len(buffer)
-        last = (ctypes.c_char * (count * ctypes.sizeof(buffer) // len(buffer)))()
+        last = (ctypes.c_char * ctypes.sizeof(buffer))()  # the values last set, byte for byte
         self.keep += [buffer, last, args, gather]
         out = Op(op=op, fmi3=int(fmi3), kind=kind, fn=_address(fn if isinstance(fn, ctypes._CFuncPtr) else fn.raw),
                  instance=args[0].value if isinstance(args[0], ctypes.c_void_p) else args[0],

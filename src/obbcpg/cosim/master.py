@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from . import kernel as _kernel
-from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter, Fmi3Adapter, check_extracted
+from .adapter import C_TYPES as _C_TYPES, Fmi2Adapter, Fmi3Adapter, adapter_for, extract_instance
 from .recorder import Result
 from .system import Scenario, Variable
 
@@ -197,8 +197,6 @@ class Master:
                 pass
 
     def _load(self) -> None:
-        from fmpy import extract
-
         s = self.scenario
         if self.pool is None:
             self.tmp = Path(tempfile.mkdtemp(prefix=f"obbcpg-{re.sub(r'[^A-Za-z0-9_.-]', '_', s.name)}-",
@@ -207,18 +205,14 @@ class Master:
         for name in s.order:
             inst = s.instances[name]
             if self.pool is None:
-                folder = self.tmp / name
-                extract(str(inst.fmu), unzipdir=str(folder))
-                check_extracted(folder, inst.model_identifier, f"{s.path}: instances.{name}.fmu = "
-                                                               f"{str(inst.fmu)!r}", inst.fmi_version)
-                fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._sink) \
-                    if inst.fmi_version == 3 else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+                extract_instance(s, name, self.tmp / name)
+                fmu = adapter_for(inst, self.tmp / name, name, self._sink)
                 kept, callbacks = False, self.callbacks
             else:
                 fmu, kept = self.pool.take(s, name, self._sink, extraction_base())
                 callbacks = self.pool.callbacks()
             slave = _Slave(name, fmu)
-            slave.native = not (Path(fmu.fmu.unzipDirectory) / "resources" / "slavemodule.txt").is_file()
+            slave.native = fmu.native
             self.slaves[name] = slave
             if not kept:
                 self._call(slave, "instantiate", lambda: fmu.instantiate(callbacks))

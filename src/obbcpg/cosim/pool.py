@@ -24,7 +24,7 @@ import tempfile
 from pathlib import Path
 from typing import Callable
 
-from .adapter import Fmi2Adapter, Fmi3Adapter, check_extracted
+from .adapter import adapter_for, extract_instance
 from .system import Instance, Scenario
 
 #: sink(instance, status, category, message): where an FMU's log messages go.
@@ -48,8 +48,6 @@ class InstancePool:
     def take(self, scenario: Scenario, name: str, sink: Sink, extraction_base: str):
         """(adapter, instantiated already) of instance `name`: a kept one, or a new one not yet
         instantiated (instantiate it with `callbacks()`). ValueError for an FMU that cannot load."""
-        from fmpy import extract
-
         from .master import _callbacks
 
         self.sink = sink
@@ -64,13 +62,9 @@ class InstancePool:
         folder = self._extracted.get(where)
         if folder is None:
             folder = self.folder / f"{len(self._extracted)}-{re.sub(r'[^A-Za-z0-9_.-]', '_', inst.fmu.stem)}"
-            extract(str(inst.fmu), unzipdir=str(folder))
-            check_extracted(folder, inst.model_identifier, f"{scenario.path}: instances.{name}.fmu = "
-                                                           f"{str(inst.fmu)!r}", inst.fmi_version)
+            extract_instance(scenario, name, folder)
             self._extracted[where] = folder
-        fmu = Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, self._relay) if inst.fmi_version == 3 \
-            else Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
-        return fmu, False
+        return adapter_for(inst, folder, name, self._relay), False
 
     def callbacks(self):
         """The FMI 2 callbacks to instantiate a new instance with (its messages go to `sink`)."""

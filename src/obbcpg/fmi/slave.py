@@ -162,16 +162,16 @@ class CpgSlave(Slave):
         self.cpg = self.make_cpg()
 
     def advance(self, t: float, h: float) -> bool | None:
-        position = (t + h - self.start_time) / self.update_period + TIME_TOLERANCE
-        due = math.floor(position) - self.cpg.k if math.isfinite(position) else position
+        elapsed, period = t + h - self.start_time, self.update_period
+        # the updates the step makes; inf past counting (a period near 0): refused before any
+        due = last_update_within(elapsed, period) - self.cpg.k if math.isfinite(elapsed / period) else math.inf
         if due > MAX_WORK_PER_STEP:
-            raise too_much_work(f"step of h = {h:g} s", float(due), f"updates of update_period = {self.update_period:g} s")
-        last = last_update_within(t + h - self.start_time, self.update_period)
-        if last <= self.cpg.k:
+            raise too_much_work(f"step of h = {h:g} s", float(due), f"updates of update_period = {period:g} s")
+        if due <= 0:
             return False  # no update inside the step: the outputs stay as published
         # Inputs are constant over the step: check them before the first update.
-        r = self.reversibilities_in_force(self.start_time + (self.cpg.k + 1) * self.update_period)
-        for _ in range(last - self.cpg.k):
+        r = self.reversibilities_in_force(self.start_time + (self.cpg.k + 1) * period)
+        for _ in range(due):
             self.cpg.step(r)
         return None
 

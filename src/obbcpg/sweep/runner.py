@@ -151,11 +151,10 @@ def _run_scenario(sweep: Sweep, values: dict[str, Any], names, fmus: dict[str, P
                    if "update_period" in inst.variables), None)
     cells = []
     reports = segment_reports(result)
-    physics = dict(zip((r.label for r in reports), [None] * len(reports)))
-    physics.update({p.label: p for p in physics_reports(result, reports)})
+    physics = {p.label: p for p in physics_reports(result, reports)}
     for report in reports:
         m = _cpg_metrics(result, period, report.first_update, report.first_update + report.updates) or report.gait
-        cells += _cells(m, names, 0 if m is None else sum(m.silent.values()), report, physics[report.label])
+        cells += _cells(m, names, 0 if m is None else sum(m.silent.values()), report, physics.get(report.label))
     return cells
 
 
@@ -172,7 +171,7 @@ def run_one(sweep: Sweep, number: int, values: dict[str, Any], names: dict[tuple
         status, error = "ok", ""
     except (CoSimulationError, ValueError, ArithmeticError) as failure:
         cells, status, error = blank, "failed", " ".join(str(failure).split())
-    times += [""] * (2 - len(times))
+    times += [""] * (len(TIME_FIELDS) - 1 - len(times))  # set-up and stepping, blank when not reached
     return [number] + sweep.cells(values) + cells + [time.perf_counter() - t0, *times, status, error]
 
 

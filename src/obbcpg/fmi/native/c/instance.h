@@ -98,6 +98,17 @@ static void model_reset(ModelState *s, ModelWorkspace *w) {
     memset(&s->model, 0, sizeof s->model);
 }
 
+/* Frees an instance and all it owns (also one half made by instance_new). */
+static void instance_free(Instance *inst) {
+    if (!inst) return;
+#ifdef MODEL_HAS_WORKSPACE
+    model_workspace_free(inst->workspace);
+#endif
+    free(inst->name);
+    free(inst->callbacks);
+    free(inst);
+}
+
 /* A new instance; callbacks[callbacks_size] (may be NULL) is copied, nothing of the
  * importer's is kept by pointer but the logger and the environment FMI keeps valid. */
 static Instance *instance_new(const char *name, LogFunction log, void *logger, void *environment,
@@ -107,9 +118,7 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
     inst->name = malloc(strlen(name ? name : "") + 1);
     if (callbacks) inst->callbacks = malloc(callbacks_size);
     if (!inst->name || (callbacks && !inst->callbacks)) {
-        free(inst->name);
-        free(inst->callbacks);
-        free(inst);
+        instance_free(inst);
         return NULL;
     }
     strcpy(inst->name, name ? name : "");
@@ -124,8 +133,7 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
     inst->workspace = model_workspace_new(msg);
     if (!inst->workspace) {
         logf_(inst, ST_ERROR, "%s; instantiation refused", msg);
-        free(inst->name);
-        free(inst);
+        instance_free(inst);  /* its name and its copy of the callbacks */
         return NULL;
     }
 #endif
@@ -133,16 +141,6 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
     inst->s.start_time = inst->s.time = 0.0;
     inst->s.started = false;
     return inst;
-}
-
-static void instance_free(Instance *inst) {
-    if (!inst) return;
-#ifdef MODEL_HAS_WORKSPACE
-    model_workspace_free(inst->workspace);
-#endif
-    free(inst->name);
-    free(inst->callbacks);
-    free(inst);
 }
 
 static void instance_reset(Instance *inst) {
