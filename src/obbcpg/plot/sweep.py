@@ -49,8 +49,9 @@ def plot_gait_map(rows, x: str, y: str, panels: str | None, path, title: str = "
     top = max(speeds, default=1.0)
     columns = min(2, len(groups))
     lines = -(-len(groups) // columns)
-    fig, axes = subplots(lines, columns, figsize=(2.0 + 0.75 * len(xs) * columns, 0.8 + (0.9 + 0.5 * len(ys)) * lines),
-                             squeeze=False)
+    # a panel at least 3 in wide: with few x values its colour bar and the title still fit
+    fig, axes = subplots(lines, columns, figsize=(2.0 + max(0.75 * len(xs), 3.0) * columns,
+                                                  0.8 + (0.9 + 0.5 * len(ys)) * lines), squeeze=False)
     for ax, group in zip(axes.ravel(), groups):
         grid = np.full((len(ys), len(xs)), np.nan)
         for r in rows:
@@ -89,7 +90,7 @@ def plot_physics_map(rows, x: str, y: str, path, title: str = "") -> Path:
               ("s0.cost_of_transport", "cost of transport", "magma_r", 1.0, "{:.1f}"),
               ("s0.min_margin", "least stability margin (mm)", "RdYlGn", 1000.0, "{:.0f}"),
               ("s0.fell_at", "fell at (s); blank: never", "Reds_r", 1.0, "{:.1f}")]
-    fig, axes = subplots(2, 2, figsize=(2.6 + 1.3 * len(xs), 1.6 + 0.9 * len(ys)), squeeze=False)
+    fig, axes = subplots(2, 2, figsize=(2.6 + max(1.3 * len(xs), 5.0), 1.6 + 0.9 * len(ys)), squeeze=False)
     for ax, (column, label, cmap, scale, fmt) in zip(axes.ravel(), panels):
         grid = np.full((len(ys), len(xs)), np.nan)
         for r in rows:
