@@ -37,8 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.files import read_toml
-from ..cosim.recorder import replace_atomically, write_csv
+from ..core.files import read_toml, replace_atomically
+from ..cosim.recorder import write_csv
 from ..fmi.catalog import declaration_of
 
 KINDS = (

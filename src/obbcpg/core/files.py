@@ -1,17 +1,24 @@
-"""Reading the project's TOML files and naming OS errors: every problem is one line that
-names the file (and, for an OS error, the operation).
+"""Reading the project's TOML files, writing files whole, and naming OS errors: every
+problem is one line that names the file (and, for an OS error, the operation).
 
 `read_toml` serves every TOML file (scenario, sweep, network, leg parameters, FMU
 manifest): a missing file, a folder, a file over MAX_TOML_BYTES, text that is not UTF-8,
 bad TOML and tables or arrays nested deeper than MAX_TOML_DEPTH are a ValueError of one
-line. `FileError` is an OSError whose text says what was being done to which file; code
-that writes wraps its OS errors in one with `naming`.
+line. `TomlReader` checks the entries of a file kind whose errors name the entry
+(scenario, sweep), with `suggest`'s "did you mean". `FileError` is an OSError whose text
+says what was being done to which file; code that writes wraps its OS errors in one with
+`naming`. `replace_atomically` and `temporary_beside` write a file under a temporary name
+beside it and rename it when complete, so a reader never sees half a file.
 """
 
 from __future__ import annotations
 
+import difflib
 import errno as _errno
+import os
+import secrets
 import tomllib
+from collections.abc import Collection, Iterable
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -68,6 +75,93 @@ def read_toml(path: str | Path, kind: str) -> dict:
     if _depth(data) > MAX_TOML_DEPTH:
         raise ValueError(f"{path}: not a {kind} file: tables or arrays nested more than {MAX_TOML_DEPTH} deep")
     return data
+
+
+def suggest(word: str, choices: Iterable[str]) -> str:
+    """" (did you mean 'x'?)" naming the choice closest to `word`, else " (known: a, b, ...)"."""
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(sorted(choices))})"
+
+
+class TomlReader:
+    """Checks the entries of one TOML file of a kind (or of a dict made in Python: `path` is
+    then where its file would be); every error names the file (`label`: default the path)
+    and the entry. An unknown key among `top_keys` met inside a table gets `top_hint`
+    appended (in TOML such a key belongs before the first [table])."""
+
+    def __init__(self, path: Path, label: str | None = None, top_keys: Collection[str] = (), top_hint: str = ""):
+        self.path = path
+        self.label = str(path) if label is None else label
+        self.top_keys = top_keys
+        self.top_hint = top_hint
+
+    def fail(self, message: str) -> ValueError:
+        """A ValueError of one line: the file, then `message`."""
+        return ValueError(f"{self.label}: {message}")
+
+    def check_keys(self, table: dict, allowed: Collection[str], where: str) -> None:
+        """ValueError naming the first key of `table` (the entry `where`, "" for the top level)
+        not in `allowed`, with the closest allowed one."""
+        for key in table:
+            if key not in allowed:
+                hint = suggest(key, allowed)
+                toml_hint = self.top_hint if key in self.top_keys and where else ""
+                raise self.fail(f"{where + '.' if where else ''}{key}: unknown entry{hint}{toml_hint}")
+
+    def description(self, data: dict, allowed: Collection[str]) -> str:
+        """The `description` text of a file's top-level table, whose keys must be among `allowed`."""
+        self.check_keys(data, allowed, "")
+        description = data.get("description", "")
+        if not isinstance(description, str):
+            raise self.fail(f"description = {description!r}: must be a text")
+        return description
+
+
+@contextmanager
+def replace_atomically(path: str | Path, mode: str = "w"):
+    """A stream to write `path` through: a temporary file beside it, renamed over `path`
+    when the block ends without error (else removed), so readers -- and a concurrent writer
+    of the same file -- only ever see a whole file. The folder is created; the file gets
+    the permissions of a new file (umask), not mkstemp's 0600. An OS error is a FileError
+    naming `path` (not the temporary file)."""
+    with temporary_beside(path) as tmp:
+        with naming("write", path), open(tmp, mode, **({"newline": ""} if "b" not in mode else {})) as out:
+            yield out
+            out.flush()
+            os.fsync(out.fileno())
+
+
+@contextmanager
+def temporary_beside(path: str | Path):
+    """A temporary file name beside `path`, with its suffix (for writers that pick the format
+    by it), renamed over `path` when the block ends without error, else removed. OS errors
+    are FileErrors naming `path`."""
+    path = Path(path)
+    with naming("write", path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = None
+    try:  # the name is known before the file exists: a signal at any point still removes it
+        with naming("write", path):
+            while True:
+                tmp = path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp{path.suffix}"
+                try:
+                    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+                    break
+                except FileExistsError:
+                    continue
+        yield tmp
+        with naming("write", path):
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, path)
+    except BaseException:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+        raise
 
 
 class FileError(OSError):

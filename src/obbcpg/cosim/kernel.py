@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.files import temporary_beside
 from ..paths import build_folder
-from .recorder import temporary_beside
 
 SOURCE = Path(__file__).with_name("kernel.c")
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off")

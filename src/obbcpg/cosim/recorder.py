@@ -2,22 +2,19 @@
 
 The CSV is the FMI Cross-Check style: a header `time,<names>`, one row per sample, whole
 numbers for Booleans, Integers and other discrete signals, Reals as the shortest text
-that reads back to the same double. A file is written to a temporary name beside it and
-renamed when complete, so a reader never sees half a file.
+that reads back to the same double. A file is written whole or not at all
+(`core.files.replace_atomically`).
 """
 
 from __future__ import annotations
 
-import os
-import secrets
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from ..core.files import naming
+from ..core.files import replace_atomically
 from .system import Scenario
 
 
@@ -25,53 +22,6 @@ def _whole(value: float, name: str) -> str:
     if value != int(value):
         raise ValueError(f"{name}: discrete value {value!r} is not a whole number")
     return str(int(value))
-
-
-@contextmanager
-def replace_atomically(path: str | Path, mode: str = "w"):
-    """A stream to write `path` through: a temporary file beside it, renamed over `path`
-    when the block ends without error (else removed), so readers -- and a concurrent writer
-    of the same file -- only ever see a whole file. The folder is created; the file gets
-    the permissions of a new file (umask), not mkstemp's 0600. An OS error is a FileError
-    naming `path` (not the temporary file)."""
-    with temporary_beside(path) as tmp:
-        with naming("write", path), open(tmp, mode, **({"newline": ""} if "b" not in mode else {})) as out:
-            yield out
-            out.flush()
-            os.fsync(out.fileno())
-
-
-@contextmanager
-def temporary_beside(path: str | Path):
-    """A temporary file name beside `path`, with its suffix (for writers that pick the format
-    by it), renamed over `path` when the block ends without error, else removed. OS errors
-    are FileErrors naming `path`."""
-    path = Path(path)
-    with naming("write", path):
-        path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = None
-    try:  # the name is known before the file exists: a signal at any point still removes it
-        with naming("write", path):
-            while True:
-                tmp = path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp{path.suffix}"
-                try:
-                    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
-                    break
-                except FileExistsError:
-                    continue
-        yield tmp
-        with naming("write", path):
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
-            os.replace(tmp, path)
-    except BaseException:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
-        raise
 
 
 def write_csv(path: str | Path, names: Sequence[str], time: np.ndarray, values: np.ndarray, whole: Sequence[bool],

@@ -13,7 +13,6 @@ way (no accumulated sum), and schedule times must be communication points.
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 import warnings
@@ -21,7 +20,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from ..core.files import read_toml as read_toml_file
+from ..core.files import TomlReader, read_toml, suggest
 from .fmu_ref import resolve_fmu
 from .system import Change, Connection, Instance, Scenario, Variable
 
@@ -42,7 +41,10 @@ MAX_RECORD_BYTES = 2 * 2**30
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _FILE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
-_TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record", "fmus"}
+#: The top-level keys of a scenario file.
+TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record", "fmus"}
+#: Appended to an unknown key inside a table that is one of the top-level keys (`TomlReader.top_hint`).
+TOP_HINT = "; top-level keys such as connections and description must come before the first [table] in TOML"
 #: Which flavour of the FMUs a scenario runs (`fmus = ...` in the file, `--fmus` on the command line;
 #: where each is found: cosim.fmu_ref).
 FLAVOURS = ("python", "native", "native-fmi2", "native-fmi3")
@@ -50,32 +52,6 @@ _EXPERIMENT_KEYS = {"start", "stop", "step", "algorithm", "initial_exchange"}
 _INSTANCE_KEYS = {"fmu", "parameters"}
 _SCHEDULE_KEYS = {"time", "set", "label"}
 _RECORD_KEYS = {"variables", "interval"}
-
-
-# -- reading ---------------------------------------------------------------------------
-class _Reader:
-    """Reads one scenario (a file, or a dict made in Python: `path` is then where its file
-    would be); every error names the file (or the dict) and the entry."""
-
-    def __init__(self, path: Path, label: str | None = None):
-        self.path = path
-        self.label = str(path) if label is None else label
-
-    def fail(self, message: str) -> ValueError:
-        return ValueError(f"{self.label}: {message}")
-
-    def check_keys(self, table: dict, allowed: set[str], where: str) -> None:
-        for key in table:
-            if key not in allowed:
-                hint = _suggest(key, allowed)
-                toml_hint = ("; top-level keys such as connections and description must come before the "
-                             "first [table] in TOML") if key in _TOP_KEYS and where else ""
-                raise self.fail(f"{where + '.' if where else ''}{key}: unknown entry{hint}{toml_hint}")
-
-
-def _suggest(word: str, choices) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(sorted(choices))})"
 
 
 def _number(value: Any) -> bool:
@@ -128,7 +104,7 @@ def coerce(variable: Variable, value: Any, where: str) -> Any:
 _FMI3_TYPES = {"Float64": "Real", "Int32": "Integer"}
 
 
-def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
+def read_variables(instance: str, fmu: Path, reader: TomlReader, where: str):
     """(guid or instantiationToken, modelIdentifier, modelName, {name: Variable}, FMI version 2 or 3)
     from an FMU's modelDescription.xml (FMI 3 types named as FMI 2's: Float64 Real, Int32 Integer)."""
     from fmpy import read_model_description
@@ -152,27 +128,17 @@ def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
     return token, md.coSimulation.modelIdentifier, md.modelName, variables, int(md.fmiVersion[0])
 
 
-def read_toml(path: Path, kind: str, top_keys: set[str]) -> tuple[_Reader, dict, str]:
-    """(reader, table, description) of a TOML file of `kind` (scenario, sweep) whose top-level
-    keys must be among `top_keys`; ValueError of one line for a file that `core.files.read_toml`
-    refuses."""
-    reader = _Reader(path)
-    data = read_toml_file(path, kind)
-    return reader, data, _description(reader, data, top_keys)
+def scenario_reader(path: Path, label: str | None = None) -> TomlReader:
+    """The reader of a scenario file at `path` (or of a dict, `label` naming it)."""
+    return TomlReader(path, label, TOP_KEYS, TOP_HINT)
 
 
-def _description(reader: _Reader, data: dict, top_keys: set[str]) -> str:
-    """The description of a file's top-level table, whose keys must be among `top_keys`."""
-    reader.check_keys(data, top_keys, "")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise reader.fail(f"description = {description!r}: must be a text")
-    return description
-
-
-def read_scenario_file(path: Path) -> tuple[_Reader, dict, str]:
-    """`read_toml` of a scenario file."""
-    return read_toml(path, "scenario", _TOP_KEYS)
+def read_scenario_file(path: Path) -> tuple[TomlReader, dict, str]:
+    """(reader, table, description) of a scenario file; ValueError of one line for a file
+    that `core.files.read_toml` refuses or whose top-level keys are unknown."""
+    reader = scenario_reader(path)
+    data = read_toml(path, "scenario")
+    return reader, data, reader.description(data, TOP_KEYS)
 
 
 def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
@@ -196,8 +162,8 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
             raise ValueError(f"name = {name!r}: a scenario's name must be letters, digits, '_' or '-'")
         folder = Path.cwd() if base is None else Path(base)
         path = folder / f"{name}.toml"
-        reader = _Reader(path, f"scenario {name!r} (a dict)")
-        data, description = source, _description(reader, source, _TOP_KEYS)
+        reader = scenario_reader(path, f"scenario {name!r} (a dict)")
+        data, description = source, reader.description(source, TOP_KEYS)
     elif isinstance(source, (str, Path)):
         if base is not None:
             raise ValueError(f"base = {str(base)!r}: a scenario file's FMU paths are relative to its own folder")
@@ -220,7 +186,7 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
                     algorithm, initial_exchange, record, every, order, flavour)
 
 
-def _read_experiment(reader: _Reader, table: Any):
+def _read_experiment(reader: TomlReader, table: Any):
     if not isinstance(table, dict):
         raise reader.fail("[experiment] is missing: give start, stop and step (s)")
     reader.check_keys(table, _EXPERIMENT_KEYS, "experiment")
@@ -250,7 +216,7 @@ def _read_experiment(reader: _Reader, table: Any):
     return start, stop, step, steps, algorithm, initial_exchange
 
 
-def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dict[str, Instance]:
+def _read_instances(reader: TomlReader, table: Any, flavour: str = "python") -> dict[str, Instance]:
     if not isinstance(table, dict) or not table:
         raise reader.fail("[instances] is missing: give each FMU instance a table [instances.NAME] with fmu = PATH")
     out = {}
@@ -277,7 +243,7 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
         for key, value in parameters.items():
             entry = f"{where}.parameters.{key}"
             if key not in variables:
-                raise reader.fail(f"{entry}: {model_name} has no variable {key!r}{_suggest(key, variables)}")
+                raise reader.fail(f"{entry}: {model_name} has no variable {key!r}{suggest(key, variables)}")
             v = variables[key]
             if v.causality not in ("parameter", "input") or v.variability == "constant":
                 raise reader.fail(f"{entry}: {name}.{key} is {v.causality if v.variability != 'constant' else 'a constant'}; "
@@ -290,12 +256,12 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
     return out
 
 
-def _split(reader: _Reader, side: str, instances: dict[str, Instance], where: str) -> tuple[Instance, str]:
+def _split(reader: TomlReader, side: str, instances: dict[str, Instance], where: str) -> tuple[Instance, str]:
     instance, dot, name = side.strip().partition(".")
     if not dot or not name:
         raise reader.fail(f"{where}: {side.strip()!r} must be written instance.variable")
     if instance not in instances:
-        raise reader.fail(f"{where}: unknown instance {instance!r}{_suggest(instance, instances)}")
+        raise reader.fail(f"{where}: unknown instance {instance!r}{suggest(instance, instances)}")
     return instances[instance], name
 
 
@@ -305,7 +271,7 @@ def _pattern(name: str) -> re.Pattern | None:
     return re.compile("^" + re.escape(name).replace(r"\*", "(.*)") + "$")
 
 
-def _read_connections(reader: _Reader, entries: Any, instances: dict[str, Instance]) -> tuple[Connection, ...]:
+def _read_connections(reader: TomlReader, entries: Any, instances: dict[str, Instance]) -> tuple[Connection, ...]:
     if not isinstance(entries, list):
         raise reader.fail(f"connections = {entries!r}: must be a list of 'a.x -> b.y' texts")
     out: list[Connection] = []
@@ -334,7 +300,7 @@ def _read_connections(reader: _Reader, entries: Any, instances: dict[str, Instan
             for inst, name in ((source_instance, s_name), (target_instance, t_name)):
                 if name not in inst.variables:
                     raise reader.fail(f"{where}: {inst.model_name} ({inst.name}) has no variable {name!r}"
-                                      f"{_suggest(name, inst.variables)}")
+                                      f"{suggest(name, inst.variables)}")
             s, t = source_instance.variables[s_name], target_instance.variables[t_name]
             if s.causality != "output":
                 raise reader.fail(f"{where}: {s.path} is {_causality(s)}; a connection starts at an output")
@@ -407,7 +373,7 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
             instance, variable_name = _split(reader, name, instances, item)
             if variable_name not in instance.variables:
                 raise reader.fail(f"{item}: {instance.model_name} ({instance.name}) has no variable {variable_name!r}"
-                                  f"{_suggest(variable_name, instance.variables)}")
+                                  f"{suggest(variable_name, instance.variables)}")
             v = instance.variables[variable_name]
             try:
                 if transition_inputs(instance, v) is not None:  # a reversibility asked for: r_X = target
@@ -482,7 +448,7 @@ def with_targets(scenario: Scenario) -> Scenario:
     return replace(scenario, schedule=tuple(schedule))
 
 
-def _check_in_force(reader: _Reader, changes: list[Change], instances: dict[str, Instance],
+def _check_in_force(reader: TomlReader, changes: list[Change], instances: dict[str, Instance],
                     connected: dict[str, str], seen: dict[tuple[int, str], str]) -> None:
     """Refuse a scheduled dr_X != 0 that is never in force: its s_X is false from the change
     until dr_X changes again (or the run ends), so r_X + s_X * dr_X never uses it."""
@@ -526,12 +492,12 @@ def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple
         if not dot or not name or text.count("*") > 2:
             raise reader.fail(f"{where}: write instance.variable, '*' matching any part")
         if instance != "*" and instance not in instances:
-            raise reader.fail(f"{where}: unknown instance {instance!r}{_suggest(instance, instances)}")
+            raise reader.fail(f"{where}: unknown instance {instance!r}{suggest(instance, instances)}")
         if "*" not in text:
             v = instances[instance].variables.get(name)
             if v is None:
                 raise reader.fail(f"{where}: {instances[instance].model_name} ({instance}) has no variable {name!r}"
-                                  f"{_suggest(name, instances[instance].variables)}")
+                                  f"{suggest(name, instances[instance].variables)}")
             if v not in recordable:
                 raise reader.fail(f"{where}: {v.path} is {_causality(v)} that does not change during the run; "
                                   f"record outputs and scheduled inputs")
@@ -553,7 +519,7 @@ def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple
     return tuple(chosen.values()), every
 
 
-def _check_size(reader: _Reader, steps: int, every: int, record) -> None:
+def _check_size(reader: TomlReader, steps: int, every: int, record) -> None:
     """Refuse, before any FMU is loaded, a run that cannot finish or whose record does not fit."""
     if steps > MAX_STEPS:
         raise reader.fail(f"experiment: {steps} communication steps; at most {MAX_STEPS} (make the step longer "

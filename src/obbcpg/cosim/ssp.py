@@ -24,8 +24,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from ..core.files import replace_atomically
 from ..fmi.signal_table import build_signal_table
-from .recorder import replace_atomically
 from .schedule import InputSchedule
 from .system import Scenario, Variable
 

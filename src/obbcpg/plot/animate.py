@@ -32,9 +32,9 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 
 from ..analysis.replay import Frame, Replay
+from ..core.files import replace_atomically, temporary_beside
 from ..core.legs import LEGS
 from ..core.stability import HIP_OF, convex_hull, feet
-from ..cosim.recorder import replace_atomically, temporary_beside
 
 # An animation stopped by Ctrl-C before its first frame is deleted unrendered: not a mistake here.
 warnings.filterwarnings("ignore", "Animation was deleted without rendering anything", UserWarning)

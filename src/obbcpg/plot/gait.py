@@ -11,8 +11,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from ..analysis.gait import latch
-from ..cosim.recorder import replace_atomically
 from ..analysis.gaitrun import ratio
+from ..core.files import replace_atomically
 
 STANCE_COLOUR = "#2b2b2b"
 SWING_COLOUR = "#f2c14e"
@@ -21,7 +21,7 @@ SILENT_COLOUR = "#d1495b"
 
 def save_figure(fig, path: str | Path) -> Path:
     """Lay out and write (PNG, 110 dpi) a figure; create its folder. Returns the path.
-    The file is written whole or not at all (see `recorder.replace_atomically`)."""
+    The file is written whole or not at all (see `core.files.replace_atomically`)."""
     fig.tight_layout()
     path = Path(path)
     with replace_atomically(path, "wb") as out:

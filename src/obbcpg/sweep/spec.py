@@ -22,8 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from ..core.files import TomlReader, read_toml, suggest
 from ..core.network import NetworkModel, load
-from ..cosim.scenario import _Reader, _suggest, coerce, load_scenario, read_toml, with_targets
+from ..cosim.scenario import TOP_HINT, TOP_KEYS, coerce, load_scenario, with_targets
 from ..cosim.system import Scenario
 from ..fmi.catalog import network_of
 
@@ -119,7 +120,9 @@ def load_sweep(path: str | Path, fmus: str | None = None) -> Sweep:
     """Read and check a sweep file (format: docs/sweeps.md); the base scenario is loaded too, its
     FMUs in flavour `fmus` (as load_scenario's; default: the scenario's `fmus`)."""
     path = Path(path)
-    reader, data, description = read_toml(path, "sweep", _TOP_KEYS)
+    reader = TomlReader(path, None, TOP_KEYS, TOP_HINT)  # the hint on a scenario's top-level keys, as ever
+    data = read_toml(path, "sweep")
+    description = reader.description(data, _TOP_KEYS)
     scenario = network = None
     updates = 0
     base: dict[str, Any] = {}
@@ -148,7 +151,7 @@ def load_sweep(path: str | Path, fmus: str | None = None) -> Sweep:
     return sweep
 
 
-def _check_count(reader: _Reader, grid: tuple[Axis, ...], draws: int) -> None:
+def _check_count(reader: TomlReader, grid: tuple[Axis, ...], draws: int) -> None:
     """ValueError naming the entries when grid cells x draws exceed MAX_RUNS."""
     runs = math.prod(len(a.values) for a in grid) * (draws or 1)
     if runs > MAX_RUNS:
@@ -157,7 +160,7 @@ def _check_count(reader: _Reader, grid: tuple[Axis, ...], draws: int) -> None:
         raise reader.fail(f"{' x '.join(parts)} = {runs} runs; at most {MAX_RUNS} in one sweep")
 
 
-def _file(reader: _Reader, data: dict, key: str) -> Path:
+def _file(reader: TomlReader, data: dict, key: str) -> Path:
     text = data[key]
     if not isinstance(text, str):
         raise reader.fail(f"{key} = {text!r}: give a file name (relative to the sweep file's folder)")
@@ -167,16 +170,16 @@ def _file(reader: _Reader, data: dict, key: str) -> Path:
     return path
 
 
-def _check_scenario_value(reader: _Reader, scenario: Scenario, name: str, value: Any, where: str) -> Any:
+def _check_scenario_value(reader: TomlReader, scenario: Scenario, name: str, value: Any, where: str) -> Any:
     instance, dot, variable = name.partition(".")
     if not dot or instance not in scenario.instances:
         raise reader.fail(f"{where}: {name!r} must be instance.variable of an instance of the scenario"
-                          f"{_suggest(instance, scenario.instances)}")
+                          f"{suggest(instance, scenario.instances)}")
     inst = scenario.instances[instance]
     v = inst.variables.get(variable)
     if v is None:
         raise reader.fail(f"{where}: {inst.model_name} ({instance}) has no variable {variable!r}"
-                          f"{_suggest(variable, inst.variables)}")
+                          f"{suggest(variable, inst.variables)}")
     if v.causality not in ("parameter", "input") or v.variability == "constant":
         raise reader.fail(f"{where}: {v.path} is {v.causality}; only parameters and inputs take start values")
     try:
@@ -189,10 +192,10 @@ def _check_scenario_value(reader: _Reader, scenario: Scenario, name: str, value:
     return value
 
 
-def _check_network_value(reader: _Reader, network: NetworkModel, name: str, value: Any, where: str) -> Any:
+def _check_network_value(reader: TomlReader, network: NetworkModel, name: str, value: Any, where: str) -> Any:
     known = [f"r_{g}" for g in network.groups] + ["gait"]
     if name not in known:
-        raise reader.fail(f"{where}: {name!r} is not a variable of the network base{_suggest(name, known)}")
+        raise reader.fail(f"{where}: {name!r} is not a variable of the network base{suggest(name, known)}")
     if name == "gait":
         if value not in network.preset_names:
             raise reader.fail(f"{where} = {value!r}: no preset of {network.path.name}; valid: "
@@ -202,7 +205,7 @@ def _check_network_value(reader: _Reader, network: NetworkModel, name: str, valu
     return value
 
 
-def _read_grid(reader: _Reader, table: Any, check) -> tuple[Axis, ...]:
+def _read_grid(reader: TomlReader, table: Any, check) -> tuple[Axis, ...]:
     if not isinstance(table, dict):
         raise reader.fail(f"grid = {table!r}: must be a [grid] table of variable = [values]")
     axes = []
@@ -217,7 +220,7 @@ def _read_grid(reader: _Reader, table: Any, check) -> tuple[Axis, ...]:
     return tuple(axes)
 
 
-def _read_random(reader: _Reader, table: Any, check, network, gridded: set[str]):
+def _read_random(reader: TomlReader, table: Any, check, network, gridded: set[str]):
     if table is None:
         return (), 1, 0
     if not isinstance(table, dict):
@@ -260,7 +263,7 @@ def _read_random(reader: _Reader, table: Any, check, network, gridded: set[str])
     return tuple(axes), runs, seed
 
 
-def _read_plot(reader: _Reader, table: Any, axes: list[str]) -> dict[str, Any]:
+def _read_plot(reader: TomlReader, table: Any, axes: list[str]) -> dict[str, Any]:
     if not isinstance(table, dict):
         raise reader.fail(f"plot = {table!r}: must be a [plot] table")
     if not table:
