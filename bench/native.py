@@ -16,7 +16,7 @@ import warnings
 from pathlib import Path
 
 from obbcpg.cosim.adapter import Fmi2Adapter, Fmi3Adapter
-from obbcpg.cosim.fmu_ref import flavour_fmu
+from obbcpg.cosim.locate import flavour_fmu
 from obbcpg.cosim.scenario import load_scenario
 
 NAMES = ("ObbCpg", "HexapodCpg", "QuadrupedCpg", "LegDynamics")

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from native import FLAVOURS, do_step_cost
 from obbcpg.cosim.master import Master
-from obbcpg.cosim.fmu_ref import flavour_fmu
+from obbcpg.cosim.locate import flavour_fmu
 from obbcpg.cosim.scenario import load_scenario
 
 NAMES = ("LegDynamics", "MujocoHexapod")

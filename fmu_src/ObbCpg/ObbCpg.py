@@ -1,6 +1,6 @@
 """ObbCpg.fmu: one oscillatory building block, neurons i and j (variables in fmu.toml)."""
 
-from obbcpg.core import fast, params, topology
+from obbcpg.core import fast, params, topology, transition
 from obbcpg.fmi import pythonfmu2, slave
 
 
@@ -11,7 +11,7 @@ class ObbCpg(slave.CpgSlave, pythonfmu2.PythonFmu2Slave):
         return fast.FastCpg(topology.OBB, (self.r_i, self.r_j), [(self.M_i_start, self.M_j_start)])
 
     def reversibilities_in_force(self, t):
-        r = (self.r_i + self.s_i * self.dr_i, self.r_j + self.s_j * self.dr_j)
+        r = (transition.in_force(self.r_i, self.s_i, self.dr_i), transition.in_force(self.r_j, self.s_j, self.dr_j))
         for name, value in zip(("r_i", "r_j"), r):
             slave.check_effective(name, value, t)
         return r

@@ -38,8 +38,8 @@ ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, cha
     const ModelValues *v = &s->values;
     long long due = cpg_model_due(s, t, h, msg);
     if (due <= 0) return due < 0 ? MODEL_DISCARD : MODEL_OK; /* none: the outputs stay */
-    const long long r[2] = {(long long)v->integer[VR_r_i] + (v->boolean[VR_s_i] ? v->integer[VR_dr_i] : 0),
-                            (long long)v->integer[VR_r_j] + (v->boolean[VR_s_j] ? v->integer[VR_dr_j] : 0)};
+    const long long r[2] = {cpg_model_in_force(v->integer[VR_r_i], v->boolean[VR_s_i], v->integer[VR_dr_i]),
+                            cpg_model_in_force(v->integer[VR_r_j], v->boolean[VR_s_j], v->integer[VR_dr_j])};
     double at = cpg_next_update_time(&s->model.cpg, s->start_time, s->model.period);
     if (!cpg_model_effective("r_i", r[0], at, msg) || !cpg_model_effective("r_j", r[1], at, msg)) return MODEL_DISCARD;
     return cpg_model_step(s, &OBB, t, h, r, msg);

@@ -44,9 +44,12 @@ static bool cpg_model_effective(const char *name, long long r, double at, char m
     return false;
 }
 
-/* r + (s ? dr : 0) into *out when it is an Integer (the value an r_*_eff output asks for). */
+/* The reversibility in force (eq. 3): r + s * dr, the C of obbcpg.core.transition.in_force. */
+static long long cpg_model_in_force(int32_t r, bool s, int32_t dr) { return (long long)r + (s ? dr : 0); }
+
+/* cpg_model_in_force into *out when it is an Integer (the value an r_*_eff output asks for). */
 static void cpg_model_requested(int32_t r, bool s, int32_t dr, int32_t *out) {
-    long long value = (long long)r + (s ? dr : 0);
+    long long value = cpg_model_in_force(r, s, dr);
     if (value >= INT32_MIN && value <= INT32_MAX) *out = (int32_t)value;
 }
 

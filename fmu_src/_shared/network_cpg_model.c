@@ -52,9 +52,9 @@ ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, cha
     const ModelValues *v = &s->values;
     long long due = cpg_model_due(s, t, h, msg);
     if (due <= 0) return due < 0 ? MODEL_DISCARD : MODEL_OK; /* none: the outputs stay */
-    long long r_flexor = (long long)v->integer[VR_r_flexor] + (v->boolean[VR_s_flexor] ? v->integer[VR_dr_flexor] : 0);
+    long long r_flexor = cpg_model_in_force(v->integer[VR_r_flexor], v->boolean[VR_s_flexor], v->integer[VR_dr_flexor]);
     long long r_extensor =
-        (long long)v->integer[VR_r_extensor] + (v->boolean[VR_s_extensor] ? v->integer[VR_dr_extensor] : 0);
+        cpg_model_in_force(v->integer[VR_r_extensor], v->boolean[VR_s_extensor], v->integer[VR_dr_extensor]);
     double at = cpg_next_update_time(&s->model.cpg, s->start_time, s->model.period);
     if (!cpg_model_effective("r_flexor", r_flexor, at, msg) || !cpg_model_effective("r_extensor", r_extensor, at, msg))
         return MODEL_DISCARD;

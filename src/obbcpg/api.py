@@ -19,10 +19,17 @@ from typing import Callable
 from .conformance.check import CheckReport, check_scenario
 from .cosim.master import CoSimulationError, LogSink, print_log, run_scenario
 from .cosim.recorder import Result
-from .cosim.scenario import load_scenario
+from .cosim.scenario import load_scenario as _load_scenario
 from .cosim.system import Scenario
 
 __all__ = ["run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError"]
+
+
+def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
+                  name: str = "scenario") -> Scenario:
+    """Read and check a scenario file or dict (`cosim.scenario.load_scenario`, whose docstring
+    says more); an FMU named by model that is not built yet is built first. No FMU is instantiated."""
+    return _load_scenario(source, fmus, base=base, name=name, build_missing=True)
 
 
 def _scenario(scenario: str | Path | dict | Scenario, fmus: str | None, base, name) -> Scenario:
@@ -81,4 +88,4 @@ def check(scenario: str | Path | Scenario, result: Result | str | Path | None = 
         raise ValueError(f"fmus = {fmus!r}: the result is already run; give fmus only to run the FMUs now")
     if csv is None and (rename or instance or rows_after_step):
         raise ValueError("rename, instance and rows_after_step describe a CSV result; give result=FILE")
-    return check_scenario(path, csv, rename, instance, rows_after_step, fmus, result)
+    return check_scenario(path, csv, rename, instance, rows_after_step, fmus, result, build_missing=True)

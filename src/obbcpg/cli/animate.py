@@ -34,7 +34,7 @@ def animate(result: Path, scenario_path: Path, out: Path, windows=None, frame_st
     """Write the animation of `result` (a run of `scenario_path`) to `out` (.gif); return the files."""
     from ..plot.animate import write_animation, write_still
 
-    scenario = load_scenario(scenario_path)
+    scenario = load_scenario(scenario_path, build_missing=True)
     table = read_table(result)
     columns = dict(zip(table.names, table.values.T))
     period = float(next(i.start_value(i.variables["update_period"]) for i in scenario.instances.values()

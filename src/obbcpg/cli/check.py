@@ -30,7 +30,7 @@ def _command(args: argparse.Namespace) -> int:
     passed = []
     for scenario in scenarios:
         report = check.check_scenario(Path(scenario), args.result, rename, args.instance, args.rows_after_step,
-                                      fmus=args.fmus)
+                                      fmus=args.fmus, build_missing=True)
         print(report.text())
         passed.append(report.passed)
     if len(passed) > 1:

@@ -13,7 +13,7 @@ from . import build_dir_option, command, file_argument, output_file
 
 def _command(args: argparse.Namespace) -> int:
     out = output_file(args.out, "--out", "the .ssp file")
-    scenario = load_scenario(args.scenario, fmus=args.fmus)
+    scenario = load_scenario(args.scenario, fmus=args.fmus, build_missing=True)
     out = out or Path("results") / scenario.name / f"{scenario.name}.ssp"
     try:
         path = ssp.export_ssp(scenario, out)

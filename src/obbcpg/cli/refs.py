@@ -24,14 +24,14 @@ def _command(args: argparse.Namespace) -> int:
     if args.fmu_sets:
         if args.scenarios or args.out is not None:
             raise ValueError("--fmu-sets writes scenarios/fmus/ from the scenarios beside it; give no SCENARIO or --out")
-        _report(fmusets.write_fmu_sets(scenario_folder()))
+        _report(fmusets.write_fmu_sets(scenario_folder(), build_missing=True))
         return 0
     if not args.scenarios:
         raise ValueError("give SCENARIO files, or --fmu-sets")
     if not args.update and args.out is None:
         raise ValueError("give --update (write beside each scenario) or --out DIR")
     for path in args.scenarios:
-        _report(reference.write_references(load_scenario(path), output_folder(args.out, "--out")))
+        _report(reference.write_references(load_scenario(path, build_missing=True), output_folder(args.out, "--out")))
     return 0
 
 

@@ -52,7 +52,7 @@ def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
 def _command(args: argparse.Namespace) -> int:
     if not args.no_plots or args.animate:
         require("plot", "pictures", "" if args.animate else "; or give --no-plots")
-    scenario = load_scenario(args.scenario, fmus=args.fmus)
+    scenario = load_scenario(args.scenario, fmus=args.fmus, build_missing=True)
     out = output_folder(args.out, "--out") or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
     failure = None

@@ -47,7 +47,7 @@ def _command(args: argparse.Namespace) -> int:
     from ..sweep.spec import load_sweep
     from ..sweep.table import ResultsTable, read_rows
 
-    sweep = load_sweep(args.sweep, fmus=args.fmus)
+    sweep = load_sweep(args.sweep, fmus=args.fmus, build_missing=True)
     if sweep.plot:
         require("plot", f"the picture of [plot] in {args.sweep}")
     if args.workers is not None and args.workers < 1:

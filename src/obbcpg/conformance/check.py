@@ -353,10 +353,11 @@ def judge(path: Path, result: Table, rows_after_step: bool = False) -> tuple[Att
 
 def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str, str] | None = None,
                    instance: str | None = None, rows_after_step: bool = False,
-                   fmus: str | None = None, run=None) -> CheckReport:
-    """Check one scenario: a run through the FMUs by our master, the CSV `result_file`
-    (its columns renamed by `rename`, bare names prefixed with `instance`; `rows_after_step`:
-    see `judge`), or `run`, a `recorder.Result` of our master already made."""
+                   fmus: str | None = None, run=None, build_missing: bool = False) -> CheckReport:
+    """Check one scenario: a run through the FMUs by our master (a missing model-named FMU
+    built first if `build_missing`, see load_scenario), the CSV `result_file` (its columns
+    renamed by `rename`, bare names prefixed with `instance`; `rows_after_step`: see `judge`),
+    or `run`, a `recorder.Result` of our master already made."""
     from ..cosim.scenario import read_scenario_file
 
     path = Path(path)
@@ -377,7 +378,7 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
 
         what = "the FMUs run by obbcpg"
         if run is None:
-            scenario = load_scenario(path, fmus=fmus)
+            scenario = load_scenario(path, fmus=fmus, build_missing=build_missing)
             try:
                 run = run_scenario(scenario, log=None)
             except CoSimulationError as error:

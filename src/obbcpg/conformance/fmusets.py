@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..cosim.fmu_ref import entry_text
+from ..cosim.locate import entry_text
 from ..cosim.scenario import load_scenario
 from ..cosim.system import Scenario
 from .reference import leg_commands, write_references
@@ -92,9 +92,9 @@ def table_set_text(model_name: str, name: str) -> str:
                       f"[instances.{name}]", f"fmu = {_toml(model_name)}", "", "[record]", f'variables = ["{name}.*"]', ""])
 
 
-def write_fmu_sets(scenarios: Path, dest: Path | None = None) -> list[Path]:
+def write_fmu_sets(scenarios: Path, dest: Path | None = None, build_missing: bool = False) -> list[Path]:
     """Write every case of CASES from the scenarios in `scenarios` into `dest` (default
-    `scenarios`/fmus), with its reference files; the paths written."""
+    `scenarios`/fmus), with its reference files; the paths written. `build_missing`: as load_scenario's."""
     dest = dest or scenarios / "fmus"
     written = []
     for case, (source_name, name) in CASES.items():
@@ -104,9 +104,9 @@ def write_fmu_sets(scenarios: Path, dest: Path | None = None) -> list[Path]:
             path = folder / f"{case}.toml"
             path.write_text(table_set_text(case, name))
         else:
-            source = load_scenario(scenarios / f"{source_name}.toml")
+            source = load_scenario(scenarios / f"{source_name}.toml", build_missing=build_missing)
             path = folder / f"{source.instances[name].model_name}.toml"
             path.write_text(set_text(source, name, folder))
         written.append(path)
-        written += write_references(load_scenario(path))
+        written += write_references(load_scenario(path, build_missing=build_missing))
     return written

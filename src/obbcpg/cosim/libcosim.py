@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seconds", action="store_true", help="print the wall time of the run (load, step, record)")
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario, fmus=args.fmus)
+        scenario = load_scenario(args.scenario, fmus=args.fmus, build_missing=True)
     except ValueError as error:
         print(f"libcosim: {error}", file=sys.stderr)
         return 2

@@ -16,13 +16,14 @@ from __future__ import annotations
 import math
 import re
 import warnings
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from ..core import transition
 from ..core.files import TomlReader, read_toml, suggest
-from .fmu_ref import resolve_fmu
-from .system import Change, Connection, Instance, Scenario, Variable
+from .locate import resolve_fmu
+from .model_description import read_model_description
+from .system import Change, Connection, Instance, Scenario, Variable, stepping_order
 
 #: Master algorithms (docs/scenarios.md explains the one-step delay of Jacobi).
 ALGORITHMS = ("gauss-seidel", "jacobi")
@@ -46,7 +47,7 @@ TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule",
 #: Appended to an unknown key inside a table that is one of the top-level keys (`TomlReader.top_hint`).
 TOP_HINT = "; top-level keys such as connections and description must come before the first [table] in TOML"
 #: Which flavour of the FMUs a scenario runs (`fmus = ...` in the file, `--fmus` on the command line;
-#: where each is found: cosim.fmu_ref).
+#: where each is found: cosim.locate).
 FLAVOURS = ("python", "native", "native-fmi2", "native-fmi3")
 _EXPERIMENT_KEYS = {"start", "stop", "step", "algorithm", "initial_exchange"}
 _INSTANCE_KEYS = {"fmu", "parameters"}
@@ -62,18 +63,6 @@ def _on_grid(offset: float, step: float) -> int | None:
     """offset / step when it is a whole number within the grid tolerance, else None."""
     n = round(offset / step)
     return n if abs(n * step - offset) <= GRID_TOLERANCE * max(abs(offset), step) else None
-
-
-def _typed_start(variable_type: str, text: str | None) -> Any:
-    if text is None:
-        return None
-    if variable_type == "Real":
-        return float(text)
-    if variable_type in ("Integer", "Enumeration"):
-        return int(text)
-    if variable_type == "Boolean":
-        return text in ("true", "1")
-    return text
 
 
 def coerce(variable: Variable, value: Any, where: str) -> Any:
@@ -100,34 +89,6 @@ def coerce(variable: Variable, value: Any, where: str) -> Any:
     return value
 
 
-#: FMI 3 value types as the runner names them (FMI 2 names).
-_FMI3_TYPES = {"Float64": "Real", "Int32": "Integer"}
-
-
-def read_variables(instance: str, fmu: Path, reader: TomlReader, where: str):
-    """(guid or instantiationToken, modelIdentifier, modelName, {name: Variable}, FMI version 2 or 3)
-    from an FMU's modelDescription.xml (FMI 3 types named as FMI 2's: Float64 Real, Int32 Integer)."""
-    from fmpy import read_model_description
-
-    try:
-        md = read_model_description(str(fmu), validate=False)
-    except Exception as error:  # fmpy raises bare Exceptions for a bad zip or XML
-        raise reader.fail(f"{where} = {str(fmu)!r}: not a readable FMU ({error})") from None
-    if md.fmiVersion not in ("2.0", "3.0"):
-        raise reader.fail(f"{where} = {str(fmu)!r}: FMI version {md.fmiVersion}, the runner needs FMI 2.0 or 3.0")
-    if md.coSimulation is None:
-        raise reader.fail(f"{where} = {str(fmu)!r}: not a co-simulation FMU")
-    variables = {}
-    for v in md.modelVariables:
-        if v.causality == "independent":  # FMI 3 time
-            continue
-        kind = _FMI3_TYPES.get(v.type, v.type)
-        variables[v.name] = Variable(instance, v.name, kind, v.causality, v.variability,
-                                     v.valueReference, _typed_start(kind, v.start))
-    token = md.guid if md.fmiVersion == "2.0" else md.instantiationToken
-    return token, md.coSimulation.modelIdentifier, md.modelName, variables, int(md.fmiVersion[0])
-
-
 def scenario_reader(path: Path, label: str | None = None) -> TomlReader:
     """The reader of a scenario file at `path` (or of a dict, `label` naming it)."""
     return TomlReader(path, label, TOP_KEYS, TOP_HINT)
@@ -142,7 +103,7 @@ def read_scenario_file(path: Path) -> tuple[TomlReader, dict, str]:
 
 
 def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
-                  name: str = "scenario") -> Scenario:
+                  name: str = "scenario", build_missing: bool = False) -> Scenario:
     """Read and check a scenario (format: docs/scenarios.md). No FMU is instantiated.
 
     `source` is a scenario file, or a dict of the same tables and values as the file
@@ -152,7 +113,9 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
     its `path` is `base/<name>.toml`, where its reference traces would be.
 
     `fmus` (python, native, native-fmi2, native-fmi3) overrides the scenario's `fmus`
-    (default python): which flavour of its FMUs to run (FLAVOURS).
+    (default python): which flavour of its FMUs to run (FLAVOURS). An FMU named by model
+    (`fmu = "HexapodCpg"`) that is not built yet is built into the build folder in force
+    when `build_missing` is true (the CLI and `obbcpg.run` ask), else an error (cosim.locate).
 
     Raises ValueError (one line: file or dict, entry, value) on any problem; warns
     (UserWarning) about inputs that nothing drives.
@@ -175,13 +138,13 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
     flavour = data.get("fmus", "python") if fmus is None else fmus
     if flavour not in FLAVOURS:
         raise reader.fail(f"fmus = {flavour!r}: must be one of {', '.join(FLAVOURS)}")
-    instances = _read_instances(reader, data.get("instances"), flavour)
+    instances = _read_instances(reader, data.get("instances"), flavour, build_missing)
     connections = _read_connections(reader, data.get("connections", []), instances)
     schedule = _read_schedule(reader, data.get("schedule", []), instances, connections, start, stop, step)
     record, every = _read_record(reader, data.get("record", {}), instances, schedule, step, steps)
     _check_size(reader, steps, every, record)
     _warn_undriven(reader.label, instances, connections, schedule)
-    order = _stepping_order(instances, connections)
+    order = stepping_order(instances, connections)
     return Scenario(path, path.stem, description, instances, connections, schedule, start, stop, step, steps,
                     algorithm, initial_exchange, record, every, order, flavour)
 
@@ -216,7 +179,7 @@ def _read_experiment(reader: TomlReader, table: Any):
     return start, stop, step, steps, algorithm, initial_exchange
 
 
-def _read_instances(reader: TomlReader, table: Any, flavour: str = "python") -> dict[str, Instance]:
+def _read_instances(reader: TomlReader, table: Any, flavour: str, build_missing: bool) -> dict[str, Instance]:
     if not isinstance(table, dict) or not table:
         raise reader.fail("[instances] is missing: give each FMU instance a table [instances.NAME] with fmu = PATH")
     out = {}
@@ -232,10 +195,11 @@ def _read_instances(reader: TomlReader, table: Any, flavour: str = "python") -> 
             raise reader.fail(f"{where}.fmu = {fmu_text!r}: give a model name (e.g. \"HexapodCpg\") or the FMU "
                               f"file (relative to the scenario's folder)")
         try:
-            fmu = resolve_fmu(fmu_text, reader.path, flavour, f"{where}.fmu")
+            fmu = resolve_fmu(fmu_text, reader.path, flavour, f"{where}.fmu", build_missing)
+            md = read_model_description(name, fmu, f"{where}.fmu")
         except ValueError as error:
             raise reader.fail(str(error)) from None
-        guid, identifier, model_name, variables, fmi_version = read_variables(name, fmu, reader, f"{where}.fmu")
+        model_name, variables = md.model_name, md.variables
         parameters = spec.get("parameters", {})
         if not isinstance(parameters, dict):
             raise reader.fail(f"{where}.parameters = {parameters!r}: must be a table of variable = value")
@@ -252,7 +216,8 @@ def _read_instances(reader: TomlReader, table: Any, flavour: str = "python") -> 
                 starts.append((v, coerce(v, value, entry)))
             except ValueError as error:
                 raise reader.fail(str(error)) from None
-        out[name] = Instance(name, fmu, guid, identifier, model_name, variables, tuple(starts), fmi_version)
+        out[name] = Instance(name, fmu, md.token, md.model_identifier, model_name, variables, tuple(starts),
+                             md.fmi_version)
     return out
 
 
@@ -376,12 +341,10 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
                                   f"{suggest(variable_name, instance.variables)}")
             v = instance.variables[variable_name]
             try:
-                if transition_inputs(instance, v) is not None:  # a reversibility asked for: r_X = target
-                    target = coerce(v, value, item)
-                    if target < 1:
-                        raise ValueError(f"{item} = {value!r}: a reversibility in force must be at least 1")
-                    targets.append((v, target))
-                    pairs = [(s, coerce(s, x, item)) for s, x in target_values(instance, v, target)]
+                asked = transition.requested(instance, v, value, item, coerce)  # a reversibility: r_X = target
+                if asked is not None:
+                    targets.append((v, asked[0]))
+                    pairs = asked[1]
                 else:
                     _check_scheduled(v, value, item)
                     pairs = [(v, coerce(v, value, item))]
@@ -397,7 +360,10 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
                 values.append((variable, typed))
         changes.append(Change(time, point, tuple(values), label, tuple(targets)))
     changes.sort(key=lambda c: c.point)
-    _check_in_force(reader, changes, instances, connected, seen)
+    try:
+        transition.check_in_force(changes, instances, connected, seen)
+    except ValueError as error:
+        raise reader.fail(str(error)) from None
     return tuple(changes)
 
 
@@ -409,69 +375,6 @@ def _check_scheduled(v: Variable, value: Any, item: str) -> None:
     if v.type not in CONNECTABLE:
         raise ValueError(f"{item} = {value!r}: {v.path} is {v.type}; only {', '.join(CONNECTABLE)} inputs can be "
                          f"scheduled")
-
-
-def transition_inputs(instance: Instance, variable: Variable) -> tuple[Variable, Variable] | None:
-    """(s_X, dr_X) when `variable` is a reversibility parameter r_X that the instance's FMU
-    changes by the paper's transition signal (eq. 3: r_X + s_X * dr_X is in force), a
-    Boolean input s_X and an Integer input dr_X; else None."""
-    if variable.causality != "parameter" or variable.type != "Integer" or not variable.name.startswith("r_"):
-        return None
-    group = variable.name.removeprefix("r_")
-    s, dr = instance.variables.get(f"s_{group}"), instance.variables.get(f"dr_{group}")
-    if s is None or dr is None or (s.causality, s.type, dr.causality, dr.type) != ("input", "Boolean", "input",
-                                                                                   "Integer"):
-        return None
-    return s, dr
-
-
-def target_values(instance: Instance, variable: Variable, target: int) -> tuple[tuple[Variable, Any], ...]:
-    """The transition signal that puts reversibility `target` of r_X `variable` in force:
-    s_X = true, dr_X = target - the start value of r_X."""
-    s, dr = transition_inputs(instance, variable)
-    start = instance.start_value(variable)
-    if start is None:
-        raise ValueError(f"{variable.path} = {target!r}: {variable.path} has no start value to change from; give "
-                         f"it one in [instances.{instance.name}.parameters]")
-    return (s, True), (dr, target - start)
-
-
-def with_targets(scenario: Scenario) -> Scenario:
-    """The scenario with the transition signal of each reversibility its schedule asks for
-    worked out again from the instances' start values (after a sweep changed them)."""
-    schedule = []
-    for change in scenario.schedule:
-        values = dict(change.values)
-        for variable, target in change.targets:
-            values.update(target_values(scenario.instances[variable.instance], variable, target))
-        schedule.append(replace(change, values=tuple(values.items())))
-    return replace(scenario, schedule=tuple(schedule))
-
-
-def _check_in_force(reader: TomlReader, changes: list[Change], instances: dict[str, Instance],
-                    connected: dict[str, str], seen: dict[tuple[int, str], str]) -> None:
-    """Refuse a scheduled dr_X != 0 that is never in force: its s_X is false from the change
-    until dr_X changes again (or the run ends), so r_X + s_X * dr_X never uses it."""
-    for instance in instances.values():
-        for r in instance.variables.values():
-            pair = transition_inputs(instance, r)
-            if pair is None or pair[0].path in connected:
-                continue
-            s, dr = pair
-            s_changes = [(c.point, x) for c in changes for v, x in c.values if v == s]
-            dr_changes = [(c, x) for c in changes for v, x in c.values if v == dr]
-            for k, (change, value) in enumerate(dr_changes):
-                following = dr_changes[k + 1][0] if k + 1 < len(dr_changes) else None
-                end = math.inf if following is None else following.point
-                held = [x for p, x in s_changes if p <= change.point]
-                in_force = held[-1] if held else instance.start_value(s)
-                if value == 0 or in_force or any(x for p, x in s_changes if change.point < p < end):
-                    continue
-                until = "the end of the run" if following is None else f"t = {following.time!r} s"
-                raise reader.fail(f"{seen[change.point, dr.path]} = {value!r}: never in force: {s.path} is false from "
-                                  f"t = {change.time!r} s to {until} (in force: {r.name} + {s.name} * {dr.name}, "
-                                  f"eq. 3); set {s.path} = true too, or ask for the reversibility: "
-                                  f"{r.path} = {instance.start_value(r) + value}")
 
 
 def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple[Variable, ...], int]:
@@ -539,22 +442,3 @@ def _warn_undriven(label: str, instances, connections, schedule) -> None:
             if v.path not in driven and v.path not in given:
                 warnings.warn(f"{label}: input {v.path} is not connected nor scheduled: it keeps its start value "
                               f"{v.start!r}", stacklevel=3)
-
-
-def _stepping_order(instances: dict[str, Instance], connections) -> tuple[str, ...]:
-    """Instances in the order of the connection graph: every instance after those driving it.
-
-    Where the graph has a loop, the first instance of the loop in file order goes first
-    (it gets the others' outputs of the previous communication point).
-    """
-    feeds = {name: set() for name in instances}
-    for c in connections:
-        feeds[c.target.instance].add(c.source.instance)
-    order: list[str] = []
-    remaining = list(instances)
-    while remaining:
-        ready = [n for n in remaining if feeds[n] <= set(order)]
-        chosen = ready[0] if ready else remaining[0]
-        order.append(chosen)
-        remaining.remove(chosen)
-    return tuple(order)

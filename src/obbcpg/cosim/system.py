@@ -1,5 +1,6 @@
 """The system structure of a co-simulation: instances, variables, connections, schedule,
-experiment. Plain data, made by `scenario.load_scenario` and read by every runner."""
+experiment. Plain data, made by `scenario.load_scenario` and read by every runner; and
+`stepping_order`, the order of the connection graph."""
 
 from __future__ import annotations
 
@@ -71,7 +72,7 @@ class Change:
     values: tuple[tuple[Variable, Any], ...]
     label: str
     #: reversibilities asked for (r_X = target, as written); `values` holds the transition
-    #: signal that puts each in force (s_X = true, dr_X = target - r_X; scenario.target_values)
+    #: signal that puts each in force (s_X = true, dr_X = target - r_X; core.transition.signal)
     targets: tuple[tuple[Variable, int], ...] = ()
 
 
@@ -115,3 +116,22 @@ class Scenario:
     def find(self, name: str) -> list[Variable]:
         """Recorded variables whose name (without the instance) is `name`."""
         return [v for v in self.record if v.name == name]
+
+
+def stepping_order(instances: dict[str, Instance], connections) -> tuple[str, ...]:
+    """Instances in the order of the connection graph: every instance after those driving it.
+
+    Where the graph has a loop, the first instance of the loop in file order goes first
+    (it gets the others' outputs of the previous communication point).
+    """
+    feeds = {name: set() for name in instances}
+    for c in connections:
+        feeds[c.target.instance].add(c.source.instance)
+    order: list[str] = []
+    remaining = list(instances)
+    while remaining:
+        ready = [n for n in remaining if feeds[n] <= set(order)]
+        chosen = ready[0] if ready else remaining[0]
+        order.append(chosen)
+        remaining.remove(chosen)
+    return tuple(order)

@@ -20,6 +20,8 @@ import hashlib
 import os
 import re
 import shutil
+import subprocess
+import sys
 import tempfile
 import zipfile
 from pathlib import Path
@@ -247,3 +249,19 @@ def build(names: list[str] | None = None, dest: Path = paths.BUILD, force: bool 
             raise ValueError(f"unknown FMU {name!r}; known: {', '.join(known)}")
     chosen = [known[n] for n in names] if names else list(known.values())
     return [build_fmu(declaration, dest, force=force) for declaration in chosen]
+
+
+def build_apart(name: str, dest: Path) -> None:
+    """`build([name], dest)` in a fresh Python process: pythonfmu's builder copies its package
+    from where `pythonfmu` was imported, in a process that has run a pythonfmu FMU the FMU's
+    extracted copy (fmi.signal_table). ValueError with the first line of the build's error."""
+    done = subprocess.run([sys.executable, "-m", __name__, name, str(dest)], capture_output=True, text=True)
+    if done.returncode:
+        raise ValueError((done.stderr.strip().splitlines() or ["no FMU written"])[0])
+
+
+if __name__ == "__main__":  # build_apart's process
+    try:
+        build([sys.argv[1]], Path(sys.argv[2]))
+    except ValueError as error:
+        sys.exit(str(error))

@@ -8,6 +8,7 @@ r_flexor and all extensors r_extensor; a transition adds dr while s is true (eq.
 from __future__ import annotations
 
 from ..core.fast import FastCpg
+from ..core.transition import in_force
 from .declarations import network_file
 from .slave import CpgSlave, check_effective
 
@@ -37,8 +38,8 @@ class NetworkCpg(CpgSlave):
             raise ValueError("reversibilities in force are not one per group")
 
     def reversibilities_in_force(self, t: float) -> tuple[int, ...]:
-        r = {"flexor": self.r_flexor + self.s_flexor * self.dr_flexor,
-             "extensor": self.r_extensor + self.s_extensor * self.dr_extensor}
+        r = {"flexor": in_force(self.r_flexor, self.s_flexor, self.dr_flexor),
+             "extensor": in_force(self.r_extensor, self.s_extensor, self.dr_extensor)}
         for group, value in r.items():
             check_effective(f"r_{group}", value, t)
         return self.net.reversibilities(r)

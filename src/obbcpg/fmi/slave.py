@@ -19,6 +19,7 @@ from abc import abstractmethod
 from pathlib import Path
 from typing import Any
 
+from ..core import transition
 from ..core.params import check_update_period
 from ..core.timing import MAX_WORK_PER_STEP, TIME_TOLERANCE, last_update_within
 from .declarations import FmuDeclaration, load_declaration
@@ -176,14 +177,15 @@ class CpgSlave(Slave):
         return None
 
     def show_requested(self) -> None:
-        """Each `r_G_eff` output shows r_G + s_G * dr_G as set, not the model's last value."""
+        """Each `r_G_eff` output shows r_G + s_G * dr_G as set (transition.in_force), not the
+        model's last value."""
         for v in self.declaration.variables:
-            group = v.name[2:-4] if v.causality == "output" and v.name.startswith("r_") and \
-                v.name.endswith("_eff") else None
+            group = transition.effective_group(v.name) if v.causality == "output" else None
             if group:
+                s, dr = transition.signal_names(group)
                 try:
-                    value = int(getattr(self, f"r_{group}")
-                                + getattr(self, f"s_{group}", 0) * getattr(self, f"dr_{group}", 0))
+                    value = int(transition.in_force(getattr(self, f"r_{group}"), getattr(self, s, 0),
+                                                    getattr(self, dr, 0)))
                 except Exception:  # noqa: BLE001 -- a value that is no number stays as it was
                     continue
                 if -2**31 <= value < 2**31:  # an Integer; another stays as it was

@@ -24,7 +24,8 @@ import numpy as np
 
 from ..core.files import TomlReader, read_toml, suggest
 from ..core.network import NetworkModel, load
-from ..cosim.scenario import TOP_HINT, TOP_KEYS, coerce, load_scenario, with_targets
+from ..core.transition import with_targets
+from ..cosim.scenario import TOP_HINT, TOP_KEYS, coerce, load_scenario
 from ..cosim.system import Scenario
 from ..fmi.catalog import network_of
 
@@ -116,9 +117,9 @@ def _draw(axis: Axis, rng: np.random.Generator, network: NetworkModel | None):
     return axis.bounds[int(rng.integers(len(axis.bounds)))]
 
 
-def load_sweep(path: str | Path, fmus: str | None = None) -> Sweep:
+def load_sweep(path: str | Path, fmus: str | None = None, build_missing: bool = False) -> Sweep:
     """Read and check a sweep file (format: docs/sweeps.md); the base scenario is loaded too, its
-    FMUs in flavour `fmus` (as load_scenario's; default: the scenario's `fmus`)."""
+    FMUs in flavour `fmus` (as load_scenario's, and `build_missing`; default: the scenario's `fmus`)."""
     path = Path(path)
     reader = TomlReader(path, None, TOP_KEYS, TOP_HINT)  # the hint on a scenario's top-level keys, as ever
     data = read_toml(path, "sweep")
@@ -131,7 +132,7 @@ def load_sweep(path: str | Path, fmus: str | None = None) -> Sweep:
     if "scenario" in data:
         if "updates" in data:
             raise reader.fail("updates: only for a network base (a scenario sets its own stop time)")
-        scenario = load_scenario(_file(reader, data, "scenario"), fmus=fmus)
+        scenario = load_scenario(_file(reader, data, "scenario"), fmus=fmus, build_missing=build_missing)
         check = lambda name, value, where: _check_scenario_value(reader, scenario, name, value, where)
     else:
         network = load(_file(reader, data, "network"))

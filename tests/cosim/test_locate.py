@@ -1,5 +1,6 @@
-"""A scenario's `fmu = ...`: a model name found (or built once) in the build folder in force,
-or a path relative to the scenario file, with advice that fits when it is wrong."""
+"""A scenario's `fmu = ...` (cosim.locate): a model name found in the build folder in force
+(built once there when the caller asks: the CLI, the API), or a path relative to the
+scenario file, with advice that fits when it is wrong."""
 
 import os
 import subprocess
@@ -74,6 +75,18 @@ def test_a_file_without_its_native_flavour_says_how_to_build_it(fmus, tmp_path):
     assert error(path, "native") == (
         f"{path}: instances.obb.fmu = 'ObbCpg.fmu': no native flavour of it ({tmp_path}/native/fmi2/ObbCpg.fmu "
         f"does not exist): build the native flavour beside it (`obbcpg build --flavour native`, needs a C compiler)")
+
+
+def test_loading_builds_a_missing_model_only_when_asked(tmp_path, monkeypatch, capfd):
+    build = tmp_path / "mine"
+    monkeypatch.setenv(BUILD_DIR_VARIABLE, str(build))
+    path = scenario(tmp_path, "ObbCpg")
+    assert error(path) == (f"{path}: instances.obb.fmu = 'ObbCpg': {build}/ObbCpg.fmu is not built; build it with "
+                           f"`obbcpg build ObbCpg --flavour python --build-dir {build}`")
+    assert not build.exists() and capfd.readouterr().err == ""
+    assert load_scenario(path, build_missing=True).instances["obb"].fmu == build / "ObbCpg.fmu"
+    assert capfd.readouterr().err == f"building {build}/ObbCpg.fmu (first use of ObbCpg in {build}/)\n"
+    assert sorted(p.name for p in build.iterdir()) == ["ObbCpg.fmu"]
 
 
 def run_cli(args, build: Path, env_extra=None):

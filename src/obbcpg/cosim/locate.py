@@ -6,16 +6,17 @@ package's FMUs by model name (`fmu = "HexapodCpg"`), found in the build folder i
     native(-fmi2) <build>/native/fmi2/<Name>.fmu
     native-fmi3   <build>/native/fmi3/<Name>.fmu
 
-A model-named FMU that is not built yet is built there once (one line on stderr). A file
-path in a flavour other than python means the native build beside it:
-<folder>/native/fmi2|fmi3/<Name>.fmu. Every failure is one ValueError line with the advice
-that fits: the command that builds it, or what is wrong with the path.
+A model-named FMU that is not built yet is built there once when the caller asks
+(`build_missing`: the CLI and the API do), by the fmi layer's builders (one line on stderr);
+else it is an error naming the command that builds it. A file path in a flavour other than
+python means the native build beside it: <folder>/native/fmi2|fmi3/<Name>.fmu. Every failure
+is one ValueError line with the advice that fits: the command that builds it, or what is
+wrong with the path.
 """
 
 from __future__ import annotations
 
 import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -44,21 +45,29 @@ def build_command(name: str, flavour: str) -> str:
 
 
 def _build(name: str, flavour: str, target: Path, where: str) -> None:
-    """Build model `name` in `flavour` into the build folder, in a fresh process (pythonfmu's
-    builder must not run where a pythonfmu FMU ran: fmi.signal_table), or ValueError saying why not."""
+    """Build model `name` in `flavour` into the build folder (the Python flavour in a fresh
+    process, `fmi.build.build_apart`; the native one, FMI 2 and 3, here), or ValueError saying why not."""
+    from ..fmi import build
+    from ..fmi.native import build as native
+
     folder = paths.build_folder()
     print(f"building {target} (first use of {name} in {folder}/)", file=sys.stderr)
-    kind = "python" if flavour == "python" else "native"
-    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", name, "--flavour", kind,
-                           "--build-dir", str(folder)], capture_output=True, text=True)
-    if done.returncode or not target.is_file():
-        why = (done.stderr.strip().splitlines() or ["no FMU written"])[0].removeprefix("obbcpg build: ")
+    why = "no FMU written"
+    try:
+        if flavour == "python":
+            build.build_apart(name, folder)
+        else:
+            native.build_native([name], out_root=folder / "native")
+    except (ValueError, native.NoCompiler, native.NoEngine, native.CompileError) as error:
+        why = str(error).splitlines()[0]
+    if not target.is_file():
         raise ValueError(f"{where} = {name!r}: {target} is not built ({why}); build it with "
                          f"`{build_command(name, flavour)}`")
 
 
-def model_fmu(name: str, flavour: str, where: str) -> Path:
-    """The built FMU of model `name` in `flavour`, built first if missing; `where` names the
+def model_fmu(name: str, flavour: str, where: str, build_missing: bool = False) -> Path:
+    """The built FMU of model `name` in `flavour`; when it is missing built first if
+    `build_missing`, else ValueError naming the command that builds it. `where` names the
     entry in messages."""
     folder = paths.build_folder()
     python = folder / f"{name}.fmu"
@@ -69,6 +78,8 @@ def model_fmu(name: str, flavour: str, where: str) -> Path:
     if name not in known:
         raise ValueError(f"{where} = {name!r}: no model of that name (models: {', '.join(known)}); "
                          f"give a model name or the path of an .fmu file")
+    if not build_missing:
+        raise ValueError(f"{where} = {name!r}: {target} is not built; build it with `{build_command(name, flavour)}`")
     _build(name, flavour, target, where)
     return target.resolve()
 
@@ -98,10 +109,11 @@ def _error(where: str, text: str, message: str) -> ValueError:
     return ValueError(f"{where} = {text!r}: {message}")
 
 
-def resolve_fmu(text: str, scenario: Path, flavour: str, where: str) -> Path:
-    """The FMU file of a scenario's `fmu` entry `text` (a model name or a path) in `flavour`."""
+def resolve_fmu(text: str, scenario: Path, flavour: str, where: str, build_missing: bool = False) -> Path:
+    """The FMU file of a scenario's `fmu` entry `text` (a model name or a path) in `flavour`
+    (a missing model-named one built first if `build_missing`)."""
     if is_model_name(text):
-        return model_fmu(text, flavour, where)
+        return model_fmu(text, flavour, where, build_missing)
     return file_fmu(text, scenario, flavour, where)
 
 
