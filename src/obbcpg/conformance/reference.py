@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core import transition
 from ..core.legs import COMMANDS, UNITS, LegModel, load_leg_params
 from ..core.mujoco_body import MujocoBody, PhysicsOptions
 from ..core.network import load
@@ -36,7 +37,6 @@ from ..core.params import EdgeParams
 from ..core.simulate import simulate
 from ..core.timing import TIME_TOLERANCE
 from ..core.topology import OBB
-from ..core.transition import in_force, signal_names
 from ..cosim.schedule import InputSchedule
 from ..cosim.system import Instance, Scenario
 from ..fmi.catalog import declaration_of
@@ -85,7 +85,7 @@ def _obb_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration
     r0 = (_parameter(inst, "r_i"), _parameter(inst, "r_j"))
 
     def in_force(x, t):
-        r = (in_force(r0[0], x["s_i"], x["dr_i"]), in_force(r0[1], x["s_j"], x["dr_j"]))
+        r = (transition.in_force(r0[0], x["s_i"], x["dr_i"]), transition.in_force(r0[1], x["s_j"], x["dr_j"]))
         for name, value in zip(("r_i", "r_j"), r):
             if value < 1:
                 raise ValueError(f"{scenario.path}: {inst.name}: effective {name} = {value} at t = {t:g} s; "
@@ -115,7 +115,7 @@ def _network_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclara
     r0 = net.reversibilities(groups)
 
     def in_force(x, t):
-        r = {g: in_force(groups[g], *(x[name] for name in signal_names(g))) for g in groups}  # s_g, dr_g
+        r = {g: transition.in_force(groups[g], *(x[n] for n in transition.signal_names(g))) for g in groups}
         for g, value in r.items():
             if value < 1:
                 raise ValueError(f"{scenario.path}: {inst.name}: effective r_{g} = {value} at t = {t:g} s; "
