@@ -5,7 +5,9 @@ schedule of input changes over time (the paper's transition commands, eq. 3), th
 experiment (start, stop, communication step, master algorithm) and what to record.
 `load_scenario` reads and checks all of it against the FMUs' modelDescription.xml
 before any FMU is instantiated; every problem is a ValueError of one line naming the
-file, the entry and the value. Inputs that nothing drives give a warning.
+file, the entry and the value. Inputs that nothing drives give a warning. Where the
+FMU files are is `locate`'s, what their modelDescription.xml says `model_description`'s, the
+transition signal of a reversibility asked for (eq. 3) `core.transition`'s.
 
 Times are in seconds. Communication point n is at t = start + n * step, computed that
 way (no accumulated sum), and schedule times must be communication points.
