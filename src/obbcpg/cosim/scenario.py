@@ -5,7 +5,9 @@ schedule of input changes over time (the paper's transition commands, eq. 3), th
 experiment (start, stop, communication step, master algorithm) and what to record.
 `load_scenario` reads and checks all of it against the FMUs' modelDescription.xml
 before any FMU is instantiated; every problem is a ValueError of one line naming the
-file, the entry and the value. Inputs that nothing drives give a warning.
+file, the entry and the value. Inputs that nothing drives give a warning. Where the
+FMU files are is `locate`'s, what their modelDescription.xml says `model_description`'s, the
+transition signal of a reversibility asked for (eq. 3) `core.transition`'s.
 
 Times are in seconds. Communication point n is at t = start + n * step, computed that
 way (no accumulated sum), and schedule times must be communication points.
@@ -13,17 +15,17 @@ way (no accumulated sum), and schedule times must be communication points.
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 import warnings
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from ..core.files import read_toml as read_toml_file
-from .fmu_ref import resolve_fmu
-from .system import Change, Connection, Instance, Scenario, Variable
+from ..core import transition
+from ..core.files import TomlReader, read_toml, suggest
+from .locate import resolve_fmu
+from .model_description import read_model_description
+from .system import Change, Connection, Instance, Scenario, Variable, stepping_order
 
 #: Master algorithms (docs/scenarios.md explains the one-step delay of Jacobi).
 ALGORITHMS = ("gauss-seidel", "jacobi")
@@ -42,40 +44,17 @@ MAX_RECORD_BYTES = 2 * 2**30
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _FILE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
-_TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record", "fmus"}
+#: The top-level keys of a scenario file.
+TOP_KEYS = {"description", "connections", "experiment", "instances", "schedule", "record", "fmus"}
+#: Appended to an unknown key inside a table that is one of the top-level keys (`TomlReader.top_hint`).
+TOP_HINT = "; top-level keys such as connections and description must come before the first [table] in TOML"
 #: Which flavour of the FMUs a scenario runs (`fmus = ...` in the file, `--fmus` on the command line;
-#: where each is found: cosim.fmu_ref).
+#: where each is found: cosim.locate).
 FLAVOURS = ("python", "native", "native-fmi2", "native-fmi3")
 _EXPERIMENT_KEYS = {"start", "stop", "step", "algorithm", "initial_exchange"}
 _INSTANCE_KEYS = {"fmu", "parameters"}
 _SCHEDULE_KEYS = {"time", "set", "label"}
 _RECORD_KEYS = {"variables", "interval"}
-
-
-# -- reading ---------------------------------------------------------------------------
-class _Reader:
-    """Reads one scenario (a file, or a dict made in Python: `path` is then where its file
-    would be); every error names the file (or the dict) and the entry."""
-
-    def __init__(self, path: Path, label: str | None = None):
-        self.path = path
-        self.label = str(path) if label is None else label
-
-    def fail(self, message: str) -> ValueError:
-        return ValueError(f"{self.label}: {message}")
-
-    def check_keys(self, table: dict, allowed: set[str], where: str) -> None:
-        for key in table:
-            if key not in allowed:
-                hint = _suggest(key, allowed)
-                toml_hint = ("; top-level keys such as connections and description must come before the "
-                             "first [table] in TOML") if key in _TOP_KEYS and where else ""
-                raise self.fail(f"{where + '.' if where else ''}{key}: unknown entry{hint}{toml_hint}")
-
-
-def _suggest(word: str, choices) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(sorted(choices))})"
 
 
 def _number(value: Any) -> bool:
@@ -86,18 +65,6 @@ def _on_grid(offset: float, step: float) -> int | None:
     """offset / step when it is a whole number within the grid tolerance, else None."""
     n = round(offset / step)
     return n if abs(n * step - offset) <= GRID_TOLERANCE * max(abs(offset), step) else None
-
-
-def _typed_start(variable_type: str, text: str | None) -> Any:
-    if text is None:
-        return None
-    if variable_type == "Real":
-        return float(text)
-    if variable_type in ("Integer", "Enumeration"):
-        return int(text)
-    if variable_type == "Boolean":
-        return text in ("true", "1")
-    return text
 
 
 def coerce(variable: Variable, value: Any, where: str) -> Any:
@@ -124,59 +91,21 @@ def coerce(variable: Variable, value: Any, where: str) -> Any:
     return value
 
 
-#: FMI 3 value types as the runner names them (FMI 2 names).
-_FMI3_TYPES = {"Float64": "Real", "Int32": "Integer"}
+def scenario_reader(path: Path, label: str | None = None) -> TomlReader:
+    """The reader of a scenario file at `path` (or of a dict, `label` naming it)."""
+    return TomlReader(path, label, TOP_KEYS, TOP_HINT)
 
 
-def read_variables(instance: str, fmu: Path, reader: _Reader, where: str):
-    """(guid or instantiationToken, modelIdentifier, modelName, {name: Variable}, FMI version 2 or 3)
-    from an FMU's modelDescription.xml (FMI 3 types named as FMI 2's: Float64 Real, Int32 Integer)."""
-    from fmpy import read_model_description
-
-    try:
-        md = read_model_description(str(fmu), validate=False)
-    except Exception as error:  # fmpy raises bare Exceptions for a bad zip or XML
-        raise reader.fail(f"{where} = {str(fmu)!r}: not a readable FMU ({error})") from None
-    if md.fmiVersion not in ("2.0", "3.0"):
-        raise reader.fail(f"{where} = {str(fmu)!r}: FMI version {md.fmiVersion}, the runner needs FMI 2.0 or 3.0")
-    if md.coSimulation is None:
-        raise reader.fail(f"{where} = {str(fmu)!r}: not a co-simulation FMU")
-    variables = {}
-    for v in md.modelVariables:
-        if v.causality == "independent":  # FMI 3 time
-            continue
-        kind = _FMI3_TYPES.get(v.type, v.type)
-        variables[v.name] = Variable(instance, v.name, kind, v.causality, v.variability,
-                                     v.valueReference, _typed_start(kind, v.start))
-    token = md.guid if md.fmiVersion == "2.0" else md.instantiationToken
-    return token, md.coSimulation.modelIdentifier, md.modelName, variables, int(md.fmiVersion[0])
-
-
-def read_toml(path: Path, kind: str, top_keys: set[str]) -> tuple[_Reader, dict, str]:
-    """(reader, table, description) of a TOML file of `kind` (scenario, sweep) whose top-level
-    keys must be among `top_keys`; ValueError of one line for a file that `core.files.read_toml`
-    refuses."""
-    reader = _Reader(path)
-    data = read_toml_file(path, kind)
-    return reader, data, _description(reader, data, top_keys)
-
-
-def _description(reader: _Reader, data: dict, top_keys: set[str]) -> str:
-    """The description of a file's top-level table, whose keys must be among `top_keys`."""
-    reader.check_keys(data, top_keys, "")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise reader.fail(f"description = {description!r}: must be a text")
-    return description
-
-
-def read_scenario_file(path: Path) -> tuple[_Reader, dict, str]:
-    """`read_toml` of a scenario file."""
-    return read_toml(path, "scenario", _TOP_KEYS)
+def read_scenario_file(path: Path) -> tuple[TomlReader, dict, str]:
+    """(reader, table, description) of a scenario file; ValueError of one line for a file
+    that `core.files.read_toml` refuses or whose top-level keys are unknown."""
+    reader = scenario_reader(path)
+    data = read_toml(path, "scenario")
+    return reader, data, reader.description(data, TOP_KEYS)
 
 
 def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
-                  name: str = "scenario") -> Scenario:
+                  name: str = "scenario", build_missing: bool = False) -> Scenario:
     """Read and check a scenario (format: docs/scenarios.md). No FMU is instantiated.
 
     `source` is a scenario file, or a dict of the same tables and values as the file
@@ -186,7 +115,9 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
     its `path` is `base/<name>.toml`, where its reference traces would be.
 
     `fmus` (python, native, native-fmi2, native-fmi3) overrides the scenario's `fmus`
-    (default python): which flavour of its FMUs to run (FLAVOURS).
+    (default python): which flavour of its FMUs to run (FLAVOURS). An FMU named by model
+    (`fmu = "HexapodCpg"`) that is not built yet is built into the build folder in force
+    when `build_missing` is true (the CLI and `obbcpg.run` ask), else an error (cosim.locate).
 
     Raises ValueError (one line: file or dict, entry, value) on any problem; warns
     (UserWarning) about inputs that nothing drives.
@@ -196,8 +127,8 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
             raise ValueError(f"name = {name!r}: a scenario's name must be letters, digits, '_' or '-'")
         folder = Path.cwd() if base is None else Path(base)
         path = folder / f"{name}.toml"
-        reader = _Reader(path, f"scenario {name!r} (a dict)")
-        data, description = source, _description(reader, source, _TOP_KEYS)
+        reader = scenario_reader(path, f"scenario {name!r} (a dict)")
+        data, description = source, reader.description(source, TOP_KEYS)
     elif isinstance(source, (str, Path)):
         if base is not None:
             raise ValueError(f"base = {str(base)!r}: a scenario file's FMU paths are relative to its own folder")
@@ -209,18 +140,18 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
     flavour = data.get("fmus", "python") if fmus is None else fmus
     if flavour not in FLAVOURS:
         raise reader.fail(f"fmus = {flavour!r}: must be one of {', '.join(FLAVOURS)}")
-    instances = _read_instances(reader, data.get("instances"), flavour)
+    instances = _read_instances(reader, data.get("instances"), flavour, build_missing)
     connections = _read_connections(reader, data.get("connections", []), instances)
     schedule = _read_schedule(reader, data.get("schedule", []), instances, connections, start, stop, step)
     record, every = _read_record(reader, data.get("record", {}), instances, schedule, step, steps)
     _check_size(reader, steps, every, record)
     _warn_undriven(reader.label, instances, connections, schedule)
-    order = _stepping_order(instances, connections)
+    order = stepping_order(instances, connections)
     return Scenario(path, path.stem, description, instances, connections, schedule, start, stop, step, steps,
                     algorithm, initial_exchange, record, every, order, flavour)
 
 
-def _read_experiment(reader: _Reader, table: Any):
+def _read_experiment(reader: TomlReader, table: Any):
     if not isinstance(table, dict):
         raise reader.fail("[experiment] is missing: give start, stop and step (s)")
     reader.check_keys(table, _EXPERIMENT_KEYS, "experiment")
@@ -250,7 +181,7 @@ def _read_experiment(reader: _Reader, table: Any):
     return start, stop, step, steps, algorithm, initial_exchange
 
 
-def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dict[str, Instance]:
+def _read_instances(reader: TomlReader, table: Any, flavour: str, build_missing: bool) -> dict[str, Instance]:
     if not isinstance(table, dict) or not table:
         raise reader.fail("[instances] is missing: give each FMU instance a table [instances.NAME] with fmu = PATH")
     out = {}
@@ -266,10 +197,11 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
             raise reader.fail(f"{where}.fmu = {fmu_text!r}: give a model name (e.g. \"HexapodCpg\") or the FMU "
                               f"file (relative to the scenario's folder)")
         try:
-            fmu = resolve_fmu(fmu_text, reader.path, flavour, f"{where}.fmu")
+            fmu = resolve_fmu(fmu_text, reader.path, flavour, f"{where}.fmu", build_missing)
+            md = read_model_description(name, fmu, f"{where}.fmu")
         except ValueError as error:
             raise reader.fail(str(error)) from None
-        guid, identifier, model_name, variables, fmi_version = read_variables(name, fmu, reader, f"{where}.fmu")
+        model_name, variables = md.model_name, md.variables
         parameters = spec.get("parameters", {})
         if not isinstance(parameters, dict):
             raise reader.fail(f"{where}.parameters = {parameters!r}: must be a table of variable = value")
@@ -277,7 +209,7 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
         for key, value in parameters.items():
             entry = f"{where}.parameters.{key}"
             if key not in variables:
-                raise reader.fail(f"{entry}: {model_name} has no variable {key!r}{_suggest(key, variables)}")
+                raise reader.fail(f"{entry}: {model_name} has no variable {key!r}{suggest(key, variables)}")
             v = variables[key]
             if v.causality not in ("parameter", "input") or v.variability == "constant":
                 raise reader.fail(f"{entry}: {name}.{key} is {v.causality if v.variability != 'constant' else 'a constant'}; "
@@ -286,16 +218,17 @@ def _read_instances(reader: _Reader, table: Any, flavour: str = "python") -> dic
                 starts.append((v, coerce(v, value, entry)))
             except ValueError as error:
                 raise reader.fail(str(error)) from None
-        out[name] = Instance(name, fmu, guid, identifier, model_name, variables, tuple(starts), fmi_version)
+        out[name] = Instance(name, fmu, md.token, md.model_identifier, model_name, variables, tuple(starts),
+                             md.fmi_version)
     return out
 
 
-def _split(reader: _Reader, side: str, instances: dict[str, Instance], where: str) -> tuple[Instance, str]:
+def _split(reader: TomlReader, side: str, instances: dict[str, Instance], where: str) -> tuple[Instance, str]:
     instance, dot, name = side.strip().partition(".")
     if not dot or not name:
         raise reader.fail(f"{where}: {side.strip()!r} must be written instance.variable")
     if instance not in instances:
-        raise reader.fail(f"{where}: unknown instance {instance!r}{_suggest(instance, instances)}")
+        raise reader.fail(f"{where}: unknown instance {instance!r}{suggest(instance, instances)}")
     return instances[instance], name
 
 
@@ -305,7 +238,7 @@ def _pattern(name: str) -> re.Pattern | None:
     return re.compile("^" + re.escape(name).replace(r"\*", "(.*)") + "$")
 
 
-def _read_connections(reader: _Reader, entries: Any, instances: dict[str, Instance]) -> tuple[Connection, ...]:
+def _read_connections(reader: TomlReader, entries: Any, instances: dict[str, Instance]) -> tuple[Connection, ...]:
     if not isinstance(entries, list):
         raise reader.fail(f"connections = {entries!r}: must be a list of 'a.x -> b.y' texts")
     out: list[Connection] = []
@@ -334,7 +267,7 @@ def _read_connections(reader: _Reader, entries: Any, instances: dict[str, Instan
             for inst, name in ((source_instance, s_name), (target_instance, t_name)):
                 if name not in inst.variables:
                     raise reader.fail(f"{where}: {inst.model_name} ({inst.name}) has no variable {name!r}"
-                                      f"{_suggest(name, inst.variables)}")
+                                      f"{suggest(name, inst.variables)}")
             s, t = source_instance.variables[s_name], target_instance.variables[t_name]
             if s.causality != "output":
                 raise reader.fail(f"{where}: {s.path} is {_causality(s)}; a connection starts at an output")
@@ -407,15 +340,13 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
             instance, variable_name = _split(reader, name, instances, item)
             if variable_name not in instance.variables:
                 raise reader.fail(f"{item}: {instance.model_name} ({instance.name}) has no variable {variable_name!r}"
-                                  f"{_suggest(variable_name, instance.variables)}")
+                                  f"{suggest(variable_name, instance.variables)}")
             v = instance.variables[variable_name]
             try:
-                if transition_inputs(instance, v) is not None:  # a reversibility asked for: r_X = target
-                    target = coerce(v, value, item)
-                    if target < 1:
-                        raise ValueError(f"{item} = {value!r}: a reversibility in force must be at least 1")
-                    targets.append((v, target))
-                    pairs = [(s, coerce(s, x, item)) for s, x in target_values(instance, v, target)]
+                asked = transition.requested(instance, v, value, item, coerce)  # a reversibility: r_X = target
+                if asked is not None:
+                    targets.append((v, asked[0]))
+                    pairs = asked[1]
                 else:
                     _check_scheduled(v, value, item)
                     pairs = [(v, coerce(v, value, item))]
@@ -431,7 +362,10 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
                 values.append((variable, typed))
         changes.append(Change(time, point, tuple(values), label, tuple(targets)))
     changes.sort(key=lambda c: c.point)
-    _check_in_force(reader, changes, instances, connected, seen)
+    try:
+        transition.check_in_force(changes, instances, connected, seen)
+    except ValueError as error:
+        raise reader.fail(str(error)) from None
     return tuple(changes)
 
 
@@ -443,69 +377,6 @@ def _check_scheduled(v: Variable, value: Any, item: str) -> None:
     if v.type not in CONNECTABLE:
         raise ValueError(f"{item} = {value!r}: {v.path} is {v.type}; only {', '.join(CONNECTABLE)} inputs can be "
                          f"scheduled")
-
-
-def transition_inputs(instance: Instance, variable: Variable) -> tuple[Variable, Variable] | None:
-    """(s_X, dr_X) when `variable` is a reversibility parameter r_X that the instance's FMU
-    changes by the paper's transition signal (eq. 3: r_X + s_X * dr_X is in force), a
-    Boolean input s_X and an Integer input dr_X; else None."""
-    if variable.causality != "parameter" or variable.type != "Integer" or not variable.name.startswith("r_"):
-        return None
-    group = variable.name.removeprefix("r_")
-    s, dr = instance.variables.get(f"s_{group}"), instance.variables.get(f"dr_{group}")
-    if s is None or dr is None or (s.causality, s.type, dr.causality, dr.type) != ("input", "Boolean", "input",
-                                                                                   "Integer"):
-        return None
-    return s, dr
-
-
-def target_values(instance: Instance, variable: Variable, target: int) -> tuple[tuple[Variable, Any], ...]:
-    """The transition signal that puts reversibility `target` of r_X `variable` in force:
-    s_X = true, dr_X = target - the start value of r_X."""
-    s, dr = transition_inputs(instance, variable)
-    start = instance.start_value(variable)
-    if start is None:
-        raise ValueError(f"{variable.path} = {target!r}: {variable.path} has no start value to change from; give "
-                         f"it one in [instances.{instance.name}.parameters]")
-    return (s, True), (dr, target - start)
-
-
-def with_targets(scenario: Scenario) -> Scenario:
-    """The scenario with the transition signal of each reversibility its schedule asks for
-    worked out again from the instances' start values (after a sweep changed them)."""
-    schedule = []
-    for change in scenario.schedule:
-        values = dict(change.values)
-        for variable, target in change.targets:
-            values.update(target_values(scenario.instances[variable.instance], variable, target))
-        schedule.append(replace(change, values=tuple(values.items())))
-    return replace(scenario, schedule=tuple(schedule))
-
-
-def _check_in_force(reader: _Reader, changes: list[Change], instances: dict[str, Instance],
-                    connected: dict[str, str], seen: dict[tuple[int, str], str]) -> None:
-    """Refuse a scheduled dr_X != 0 that is never in force: its s_X is false from the change
-    until dr_X changes again (or the run ends), so r_X + s_X * dr_X never uses it."""
-    for instance in instances.values():
-        for r in instance.variables.values():
-            pair = transition_inputs(instance, r)
-            if pair is None or pair[0].path in connected:
-                continue
-            s, dr = pair
-            s_changes = [(c.point, x) for c in changes for v, x in c.values if v == s]
-            dr_changes = [(c, x) for c in changes for v, x in c.values if v == dr]
-            for k, (change, value) in enumerate(dr_changes):
-                following = dr_changes[k + 1][0] if k + 1 < len(dr_changes) else None
-                end = math.inf if following is None else following.point
-                held = [x for p, x in s_changes if p <= change.point]
-                in_force = held[-1] if held else instance.start_value(s)
-                if value == 0 or in_force or any(x for p, x in s_changes if change.point < p < end):
-                    continue
-                until = "the end of the run" if following is None else f"t = {following.time!r} s"
-                raise reader.fail(f"{seen[change.point, dr.path]} = {value!r}: never in force: {s.path} is false from "
-                                  f"t = {change.time!r} s to {until} (in force: {r.name} + {s.name} * {dr.name}, "
-                                  f"eq. 3); set {s.path} = true too, or ask for the reversibility: "
-                                  f"{r.path} = {instance.start_value(r) + value}")
 
 
 def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple[Variable, ...], int]:
@@ -526,12 +397,12 @@ def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple
         if not dot or not name or text.count("*") > 2:
             raise reader.fail(f"{where}: write instance.variable, '*' matching any part")
         if instance != "*" and instance not in instances:
-            raise reader.fail(f"{where}: unknown instance {instance!r}{_suggest(instance, instances)}")
+            raise reader.fail(f"{where}: unknown instance {instance!r}{suggest(instance, instances)}")
         if "*" not in text:
             v = instances[instance].variables.get(name)
             if v is None:
                 raise reader.fail(f"{where}: {instances[instance].model_name} ({instance}) has no variable {name!r}"
-                                  f"{_suggest(name, instances[instance].variables)}")
+                                  f"{suggest(name, instances[instance].variables)}")
             if v not in recordable:
                 raise reader.fail(f"{where}: {v.path} is {_causality(v)} that does not change during the run; "
                                   f"record outputs and scheduled inputs")
@@ -553,7 +424,7 @@ def _read_record(reader, table, instances, schedule, step, steps) -> tuple[tuple
     return tuple(chosen.values()), every
 
 
-def _check_size(reader: _Reader, steps: int, every: int, record) -> None:
+def _check_size(reader: TomlReader, steps: int, every: int, record) -> None:
     """Refuse, before any FMU is loaded, a run that cannot finish or whose record does not fit."""
     if steps > MAX_STEPS:
         raise reader.fail(f"experiment: {steps} communication steps; at most {MAX_STEPS} (make the step longer "
@@ -573,22 +444,3 @@ def _warn_undriven(label: str, instances, connections, schedule) -> None:
             if v.path not in driven and v.path not in given:
                 warnings.warn(f"{label}: input {v.path} is not connected nor scheduled: it keeps its start value "
                               f"{v.start!r}", stacklevel=3)
-
-
-def _stepping_order(instances: dict[str, Instance], connections) -> tuple[str, ...]:
-    """Instances in the order of the connection graph: every instance after those driving it.
-
-    Where the graph has a loop, the first instance of the loop in file order goes first
-    (it gets the others' outputs of the previous communication point).
-    """
-    feeds = {name: set() for name in instances}
-    for c in connections:
-        feeds[c.target.instance].add(c.source.instance)
-    order: list[str] = []
-    remaining = list(instances)
-    while remaining:
-        ready = [n for n in remaining if feeds[n] <= set(order)]
-        chosen = ready[0] if ready else remaining[0]
-        order.append(chosen)
-        remaining.remove(chosen)
-    return tuple(order)
