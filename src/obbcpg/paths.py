@@ -22,7 +22,6 @@ def _data() -> Path:
 
 
 DATA = _data()  #: the folder holding models/, fmu_src/ and scenarios/
-REPO = DATA  #: DATA under its former name (it was the checkout's root, which holds the same folders)
 MODELS = (DATA / "models").resolve()  #: network and leg-model definitions (TOML)
 HEXAPOD = MODELS / "hexapod.toml"  #: the hexapod network
 LEG_PARAMS = MODELS / "legs.toml"  #: the leg model's parameters

@@ -3,7 +3,7 @@
 import numpy as np
 
 from obbcpg.analysis.physics import cycle, cycle_text, mjcf_mass
-from obbcpg.paths import REPO
+from obbcpg.paths import MODELS
 
 LEGS = ("L1", "L2", "L3", "R1", "R2", "R3")
 TRIPOD = np.array([[1, 0, 1, 0, 1, 0], [0, 1, 0, 1, 0, 1]], dtype=bool)  # in the air: {L1,L3,R2}, {L2,R1,R3}
@@ -31,4 +31,4 @@ def test_a_wave_is_found_with_its_period_6_and_starts_at_a_group_after_an_empty_
 
 
 def test_the_mjcf_weighs_the_animal_of_full_and_tu():
-    assert abs(mjcf_mass(REPO / "models" / "mujoco_hexapod.xml") - 0.83e-3) < 1e-15
+    assert abs(mjcf_mass(MODELS / "mujoco_hexapod.xml") - 0.83e-3) < 1e-15

@@ -14,9 +14,9 @@ from obbcpg.core import stability
 from obbcpg.core.legs import COMMANDS, LEGS, load_leg_params
 from obbcpg.core.mujoco_body import OUTPUTS, MujocoBody, PhysicsOptions
 from obbcpg.fmi.catalog import declaration_of
-from obbcpg.paths import LEG_PARAMS, REPO
+from obbcpg.paths import LEG_PARAMS, MODELS
 
-MJCF = REPO / "models" / "mujoco_hexapod.xml"
+MJCF = MODELS / "mujoco_hexapod.xml"
 PARAMS = load_leg_params(LEG_PARAMS)
 STANCE = dict.fromkeys(COMMANDS[:6], 0.0) | dict.fromkeys(COMMANDS[6:], 1.0)
 

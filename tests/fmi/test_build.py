@@ -12,7 +12,7 @@ from obbcpg.fmi import build as fmubuild
 from obbcpg.fmi.catalog import discover
 from obbcpg.fmi.native import build as fmubuild_native
 from obbcpg.fmi.declarations import load_declaration
-from obbcpg.paths import FMU_SRC, REPO
+from obbcpg.paths import DATA, FMU_SRC
 
 
 def build(dest, *extra, flavour="python"):
@@ -40,10 +40,10 @@ def test_a_changed_manifest_changes_the_fingerprint(tmp_path):
     shutil.copytree(FMU_SRC / "ObbCpg", repo / "fmu_src" / "ObbCpg")
     declaration = load_declaration(repo / "fmu_src" / "ObbCpg")
     modules = fmubuild.core_modules(repo / "fmu_src" / "ObbCpg" / "ObbCpg.py")
-    before = fmubuild.fingerprint(declaration, modules, REPO)
+    before = fmubuild.fingerprint(declaration, modules, DATA)
     manifest = repo / "fmu_src" / "ObbCpg" / "fmu.toml"
     manifest.write_text(manifest.read_text().replace("start = 3\n", "start = 4\n", 1))
-    assert fmubuild.fingerprint(declaration, modules, REPO) != before
+    assert fmubuild.fingerprint(declaration, modules, DATA) != before
 
 
 def test_the_fmu_carries_only_the_modules_its_script_imports():

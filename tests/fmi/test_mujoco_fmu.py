@@ -17,9 +17,9 @@ from fmpy.fmi2 import FMU2Slave
 from fmuhelp import plants, refused_initialisation
 from obbcpg.core.legs import COMMANDS
 from obbcpg.core.mujoco_body import OUTPUTS, MujocoBody, PhysicsOptions
-from obbcpg.paths import REPO
+from obbcpg.paths import MODELS
 
-MJCF = REPO / "models" / "mujoco_hexapod.xml"
+MJCF = MODELS / "mujoco_hexapod.xml"
 TRIPOD = [np.array([1, 0, 1, 0, 1, 0, 0, 1, 0, 1, 0, 1], dtype=float),  # flexors L1 L2 L3 R1 R2 R3, extensors
           np.array([0, 1, 0, 1, 0, 1, 1, 0, 1, 0, 1, 0], dtype=float)]
 
