@@ -238,7 +238,7 @@ def test_saved_state_replays_identically(fmus, name, output, step):
     ("HexapodCpg", {"gait": "gallop"}, "no preset 'gallop'; valid presets: wave, tetrapod, tripod, medium"),
 ])
 def test_bad_parameters_fail_initialisation_with_a_logged_message(fmus, name, start, message):
-    """pythonfmu cannot fail exitInitializationMode without corrupting the host (docs/fmus.md):
+    """pythonfmu cannot fail exitInitializationMode without corrupting the host (docs/internals.md):
     the error is logged there and every doStep is refused."""
     logged_at_init, refused = refused_initialisation(fmus[name], start, 1.0)
     assert len(logged_at_init) == 1 and message in logged_at_init[0], logged_at_init

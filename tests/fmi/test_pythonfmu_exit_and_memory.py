@@ -1,5 +1,6 @@
 """The Python-flavour FMUs outside and inside a Python host: clean process exit, resident
-memory per instantiate/free cycle, valgrind's verdict, a missing numpy (docs/fmus.md).
+memory per instantiate/free cycle, valgrind's verdict (docs/internals.md), a missing numpy
+(docs/fmus.md, "Hosts without Python").
 
 The C host (fmi2_c_host.c, compiled here) has no Python of its own: libpython comes from
 LD_PRELOAD or from the host's dlopen(RTLD_GLOBAL), numpy from PYTHONPATH. PYTHONMALLOC=malloc
@@ -32,7 +33,7 @@ SCENARIO_OF = {"ObbCpg": "paper_fig2a", "HexapodCpg": "hexapod_wave", "Quadruped
                "LegDynamics": "hexapod_wave"}
 #: Resident-memory growth allowed per instantiate/free cycle after warm-up. Measured with
 #: fmpy: 1.25-1.74 KiB (before the entry-module design: 5-16.7 KiB); what remains is kept by
-#: pythonfmu 0.7.0's PySlaveInstance constructor (docs/fmus.md, "Memory").
+#: pythonfmu 0.7.0's PySlaveInstance constructor (docs/internals.md, "Memory per instance").
 KIB_PER_CYCLE = 2.0
 
 

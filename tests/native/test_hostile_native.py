@@ -4,7 +4,7 @@ UndefinedBehaviorSanitizer, float-cast-overflow and float-divide-by-zero, any re
 It calls every FMI 2 and FMI 3 function in every state, doStep with hostile communication
 points, every parameter and input at hostile values, and restores every one-byte mutation
 (and seeded field mutations) of a serialised state; each FMU and FMI version must show no
-sanitizer report, no hang and no wrong value with OK (docs/fmus.md, "Hostile importers").
+sanitizer report, no hang and no wrong value with OK (docs/internals.md, "Hostile importers").
 MujocoHexapod (linked to the wheel's libmujoco, which is not instrumented) runs the arguments
 suite only here: each of its cases compiles the MJCF, so the four suites take minutes."""
 

@@ -1,6 +1,6 @@
 """The hostile sequences of the native harness (test_hostile_native.py) that an FMI 2 importer
 can make of the Python flavour too, through fmpy, beside the native FMI 2 build: each refused
-call gives the same status class and the same one-line message in both flavours (docs/fmus.md,
+call gives the same status class and the same one-line message in both flavours (docs/internals.md,
 "Refused calls in both flavours"), and after a refused initialisation the same outputs."""
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ def test_a_refused_step_is_the_same_discard_with_the_same_line_in_both_flavours(
 
 @pytest.mark.parametrize("case", sorted(INIT_REFUSALS))
 def test_a_refused_initialisation_has_the_same_line_in_both_flavours(fmus, native, case):
-    """The Python flavour cannot return Error from exitInitializationMode (pythonfmu, docs/fmus.md):
+    """The Python flavour cannot return Error from exitInitializationMode (pythonfmu, docs/internals.md):
     it refuses through the next doStep; the line is the same."""
     name, start = INIT_REFUSALS[case]
     python, _ = drive(fmus[name], start, [(0.0, H)])
