@@ -2,7 +2,8 @@
 "Code in the docs"): `python` blocks are executed, `sh` blocks run in bash, `toml` blocks
 parsed, each file's blocks in order in a folder laid out as the checkout (`scenarios/`,
 `models/`, the session's FMUs as `build/`). `text` blocks are output, equations or
-layouts. A block after `<!-- not run: REASON -->` is skipped, the reason said."""
+layouts. A block after `<!-- not run: REASON -->` is skipped, the reason said. No heading
+skips a level."""
 
 import os
 import re
@@ -106,3 +107,21 @@ def test_a_failing_block_fails_the_test(checkout):
                   Block(1, "toml", "a = [1,\n", None)):
         with pytest.raises((AssertionError, ImportError, tomllib.TOMLDecodeError)):
             run(block, {}, "probe")
+
+
+def headings(path: Path) -> list[tuple[int, int]]:
+    """(line, level) of every Markdown heading of a file, outside code blocks."""
+    found, fenced = [], False
+    for k, line in enumerate(path.read_text().splitlines()):
+        fenced ^= line.startswith("```")
+        heading = re.match(r"(#+) ", line)
+        if heading and not fenced:
+            found.append((k + 1, len(heading.group(1))))
+    return found
+
+
+@pytest.mark.parametrize("path", DOCS, ids=[str(p.relative_to(REPO)) for p in DOCS])
+def test_headings_skip_no_level(path):
+    levels = [(0, 0), *headings(path)]
+    assert [f"{path.relative_to(REPO)}:{line}" for (_, above), (line, level) in zip(levels, levels[1:])
+            if level > above + 1] == []
