@@ -75,7 +75,8 @@ def test_the_wheel_carries_every_file_of_the_data_folders_and_the_c_sources(whee
     for folder in ("models", "fmu_src", "scenarios"):
         committed = {f"obbcpg/data/{folder}/{name}" for name in tree(REPO / folder)}
         assert committed and committed <= names, sorted(committed - names)[:5]
-    native = {f"obbcpg/fmi/native/c/{p.name}" for p in (REPO / "src/obbcpg/fmi/native/c").iterdir()}
+    native = {f"obbcpg/fmi/native/{folder}/{p.name}" for folder in ("wrappers", "models")
+              for p in (REPO / "src/obbcpg/fmi/native" / folder).iterdir()}
     assert native <= names and "obbcpg/fmi/native/CONTRACT.md" in names
     assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
     assert f"obbcpg-{version('obbcpg')}.dist-info/licenses/LICENSE" in names

@@ -30,10 +30,10 @@ from obbcpg.core.params import EdgeParams, check_update_period
 from obbcpg.core.simulate import periodic_orbit
 from obbcpg.core.timing import last_update_within
 from obbcpg.core.topology import OBB, Topology
+from obbcpg.fmi.native.build import C_MODELS, C_WRAPPERS
+from obbcpg.fmi.native.codegen import legs_tables
 from obbcpg.paths import LEG_PARAMS, MODELS
 
-REPO = Path(__file__).resolve().parents[2]
-CORE = REPO / "src" / "obbcpg" / "fmi" / "native" / "c"
 HARNESS = Path(__file__).with_name("numerics_harness.c")
 #: The legs' largest allowed deviation from LegModel (m, rad, m/s).
 LEG_TOLERANCE = 1e-9
@@ -44,10 +44,13 @@ pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc to c
 @pytest.fixture(scope="module")
 def harness(tmp_path_factory):
     """run(commands) -> the harness's output lines, one per command (legs_drive: one per step)."""
-    exe = tmp_path_factory.mktemp("native_numerics") / "harness"
+    folder = tmp_path_factory.mktemp("native_numerics")
+    (folder / "legs_tables.h").write_text(legs_tables())
+    exe = folder / "harness"
     build = subprocess.run(
-        ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", f"-I{CORE}", str(HARNESS),
-         str(CORE / "cpg_core.c"), str(CORE / "legs_core.c"), str(CORE / "stability.c"), "-lm", "-o", str(exe)],
+        ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", f"-I{folder}", f"-I{C_MODELS}",
+         f"-I{C_WRAPPERS}", str(HARNESS), *(str(C_MODELS / name) for name in ("cpg_core.c", "legs_core.c", "stability.c")),
+         "-lm", "-o", str(exe)],
         capture_output=True, text=True)
     assert build.returncode == 0, build.stderr
 

@@ -2,9 +2,10 @@
 
 For each FMU folder `fmu_src/<Name>/` with a `model.c`, `codegen` writes the generated
 headers and both modelDescription.xml files from the folder's `fmu.toml`; the system C
-compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`c/fmi2.c` or
-`c/fmi3.c`), the FMU's `model.c` and the core it needs (`c/cpg_core.c` or
-`c/legs_core.c` with `c/stability.c`; a signal table needs none) into one shared library, zipped as
+compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`wrappers/fmi2.c` or
+`wrappers/fmi3.c`, with `wrappers/instance.c`), the FMU's `model.c` and the model maths it needs
+from `models/` (`cpg_core.c`, or `legs_core.c` with `stability.c`, or `mujoco_body.c` with
+`stability.c`; a signal table needs none) into one shared library, zipped as
 
     build/native/fmi2/<Name>.fmu   binaries/linux64/<Name>.so
     build/native/fmi3/<Name>.fmu   binaries/x86_64-linux/<Name>.so
@@ -35,7 +36,10 @@ from ..declarations import FmuDeclaration, generation_time, load_declaration
 from . import codegen
 
 HERE = Path(__file__).resolve().parent
-C_DIR = HERE / "c"
+#: The FMI wrappers and the instance machinery every native FMU shares; model.h is what a model implements.
+C_WRAPPERS = HERE / "wrappers"
+#: The model maths an FMU's model.c calls (knows nothing of FMI).
+C_MODELS = HERE / "models"
 NATIVE_BUILD = BUILD / "native"
 VERSIONS = (2, 3)
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
@@ -119,12 +123,13 @@ def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
         cores = ("stability.c",)
     else:
         cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
-    return [C_DIR / f"fmi{version}.c", declaration.folder / "model.c"] + [C_DIR / core for core in cores]
+    return [C_WRAPPERS / f"fmi{version}.c", C_WRAPPERS / "instance.c", declaration.folder / "model.c"] + [
+        C_MODELS / core for core in cores]
 
 
 def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
     """Every file whose content goes into the binary or the modelDescription."""
-    files = sorted(C_DIR.glob("*.[ch]")) + sorted(declaration.folder.glob("*.[ch]"))
+    files = sorted(C_WRAPPERS.glob("*.[ch]")) + sorted(C_MODELS.glob("*.[ch]")) + sorted(declaration.folder.glob("*.[ch]"))
     files += sorted((root / "fmu_src" / "_shared").glob("*.[ch]")) + [declaration.folder / "fmu.toml"]
     files += [root / name for name in declaration.data] + [Path(codegen.__file__), Path(__file__)]
     if declaration.kind == "mujoco":
@@ -133,7 +138,8 @@ def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
 
 
 def generate(declaration: FmuDeclaration, out: Path, root: Path = DATA) -> dict[str, Path]:
-    """Write the generated headers and both modelDescription.xml files into `out`."""
+    """Write the generated headers (with the leg core, its tables: codegen.legs_tables) and both
+    modelDescription.xml files into `out`."""
     out.mkdir(parents=True, exist_ok=True)
     token = codegen.instantiation_token(declaration, _dependencies(declaration, root))
     size = codegen.cpg_size(declaration, root)
@@ -144,6 +150,8 @@ def generate(declaration: FmuDeclaration, out: Path, root: Path = DATA) -> dict[
         "fmi2/modelDescription.xml": codegen.model_description_fmi2(declaration, token),
         "fmi3/modelDescription.xml": codegen.model_description_fmi3(declaration, token),
     }
+    if C_MODELS / "legs_core.c" in _sources(declaration, VERSIONS[0]):
+        files["legs_tables.h"] = codegen.legs_tables().encode()
     written = {}
     for name, content in files.items():
         path = out / name
@@ -166,7 +174,7 @@ def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output
                     root: Path = DATA) -> list[str]:
     size = codegen.cpg_size(declaration, root)
     defines = [f"-DCPG_MAX_NEURONS={size[0]}", f"-DCPG_MAX_EDGES={size[1]}"] if size else []
-    includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_DIR}", f"-I{fmi_headers()}"]
+    includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_WRAPPERS}", f"-I{C_MODELS}", f"-I{fmi_headers()}"]
     libraries = ["-lm"]
     if declaration.kind == "mujoco":  # the wheel's library, found beside the binary at run time
         mujoco = mujoco_library()

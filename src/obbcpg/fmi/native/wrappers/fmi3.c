@@ -2,10 +2,13 @@
  * The model behind it is reached only through model.h. Reals are Float64, Integers
  * Int32, Booleans and Strings as such; no clocks, no event mode, no early return. */
 #include "fmi3Functions.h"
+#include "instance.h"
+
+#include <math.h>
+
 /* The independent variable time (modelDescription.xml) has the value reference after the last
  * declared variable. */
 #define MODEL_TIME_VR N_VARIABLES
-#include "instance.h"
 
 #define INST ((Instance *)instance)
 
@@ -47,7 +50,9 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (nRequiredIntermediateVariables > 0)
         REFUSE(MODEL_IDENTIFIER_STR " '%s': fmi3InstantiateCoSimulation: no intermediate variables are provided", name);
 #undef REFUSE
-    return instance_new(instanceName, log_fmi3, (void *)logMessage, instanceEnvironment, NULL, 0, loggingOn);
+    Instance *inst = instance_new(instanceName, log_fmi3, (void *)logMessage, instanceEnvironment, NULL, 0, loggingOn);
+    if (inst) inst->time_variable = true; /* MODEL_TIME_VR */
+    return inst;
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,

@@ -1,52 +1,10 @@
-/* instance.h -- what fmi2.c and fmi3.c share: one instance of a model, its FMI mode, value
- * access by vr with type and causality checks, logging, and FMU state copies.
- * Included once by each wrapper (static functions); knows no FMI type. Statuses use the
- * numbering FMI 2 and FMI 3 have in common (OK 0, Warning 1, Discard 2, Error 3, Fatal 4). */
-#ifndef OBBCPG_INSTANCE_H
-#define OBBCPG_INSTANCE_H
+/* instance.c -- the instance machinery fmi2.c and fmi3.c share (instance.h). */
+#include "instance.h"
 
 #include <math.h>
 #include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
-#include "model.h"
 #include "numfmt.h"
-
-enum { ST_OK = 0, ST_WARNING = 1, ST_DISCARD = 2, ST_ERROR = 3, ST_FATAL = 4 };
-
-typedef enum {
-    MODE_INSTANTIATED = 1 << 0,
-    MODE_INITIALIZATION = 1 << 1,
-    MODE_STEP = 1 << 2,
-    MODE_TERMINATED = 1 << 3,
-    MODE_ERROR = 1 << 4 /* after an Error: only get, reset, terminate and free remain */
-} Mode;
-
-struct Instance;
-typedef void (*LogFunction)(struct Instance *instance, int status, const char *category, const char *message);
-
-typedef struct Instance {
-    char *name;                  /* instance name, owned */
-    LogFunction log;             /* the wrapper's: calls the importer's logger */
-    void *callbacks;             /* owned copy of the wrapper's callback data (FMI 2: the importer's
-                                    fmi2CallbackFunctions, copied at instantiation), or NULL */
-    void *environment;           /* componentEnvironment / instanceEnvironment */
-    void *logger;                /* the importer's logger function pointer */
-    bool logging;                /* debug logging on: also OK-status messages */
-    Mode mode;
-    ModelWorkspace *workspace;   /* the model's scratch memory outside s (model.h), owned; or NULL */
-    ModelState s;
-} Instance;
-
-/* An FMU state: a tagged copy. Its serialisation is exactly these bytes. */
-typedef struct {
-    ModelStateHeader header;
-    uint32_t mode;
-    uint32_t reserved;
-    ModelState s;
-} SavedState;
 
 static const char *mode_name(Mode mode) {
     switch (mode) {
@@ -58,15 +16,12 @@ static const char *mode_name(Mode mode) {
     }
 }
 
-static const char *type_name(ModelType type) {
+const char *type_name(ModelType type) {
     static const char *names[] = {"Real", "Integer", "Boolean", "String"};
     return names[type];
 }
 
-/* One line to the importer's logger: "<Model> '<instance>': <text>". Errors and discards
- * are always passed on (the importer decides what to show); other messages only with
- * debug logging on. */
-static void logf_(Instance *inst, int status, const char *format, ...) {
+void logf_(Instance *inst, int status, const char *format, ...) {
     if (!inst->log || (status < ST_DISCARD && !inst->logging)) return;
     char text[MODEL_MESSAGE_MAX], line[MODEL_MESSAGE_MAX + 192];
     va_list args;
@@ -77,8 +32,7 @@ static void logf_(Instance *inst, int status, const char *format, ...) {
     inst->log(inst, status, status >= ST_DISCARD ? "logStatusError" : "logEvents", line);
 }
 
-/* Is the call allowed in the current mode? Logs and returns false when not. */
-static bool allowed(Instance *inst, const char *function, unsigned modes) {
+bool allowed(Instance *inst, const char *function, unsigned modes) {
     if (!inst) return false;
     if (inst->mode & modes) return true;
     logf_(inst, ST_ERROR, "%s is not allowed in %s", function, mode_name(inst->mode));
@@ -98,8 +52,7 @@ static void model_reset(ModelState *s, ModelWorkspace *w) {
     memset(&s->model, 0, sizeof s->model);
 }
 
-/* Frees an instance and all it owns (also one half made by instance_new). */
-static void instance_free(Instance *inst) {
+void instance_free(Instance *inst) {
     if (!inst) return;
 #ifdef MODEL_HAS_WORKSPACE
     model_workspace_free(inst->workspace);
@@ -109,10 +62,8 @@ static void instance_free(Instance *inst) {
     free(inst);
 }
 
-/* A new instance; callbacks[callbacks_size] (may be NULL) is copied, nothing of the
- * importer's is kept by pointer but the logger and the environment FMI keeps valid. */
-static Instance *instance_new(const char *name, LogFunction log, void *logger, void *environment,
-                              const void *callbacks, size_t callbacks_size, bool logging) {
+Instance *instance_new(const char *name, LogFunction log, void *logger, void *environment,
+                       const void *callbacks, size_t callbacks_size, bool logging) {
     Instance *inst = calloc(1, sizeof *inst);
     if (!inst) return NULL;
     inst->name = malloc(strlen(name ? name : "") + 1);
@@ -143,7 +94,7 @@ static Instance *instance_new(const char *name, LogFunction log, void *logger, v
     return inst;
 }
 
-static void instance_reset(Instance *inst) {
+void instance_reset(Instance *inst) {
     memset(&inst->s, 0, sizeof inst->s);
     model_reset(&inst->s, inst->workspace);
     inst->s.start_time = inst->s.time = 0.0;
@@ -183,12 +134,8 @@ static bool check_settable(Instance *inst, const char *function, uint32_t vr) {
     return true;
 }
 
-#define GET_SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP | MODE_TERMINATED | MODE_ERROR)
-#define SET_MODES (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_STEP)
-
-/* Checks every vr before touching any value: a refused get or set changes nothing. */
-static int check_access(Instance *inst, const char *function, const uint32_t vr[], size_t n, const void *values,
-                        ModelType type, bool set) {
+int check_access(Instance *inst, const char *function, const uint32_t vr[], size_t n, const void *values,
+                 ModelType type, bool set) {
     if (!allowed(inst, function, set ? SET_MODES : GET_SET_MODES)) return ST_ERROR;
     if (n == 0) return ST_OK;
     if (!vr || !values) {
@@ -196,21 +143,19 @@ static int check_access(Instance *inst, const char *function, const uint32_t vr[
         return ST_ERROR;
     }
     for (size_t i = 0; i < n; i++) {
-#ifdef MODEL_TIME_VR /* FMI 3: the independent variable time, after the declared ones; read only */
-        if (vr[i] == MODEL_TIME_VR && type == MODEL_REAL && !set) continue;
-        if (vr[i] == MODEL_TIME_VR) {
+        if (inst->time_variable && vr[i] == N_VARIABLES) { /* FMI 3: time, after the declared variables */
+            if (type == MODEL_REAL && !set) continue;
             logf_(inst, ST_ERROR, "%s: time (value reference %u) is the independent variable: a Float64, not set",
                   function, (unsigned)vr[i]);
             return ST_ERROR;
         }
-#endif
         if (!check_vr(inst, function, vr[i], type)) return ST_ERROR;
         if (set && !check_settable(inst, function, vr[i])) return ST_ERROR;
     }
     return ST_OK;
 }
 
-static int set_string(Instance *inst, const char *function, uint32_t vr, const char *value) {
+int set_string(Instance *inst, const char *function, uint32_t vr, const char *value) {
     if (!value) {
         logf_(inst, ST_ERROR, "%s: %s = NULL: a string is needed", function, MODEL_VARIABLES[vr].name);
         return ST_ERROR;
@@ -225,7 +170,7 @@ static int set_string(Instance *inst, const char *function, uint32_t vr, const c
 }
 
 /* -- the life cycle shared by both versions -------------------------------------------- */
-static int instance_exit_initialization(Instance *inst, const char *function) {
+int instance_exit_initialization(Instance *inst, const char *function) {
     if (!allowed(inst, function, MODE_INITIALIZATION)) return ST_ERROR;
     char msg[MODEL_MESSAGE_MAX] = "";
     if (!model_start(&inst->s, inst->workspace, msg)) {
@@ -258,7 +203,7 @@ static bool step_arguments(const Instance *inst, double t, double h, char msg[MO
     return false;
 }
 
-static int instance_do_step(Instance *inst, const char *function, double t, double h) {
+int instance_do_step(Instance *inst, const char *function, double t, double h) {
     if (!allowed(inst, function, MODE_STEP)) return ST_ERROR;
     char msg[MODEL_MESSAGE_MAX] = "";
     if (!step_arguments(inst, t, h, msg)) {
@@ -288,8 +233,7 @@ static void saved_header(ModelStateHeader *h) {
     h->size = (uint32_t)sizeof(ModelState);
 }
 
-/* Is `saved` a state of this model (same identifier, build token and size)? Logs why not. */
-static bool saved_valid(Instance *inst, const char *function, const SavedState *saved) {
+bool saved_valid(Instance *inst, const char *function, const SavedState *saved) {
     ModelStateHeader expected;
     saved_header(&expected);
     const ModelStateHeader *h = &saved->header;
@@ -315,12 +259,7 @@ static bool saved_valid(Instance *inst, const char *function, const SavedState *
     return true;
 }
 
-/* The whole of a state checked before it is restored: header, mode, times, every value
- * in its type's range (the slots of other types zero, booleans 0 or 1, strings ended,
- * outputs finite), a model not started all zero bytes, a started one model_check_state's
- * and its outputs model_publish's.
- * Logs why not. */
-static bool saved_check(Instance *inst, const char *function, const SavedState *saved) {
+bool saved_check(Instance *inst, const char *function, const SavedState *saved) {
     if (!saved_valid(inst, function, saved)) return false;
     const ModelState *s = &saved->s;
     char msg[MODEL_MESSAGE_MAX] = "";
@@ -374,20 +313,19 @@ static bool saved_check(Instance *inst, const char *function, const SavedState *
     return ok;
 }
 
-static void saved_take(const Instance *inst, SavedState *saved) {
+void saved_take(const Instance *inst, SavedState *saved) {
     saved_header(&saved->header);
     saved->mode = (uint32_t)inst->mode;
     saved->reserved = 0;
     memcpy(&saved->s, &inst->s, sizeof saved->s);
 }
 
-static void saved_restore(Instance *inst, const SavedState *saved) {
+void saved_restore(Instance *inst, const SavedState *saved) {
     memcpy(&inst->s, &saved->s, sizeof inst->s);
     inst->mode = (Mode)saved->mode;
 }
 
-/* Serialisation of `saved` into bytes[size] (size must be sizeof(SavedState)); ST_OK or ST_ERROR, logged. */
-static int saved_serialize(Instance *inst, const char *function, const SavedState *saved, void *bytes, size_t size) {
+int saved_serialize(Instance *inst, const char *function, const SavedState *saved, void *bytes, size_t size) {
     if (!allowed(inst, function, GET_SET_MODES)) return ST_ERROR;
     if (!saved || !bytes) { logf_(inst, ST_ERROR, "%s: NULL argument", function); return ST_ERROR; }
     if (size != sizeof(SavedState)) {
@@ -399,10 +337,8 @@ static int saved_serialize(Instance *inst, const char *function, const SavedStat
     return ST_OK;
 }
 
-/* A serialised state bytes[size] read into *probe once it is one of this build's (another
- * FMU's is named); `out` is the caller's FMUstate pointer (must not be NULL). ST_OK or ST_ERROR. */
-static int saved_deserialize(Instance *inst, const char *function, const void *bytes, size_t size, const void *out,
-                             SavedState *probe) {
+int saved_deserialize(Instance *inst, const char *function, const void *bytes, size_t size, const void *out,
+                      SavedState *probe) {
     if (!allowed(inst, function, GET_SET_MODES)) return ST_ERROR;
     if (!bytes || !out) { logf_(inst, ST_ERROR, "%s: NULL argument", function); return ST_ERROR; }
     if (size >= sizeof(ModelStateHeader)) { /* whose state is it? (names another FMU's) */
@@ -419,5 +355,3 @@ static int saved_deserialize(Instance *inst, const char *function, const void *b
     memcpy(probe, bytes, sizeof *probe);
     return saved_check(inst, function, probe) ? ST_OK : ST_ERROR;
 }
-
-#endif

@@ -19,11 +19,10 @@
 #define LEGS_N_PARAMS 17   /* parameters, in LEGS_PARAM_NAMES order (models/legs.toml, legs.UNITS) */
 #define LEGS_N_COMMANDS 12 /* flexor_<leg> x 6, then extensor_<leg> x 6 (legs.COMMANDS) */
 #define LEGS_N_OUTPUTS 15  /* angle_<leg> x 6, contact_<leg> x 6, body_velocity, body_position, stability_margin */
-/* Relative tolerance on "the communication step is a whole number of internal steps". */
-#define LEGS_STEP_TOLERANCE 1e-9
-#define LEGS_MESSAGE_SIZE 512
-/* Largest magnitude of a length parameter (m): the support polygon's arithmetic stays finite. */
-#define LEGS_MAX_LENGTH 1e150
+/* legs_core.c's tables come from obbcpg.core.legs (codegen.legs_tables: legs_tables.h, which
+ * also checks these sizes): the names below, the parameter checks, LEGS_STEP_TOLERANCE (the
+ * relative tolerance on "the communication step is a whole number of internal steps") and
+ * LEGS_MAX_LENGTH (the largest magnitude of a length parameter, m). */
 
 /* Names, units, outputs and commands in their fixed order. */
 extern const char *const LEGS_NAMES[LEGS_N];

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "fail.h"
+#include "legs_tables.h" /* generated from obbcpg.core.legs: names, units, checks, tolerances */
 #include "numfmt.h"
 #include "stability.h"
 
@@ -13,37 +14,6 @@
 #ifdef __clang__
 #pragma STDC FP_CONTRACT OFF
 #endif
-
-const char *const LEGS_NAMES[LEGS_N] = {"L1", "L2", "L3", "R1", "R2", "R3"};
-const char *const LEGS_PARAM_NAMES[LEGS_N_PARAMS] = {
-    "leg_length", "inertia", "damping", "stiffness", "neutral_angle", "angle_min", "angle_max",
-    "protractor_torque", "retractor_torque", "activation_time_constant", "command_threshold", "internal_step",
-    "hip_x_front", "hip_x_middle", "hip_x_hind", "hip_y", "com_x"};
-const char *const LEGS_PARAM_UNITS[LEGS_N_PARAMS] = {"m",   "kg.m2", "N.m.s/rad", "N.m/rad", "rad", "rad",
-                                                     "rad", "N.m",   "N.m",       "s",       "1",   "s",
-                                                     "m",   "m",     "m",         "m",       "m"};
-const char *const LEGS_COMMAND_NAMES[LEGS_N_COMMANDS] = {
-    "flexor_L1",   "flexor_L2",   "flexor_L3",   "flexor_R1",   "flexor_R2",   "flexor_R3",
-    "extensor_L1", "extensor_L2", "extensor_L3", "extensor_R1", "extensor_R2", "extensor_R3"};
-const char *const LEGS_OUTPUT_NAMES[LEGS_N_OUTPUTS] = {
-    "angle_L1",   "angle_L2",   "angle_L3",   "angle_R1",   "angle_R2",      "angle_R3",     "contact_L1",
-    "contact_L2", "contact_L3", "contact_R1", "contact_R2", "contact_R3", "body_velocity", "body_position",
-    "stability_margin"};
-
-/* legs.POSITIVE, by index: the physical parameters that must be > 0 */
-static const int POSITIVE[LEGS_N_PARAMS] = {1, 1, 1, 1, 0, 0, 0, 1, 1, 1, 0, 1, 0, 0, 0, 1, 0};
-/* legs.LENGTHS, by index: the geometry, at most LEGS_MAX_LENGTH in magnitude */
-static const int LENGTH[LEGS_N_PARAMS] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1};
-enum { COMMAND_THRESHOLD = 10 };
-
-/* Where each parameter sits in LegParams, in LEGS_PARAM_NAMES order. */
-static const size_t PARAM_OFFSET[LEGS_N_PARAMS] = {
-    offsetof(LegParams, leg_length), offsetof(LegParams, inertia), offsetof(LegParams, damping),
-    offsetof(LegParams, stiffness), offsetof(LegParams, neutral_angle), offsetof(LegParams, angle_min),
-    offsetof(LegParams, angle_max), offsetof(LegParams, protractor_torque), offsetof(LegParams, retractor_torque),
-    offsetof(LegParams, activation_time_constant), offsetof(LegParams, command_threshold),
-    offsetof(LegParams, internal_step), offsetof(LegParams, hip_x_front), offsetof(LegParams, hip_x_middle),
-    offsetof(LegParams, hip_x_hind), offsetof(LegParams, hip_y), offsetof(LegParams, com_x)};
 
 void legs_params_from_array(LegParams *p, const double v[LEGS_N_PARAMS])
 {
@@ -199,8 +169,6 @@ static int all_finite(const double *x, int n)
             return 0;
     return 1;
 }
-
-const char *const LEGS_STATE_NAMES[4] = {"flexor activation", "extensor activation", "angle", "angular velocity"};
 
 /* LegModel._check_finite: every state variable, then the body's outputs (computed into out),
  * finite; else one line naming the first that is not, `when` ("at the start", "in the

@@ -4,6 +4,8 @@
 #include "fmi2Functions.h"
 #include "instance.h"
 
+#include <math.h>
+
 #define INST ((Instance *)c)
 
 static void log_fmi2(Instance *inst, int status, const char *category, const char *message) {
