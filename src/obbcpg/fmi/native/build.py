@@ -120,7 +120,7 @@ def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
     if declaration.table is not None:
         cores = ()  # a signal table: its model.c alone
     elif declaration.kind == "mujoco":
-        cores = ("stability.c",)
+        cores = ("mujoco_body.c", "stability.c")
     else:
         cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
     return [C_WRAPPERS / f"fmi{version}.c", C_WRAPPERS / "instance.c", declaration.folder / "model.c"] + [
