@@ -509,3 +509,14 @@ def test_repr_of_doubles_equals_python(harness):
     values += [rng.uniform(-1, 1) * 10 ** rng.randint(-30, 30) for _ in range(300)]
     out = harness([f"repr {x!r}" for x in values])
     assert out == [repr(x) for x in values]
+
+
+def test_the_leg_tables_refuse_a_legs_core_of_other_sizes(tmp_path, monkeypatch):
+    """legs_tables.h is written from core.legs: a seventh leg there and legs_core.c no longer compiles."""
+    from obbcpg.core import legs
+
+    monkeypatch.setattr(legs, "LEGS", legs.LEGS + ("R4",))
+    (tmp_path / "legs_tables.h").write_text(legs_tables())
+    done = subprocess.run(["gcc", "-std=c99", "-fsyntax-only", f"-I{tmp_path}", f"-I{C_MODELS}", f"-I{C_WRAPPERS}",
+                           str(C_MODELS / "legs_core.c")], capture_output=True, text=True)
+    assert done.returncode != 0 and "legs_core.h's sizes are not those of obbcpg.core.legs" in done.stderr
