@@ -47,10 +47,10 @@ def harness(tmp_path_factory):
     folder = tmp_path_factory.mktemp("native_numerics")
     (folder / "legs_tables.h").write_text(legs_tables())
     exe = folder / "harness"
+    sources = [str(C_MODELS / f"{name}.c") for name in ("cpg_core", "legs_core", "stability")]
     build = subprocess.run(
         ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", f"-I{folder}", f"-I{C_MODELS}",
-         f"-I{C_WRAPPERS}", str(HARNESS), *(str(C_MODELS / name) for name in ("cpg_core.c", "legs_core.c", "stability.c")),
-         "-lm", "-o", str(exe)],
+         f"-I{C_WRAPPERS}", str(HARNESS), *sources, "-lm", "-o", str(exe)],
         capture_output=True, text=True)
     assert build.returncode == 0, build.stderr
 

@@ -129,7 +129,7 @@ def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
 
 def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
     """Every file whose content goes into the binary or the modelDescription."""
-    files = sorted(C_WRAPPERS.glob("*.[ch]")) + sorted(C_MODELS.glob("*.[ch]")) + sorted(declaration.folder.glob("*.[ch]"))
+    files = [path for folder in (C_WRAPPERS, C_MODELS, declaration.folder) for path in sorted(folder.glob("*.[ch]"))]
     files += sorted((root / "fmu_src" / "_shared").glob("*.[ch]")) + [declaration.folder / "fmu.toml"]
     files += [root / name for name in declaration.data] + [Path(codegen.__file__), Path(__file__)]
     if declaration.kind == "mujoco":

@@ -1,5 +1,5 @@
-/* A core's refusal (cpg_core.c, legs_core.c): one line into the caller's message buffer.
- * Header-only (a static function): nothing to add to a build. */
+/* A refusal of the model maths (cpg_core.c, legs_core.c, mujoco_body.c): one line into the
+ * caller's message buffer. Header-only (a static function): nothing to add to a build. */
 #ifndef OBBCPG_FAIL_H
 #define OBBCPG_FAIL_H
 
