@@ -30,10 +30,10 @@ from obbcpg.core.params import EdgeParams, check_update_period
 from obbcpg.core.simulate import periodic_orbit
 from obbcpg.core.timing import last_update_within
 from obbcpg.core.topology import OBB, Topology
+from obbcpg.fmi.native.build import C_MODELS, C_WRAPPERS
+from obbcpg.fmi.native.codegen import legs_tables
 from obbcpg.paths import LEG_PARAMS, MODELS
 
-REPO = Path(__file__).resolve().parents[2]
-CORE = REPO / "src" / "obbcpg" / "fmi" / "native" / "c"
 HARNESS = Path(__file__).with_name("numerics_harness.c")
 #: The legs' largest allowed deviation from LegModel (m, rad, m/s).
 LEG_TOLERANCE = 1e-9
@@ -44,10 +44,13 @@ pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc to c
 @pytest.fixture(scope="module")
 def harness(tmp_path_factory):
     """run(commands) -> the harness's output lines, one per command (legs_drive: one per step)."""
-    exe = tmp_path_factory.mktemp("native_numerics") / "harness"
+    folder = tmp_path_factory.mktemp("native_numerics")
+    (folder / "legs_tables.h").write_text(legs_tables())
+    exe = folder / "harness"
+    sources = [str(C_MODELS / f"{name}.c") for name in ("cpg_core", "legs_core", "stability")]
     build = subprocess.run(
-        ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", f"-I{CORE}", str(HARNESS),
-         str(CORE / "cpg_core.c"), str(CORE / "legs_core.c"), str(CORE / "stability.c"), "-lm", "-o", str(exe)],
+        ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", f"-I{folder}", f"-I{C_MODELS}",
+         f"-I{C_WRAPPERS}", str(HARNESS), *sources, "-lm", "-o", str(exe)],
         capture_output=True, text=True)
     assert build.returncode == 0, build.stderr
 
@@ -506,3 +509,14 @@ def test_repr_of_doubles_equals_python(harness):
     values += [rng.uniform(-1, 1) * 10 ** rng.randint(-30, 30) for _ in range(300)]
     out = harness([f"repr {x!r}" for x in values])
     assert out == [repr(x) for x in values]
+
+
+def test_the_leg_tables_refuse_a_legs_core_of_other_sizes(tmp_path, monkeypatch):
+    """legs_tables.h is written from core.legs: a seventh leg there and legs_core.c no longer compiles."""
+    from obbcpg.core import legs
+
+    monkeypatch.setattr(legs, "LEGS", legs.LEGS + ("R4",))
+    (tmp_path / "legs_tables.h").write_text(legs_tables())
+    done = subprocess.run(["gcc", "-std=c99", "-fsyntax-only", f"-I{tmp_path}", f"-I{C_MODELS}", f"-I{C_WRAPPERS}",
+                           str(C_MODELS / "legs_core.c")], capture_output=True, text=True)
+    assert done.returncode != 0 and "legs_core.h's sizes are not those of obbcpg.core.legs" in done.stderr
