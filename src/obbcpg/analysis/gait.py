@@ -59,6 +59,11 @@ def steady_period(rows: np.ndarray, cover: float = 0.0) -> tuple[int, int] | Non
     return None
 
 
+def silent_updates(swing: np.ndarray, stance: np.ndarray) -> np.ndarray:
+    """Per leg, the updates of a flexor/extensor trace (bool, updates x legs) where both are silent."""
+    return (~swing & ~stance).sum(axis=0)
+
+
 @dataclass(frozen=True)
 class GaitMetrics:
     """Gait measures over one stretch of updates [start, stop) of a trace.
@@ -116,7 +121,7 @@ def gait_metrics(
         raise ValueError(f"reference = {reference!r}: not one of the legs {', '.join(legs)}")
     latched = latch(swing[:stop], stance[:stop])[start:]
     sw, st = swing[start:stop], stance[start:stop]
-    silent = {leg: int(n) for leg, n in zip(legs, (~sw & ~st).sum(axis=0))}
+    silent = {leg: int(n) for leg, n in zip(legs, silent_updates(sw, st))}
     cofiring = {leg: int(n) for leg, n in zip(legs, (sw & st).sum(axis=0))}
     min_stance_all = int((~latched).sum(axis=1).min())
     found = steady_period(np.concatenate([sw, st], axis=1), cover)
@@ -184,6 +189,17 @@ def segment_metrics(
     ]
 
 
+def duty_text(m: GaitMetrics) -> str:
+    """A settled gait's duty factor: '5/6', or 'least..most' when the legs' differ."""
+    duties = sorted(set(m.duty.values()))
+    return str(duties[0]) if len(duties) == 1 else f"{duties[0]}..{duties[-1]}"
+
+
+def groups_text(groups: Sequence[Sequence[str]]) -> str:
+    """Swing groups (or any legs per update) as '{L1,L3,R2} {L2,R1,R3}'."""
+    return " ".join("{" + ",".join(g) + "}" for g in groups)
+
+
 def fraction_text(x: Fraction | None) -> str:
     """'5/6', '1', '0' or '-' for None."""
     return "-" if x is None else str(x)
@@ -196,10 +212,9 @@ def format_table(segments: Sequence[Segment]) -> str:
         m = seg.metrics
         lines.append(f"{seg.label}  (updates {m.start}..{m.stop - 1})")
         if m.settled:
-            groups = " ".join("{" + ",".join(g) + "}" for g in m.swing_groups)
             lines.append(f"  converged after {m.convergence} updates; period {m.period} updates; "
                          f"least legs in stance {m.min_stance} (whole segment {m.min_stance_all})")
-            lines.append(f"  swing groups in onset order: {groups}")
+            lines.append(f"  swing groups in onset order: {groups_text(m.swing_groups)}")
         else:
             lines.append(f"  not periodic within the segment (no period repeated twice); "
                          f"least legs in stance {m.min_stance_all}")

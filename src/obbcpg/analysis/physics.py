@@ -33,6 +33,7 @@ import numpy as np
 from ..cosim.master import Result
 from ..fmi.catalog import declaration_of
 from ..paths import DATA
+from .gait import groups_text
 from .segments import SegmentReport, find_signals, margin_summary, update_rows
 
 #: A tilt (roll or pitch, rad) past which the body counts as fallen: 30 degrees.
@@ -104,7 +105,7 @@ def physics_reports(result: Result, segments: list[SegmentReport]) -> list[Physi
     legs = sig.legs
     contact = np.column_stack([result.column(c) for c in sig.contact]) > 0.5
     # update k's commands are shown from t = k * period on; its contacts are read at (k + 1/2) * period
-    k, mid = update_rows(result, sig.update_period, 0.5)
+    k, mid = update_rows(result, sig.update_period, sig.contact_offset)
     at_update = dict(zip(*update_rows(result, sig.update_period)))
     stance_cmd = np.column_stack([result.column(f"{sig.cpg}.extensor_{leg}") for leg in legs]) > 0.5
     feet = np.stack([np.column_stack([col(f"foot_x_{leg}"), col(f"foot_y_{leg}")]) for leg in legs], axis=1)
@@ -144,7 +145,7 @@ def cycle_text(found: tuple[int, list[tuple[str, ...]]] | None) -> str:
     if found is None:
         return "-"
     period, groups = found
-    return f"{period} upd: " + " ".join("{" + ",".join(g) + "}" for g in groups)
+    return f"{period} upd: " + groups_text(groups)
 
 
 def format_physics(reports: list[PhysicsReport]) -> str:

@@ -103,7 +103,7 @@ def replay(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarra
     def parameter(name: str):
         return inst.start_value(inst.variables[name])
 
-    period = float(parameter("update_period"))
+    period = inst.update_period
     last = math.floor(time[-1] / period + TIME_TOLERANCE)
     rows = np.searchsorted(time, np.arange(last + 1) * period * (1 + TIME_TOLERANCE) + TIME_TOLERANCE * period,
                            side="right") - 1

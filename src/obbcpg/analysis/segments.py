@@ -10,7 +10,11 @@ ground some ms later, so at the update instant itself it is still in the air.
 A lone OBB (ObbCpg) gets its period and the duty of each neuron instead (Section III.A).
 Mean body speed per segment is distance over time from `body_position`. With the legs'
 `stability_margin` (core.stability), each segment also gets its minimum margin and the
-time spent unstable (margin < 0), each recorded value held until the next row.
+time spent unstable (margin < 0), each recorded value held until the next row. With the CPG's
+flexor/extensor outputs recorded, each segment counts its silent (leg, update) pairs, both
+outputs of the leg silent at the update, whatever the gait is read from.
+These reports are the one definition of every segment measure: `obbcpg run` prints them,
+the pictures draw them and a sweep's row holds them (analysis.measures).
 """
 
 from __future__ import annotations
@@ -24,19 +28,19 @@ import numpy as np
 from ..core.timing import TIME_TOLERANCE
 from ..cosim.master import Result
 from ..fmi.catalog import declaration_of, network_of
-from .gait import GaitMetrics, gait_metrics, steady_period
+from .gait import GaitMetrics, duty_text, gait_metrics, groups_text, silent_updates, steady_period
 
 
 @dataclass(frozen=True)
 class Signals:
     """Where the interesting columns of a result are."""
 
-    cpg: str | None  #: instance with an update_period parameter
+    cpg: str | None  #: the first instance with an update period (cosim.system.Instance.update_period)
     update_period: float | None  #: s
     legs: tuple[str, ...]  #: leg names, in column order
     reference_leg: str | None  #: the network's reference leg for phases (None: the first leg)
     contact: tuple[str, ...]  #: contact columns (one per leg), or ()
-    flexor: tuple[str, ...]  #: CPG flexor columns per leg, or ()
+    flexor: tuple[str, ...]  #: CPG flexor columns per leg (recorded for every leg), or ()
     extensor: tuple[str, ...]
     neurons: tuple[str, ...]  #: a lone OBB's v_i, v_j columns, or ()
     velocity: str | None
@@ -50,12 +54,8 @@ def find_signals(result: Result) -> Signals:
     """Find the CPG, legs, body and reversibility columns of a result by their variable names."""
     s = result.scenario
     names = set(result.names)
-    cpg, period = None, None
-    for inst in s.instances.values():
-        v = inst.variables.get("update_period")
-        if v is not None and v.causality == "parameter":
-            cpg, period = inst.name, float(inst.start_value(v))
-            break
+    clocked = next((inst for inst in s.instances.values() if inst.update_period is not None), None)
+    cpg, period = (None, None) if clocked is None else (clocked.name, clocked.update_period)
 
     def per_leg(prefix: str) -> dict[str, str]:
         found = {}
@@ -70,6 +70,7 @@ def find_signals(result: Result) -> Signals:
         legs = tuple(contact)
     else:
         legs = tuple(leg for leg in flexor if leg in extensor)
+    commanded = all(leg in flexor and leg in extensor for leg in legs)
     neurons = tuple(n for n in (f"{cpg}.v_i", f"{cpg}.v_j") if n in names) if cpg else ()
     velocity = next((n for n in result.names if n.endswith(".body_velocity")), None)
     position = next((n for n in result.names if n.endswith(".body_position")), None)
@@ -78,8 +79,7 @@ def find_signals(result: Result) -> Signals:
     physical = any((d := declaration_of(s.instances[c.split(".")[0]].model_name)) is not None
                    and d.checks.get(c.split(".", 1)[1]) == "contact" for c in contact.values())
     return Signals(cpg, period, legs, _reference_leg(s, cpg), tuple(contact[leg] for leg in legs if contact),
-                   tuple(flexor[leg] for leg in legs if flexor and not contact),
-                   tuple(extensor[leg] for leg in legs if extensor and not contact),
+                   tuple(flexor[leg] for leg in legs if commanded), tuple(extensor[leg] for leg in legs if commanded),
                    neurons if len(neurons) == 2 else (), velocity, position, margin, reversibilities,
                    0.5 if physical else 0.0)
 
@@ -124,6 +124,7 @@ class SegmentReport:
     steady_speed: float | None  #: m/s from the gait's convergence to the segment's end
     min_margin: float | None = None  #: m, least stability margin in the segment
     unstable_time: float | None = None  #: s with stability margin < 0 in the segment
+    silent: int | None = None  #: (leg, update) pairs with the CPG's flexor and extensor both silent; None: not recorded
 
 
 def segment_reports(result: Result) -> list[SegmentReport]:
@@ -140,27 +141,31 @@ def segment_reports(result: Result) -> list[SegmentReport]:
     measured = resolves_updates(result, sig)
     if measured:
         k, rows = update_rows(result, sig.update_period, sig.contact_offset if sig.contact else 0.0)
+        at_update = update_rows(result, sig.update_period)
     for i, label in enumerate(labels):
         t0, t1 = bounds[i], bounds[i + 1]
         gait = obb = None
         source = ""
-        first, count = 0, 0
+        first, count, silent = 0, 0, None
         if measured:
             k0 = transition_update(t0, sig.update_period) if i else int(k[0])
             k1 = transition_update(t1, sig.update_period) if i < len(labels) - 1 else int(k[-1]) + 1
             sel = rows[(k >= k0) & (k < k1)]
             first, count = k0, len(sel)
+            if sig.flexor:  # the commands at the updates themselves, whatever the gait is read from
+                commanded = at_update[1][(at_update[0] >= k0) & (at_update[0] < k1)]
+                silent = int(silent_updates(bits(result, sig.flexor, commanded),
+                                            bits(result, sig.extensor, commanded)).sum())
             if sig.contact:
-                stance = np.column_stack([result.column(c)[sel] for c in sig.contact]).astype(bool)
+                stance = bits(result, sig.contact, sel)
                 gait = _metrics(~stance, stance, sig.legs, sig.reference_leg)
                 source = "leg contacts"
             elif sig.flexor:
-                swing = np.column_stack([result.column(c)[sel] for c in sig.flexor]).astype(bool)
-                stance = np.column_stack([result.column(c)[sel] for c in sig.extensor]).astype(bool)
-                gait = _metrics(swing, stance, sig.legs, sig.reference_leg)
+                gait = _metrics(bits(result, sig.flexor, sel), bits(result, sig.extensor, sel), sig.legs,
+                                sig.reference_leg)
                 source = "CPG outputs"
             elif sig.neurons:
-                v = np.column_stack([result.column(c)[sel] for c in sig.neurons]).astype(bool)
+                v = bits(result, sig.neurons, sel)
                 found = steady_period(v)
                 if found is not None:
                     start, period = found
@@ -179,8 +184,14 @@ def segment_reports(result: Result) -> list[SegmentReport]:
             if gait is not None and gait.settled and sig.update_period is not None:
                 steady = _speed(t, pos, max(t0, (first + gait.convergence) * sig.update_period), t1)
         margin = (None, None) if sig.margin is None else margin_summary(t, result.column(sig.margin), t0, t1)
-        reports.append(SegmentReport(label, t0, t1, first, count, r_end, gait, obb, source, mean, steady, *margin))
+        reports.append(SegmentReport(label, t0, t1, first, count, r_end, gait, obb, source, mean, steady, *margin,
+                                     silent))
     return reports
+
+
+def bits(result: Result, names: tuple[str, ...], rows=slice(None)) -> np.ndarray:
+    """The 0/1 columns `names` at `rows` (default all), as a bool array (rows x names)."""
+    return np.column_stack([result.column(c)[rows] for c in names]).astype(bool)
 
 
 def resolves_updates(result: Result, sig: Signals) -> bool:
@@ -221,11 +232,6 @@ def _speed(t: np.ndarray, pos: np.ndarray, t0: float, t1: float) -> float | None
     return float((pos[i1] - pos[i0]) / (t[i1] - t[i0]))
 
 
-def _duty_text(m: GaitMetrics) -> str:
-    duties = sorted(set(m.duty.values()))
-    return str(duties[0]) if len(duties) == 1 else f"{duties[0]}..{duties[-1]}"
-
-
 def format_summary(result: Result, reports: list[SegmentReport]) -> str:
     """The summary table: one row per segment, columns aligned."""
     sig = find_signals(result)
@@ -242,8 +248,8 @@ def format_summary(result: Result, reports: list[SegmentReport]) -> str:
         row = [r.label, f"{r.t0:g}-{r.t1:g}", ", ".join(f"{k}={v}" for k, v in r.reversibilities.items()) or "-"]
         if r.gait is not None and r.gait.settled:
             g = r.gait
-            row += [f"{g.period} upd = {g.period * sig.update_period:g} s", _duty_text(g), str(g.min_stance),
-                    " ".join("{" + ",".join(x) + "}" for x in g.swing_groups)]
+            row += [f"{g.period} upd = {g.period * sig.update_period:g} s", duty_text(g), str(g.min_stance),
+                    groups_text(g.swing_groups)]
         elif r.obb is not None:
             row += [f"{r.obb[0]} upd = {r.obb[0] * sig.update_period:g} s", f"i {r.obb[1]}, j {r.obb[2]}"]
         else:

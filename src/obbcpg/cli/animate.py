@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..analysis.replay import default_windows, frame_times, replay
 from ..conformance.crosscheck import read_table
 from ..cosim.scenario import load_scenario
 from ..paths import scenario_folder
@@ -29,40 +28,17 @@ def _window(text: str) -> tuple[float, float]:
     return t0, t1
 
 
-def animate(result: Path, scenario_path: Path, out: Path, windows=None, frame_step: float | None = None,
-            fps: float = 10.0, still: float | None = None) -> list[Path]:
-    """Write the animation of `result` (a run of `scenario_path`) to `out` (.gif); return the files."""
-    from ..plot.animate import write_animation, write_still
-
-    scenario = load_scenario(scenario_path)
-    table = read_table(result)
-    columns = dict(zip(table.names, table.values.T))
-    period = float(next(i.start_value(i.variables["update_period"]) for i in scenario.instances.values()
-                        if "update_period" in i.variables))
-    step = frame_step or period / 2
-    if not step > 0:
-        raise ValueError(f"--frame-step {step}: must be > 0 s")
-    times = [t for t in frame_times(windows or default_windows(scenario), step) if t <= table.time[-1]]
-    if not times:
-        raise ValueError(f"{result}: no frame in the windows asked for (the result ends at t = {table.time[-1]:g} s)")
-    try:
-        movie = replay(scenario, table.time, columns, times)
-        shown = replay(scenario, table.time, columns, [still]) if still is not None else None
-    except ValueError as error:
-        raise ValueError(f"{result}: {error}") from None
-    written = write_animation(movie, out, fps)
-    if shown is not None:
-        written.append(write_still(shown, shown.frames[0], out.with_name(f"{out.stem}_still.png")))
-    return written
-
-
 def _command(args: argparse.Namespace) -> int:
     require("plot", "animations")
     scenario = args.scenario or scenario_folder() / f"{args.result.stem}.toml"
     if not scenario.is_file():
         raise ValueError(f"{args.result}: give --scenario (no {scenario} to take it from)")
     out = output_file(args.out, "--out", "the GIF file") or args.result.with_suffix(".gif")
-    for path in animate(args.result, scenario, out, args.window, args.frame_step, args.fps, args.still):
+    from ..plot.animate import animate
+
+    table = read_table(args.result)
+    for path in animate(load_scenario(scenario), table.time, table.columns(), out, args.window, args.frame_step,
+                        args.fps, args.still, name=str(args.result)):
         print(f"wrote {path} ({path.stat().st_size} bytes)")
     return 0
 

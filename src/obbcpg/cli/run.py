@@ -20,6 +20,7 @@ from pathlib import Path
 
 from ..analysis.physics import format_physics, physics_reports
 from ..analysis.segments import format_summary, segment_reports
+from ..conformance.crosscheck import read_table
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
 from . import build_dir_option, command, file_argument, output_folder, require
@@ -102,9 +103,11 @@ def _command(args: argparse.Namespace) -> int:
                 print(f"picture: {plot_physics(result, out / f'{stem}_physics.png', reports)}")
     print(f"results: {csv} ({result.rows} rows)")
     if args.animate and result.rows >= 2:
-        from .animate import animate
+        from ..plot.animate import animate
 
-        for path in animate(csv, scenario.path, out / f"{stem}.gif"):
+        table = read_table(csv)
+        for path in animate(load_scenario(scenario.path), table.time, table.columns(), out / f"{stem}.gif",
+                            name=str(csv)):
             print(f"animation: {path}")
     if failure is not None:
         print(f"obbcpg run: {scenario.path}: {failure}; results up to t = {result.times()[-1]:g} s written to "

@@ -149,6 +149,10 @@ class Table:
     def column(self, name: str) -> np.ndarray:
         return self.values[:, self.names.index(name)]
 
+    def columns(self) -> dict[str, np.ndarray]:
+        """Every column, by name."""
+        return dict(zip(self.names, self.values.T))
+
 
 @dataclass(frozen=True)
 class Options:

@@ -23,7 +23,6 @@ contract (docs/design.md "Timing", docs/scenarios.md "The master"):
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -34,7 +33,7 @@ from ..core.mujoco_body import MujocoBody, PhysicsOptions
 from ..core.network import load
 from ..core.params import EdgeParams
 from ..core.simulate import simulate
-from ..core.timing import TIME_TOLERANCE
+from ..core.timing import last_update_within
 from ..core.topology import OBB
 from ..cosim.schedule import InputSchedule
 from ..cosim.system import Instance, Scenario
@@ -48,10 +47,6 @@ from .crosscheck import Files, Options, Table
 #: a discrete signal), which keeps the longest reference under 1 MB.
 CONTINUOUS_EVERY = 2
 
-def last_update(t: float, period: float) -> int:
-    """The last CPG update at or before t (s): floor(t / period) within a relative 1e-9."""
-    return max(0, math.floor(t / period + TIME_TOLERANCE))
-
 
 def _parameter(inst: Instance, name: str):
     return inst.start_value(inst.variables[name])
@@ -63,10 +58,10 @@ def _cpg_run(scenario: Scenario, inst: Instance, r0: tuple, reversibilities_of) 
     Update 0 is under the parameters' reversibilities r0; update k >= 1 under
     `reversibilities_of(inputs, t)`, from the inputs in force at the start of the step that
     performs it (ValueError when one is < 1: the FMU refuses that step)."""
-    period = float(_parameter(inst, "update_period"))
+    period = inst.update_period
     if not period > 0:
         raise ValueError(f"{scenario.path}: {inst.name}.update_period = {period!r}: must be > 0 s")
-    K = [0] + [last_update(scenario.time(n), period) for n in range(1, scenario.steps + 1)]
+    K = [0] + [max(0, last_update_within(scenario.time(n), period)) for n in range(1, scenario.steps + 1)]
     schedule = InputSchedule(scenario)
     transitions, previous = {}, tuple(r0)
     for n in range(scenario.steps):

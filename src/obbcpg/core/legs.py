@@ -335,7 +335,7 @@ class LegModel:
         self.start_time = float(start_time)            #: s
         self._phi, self._gamma = discretise(params)
         self._input = np.ones((3, len(LEGS)))  #: [u_f; u_e; 1] of the step in progress
-        self.steps = 0                                  #: internal steps taken since t = 0
+        self.steps = 0                                  #: internal steps taken since start_time
         #: [flexor activation, extensor activation, angle (rad), angular velocity (rad/s)] x legs
         self._x = np.zeros((4, len(LEGS)))
         self._x[2] = params.neutral_angle

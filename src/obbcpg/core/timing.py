@@ -24,8 +24,3 @@ def last_update_within(elapsed: float, period: float) -> int:
     """Index of the last update at most `elapsed` s after the start: floor(elapsed / period),
     within TIME_TOLERANCE."""
     return math.floor(elapsed / period + TIME_TOLERANCE)
-
-
-def update_time(k: int, period: float, start: float = 0.0) -> float:
-    """Time (s) of update k: start + k * period."""
-    return start + k * period

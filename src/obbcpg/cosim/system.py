@@ -52,6 +52,14 @@ class Instance:
                 return value
         return variable.start
 
+    @property
+    def update_period(self) -> float | None:
+        """s between the discrete updates of an FMU updated on a clock of its own (a CPG,
+        core.timing): the start value of its `update_period` parameter; None without one.
+        The one place that parameter is looked up."""
+        variable = self.variables.get("update_period")
+        return None if variable is None or variable.causality != "parameter" else float(self.start_value(variable))
+
 
 @dataclass(frozen=True)
 class Connection:

@@ -13,7 +13,7 @@ under its centre of mass, x along its heading): from above and from the side, fe
 contact filled and their support polygon, the centre of mass, body height, roll and pitch;
 the hips are placed from the centre of mass and the body's orientation (a picture, within
 about a mm of the torso's own origin).
-Frames come from analysis.replay.
+Frames come from analysis.replay; `animate` writes a run's animation.
 """
 
 from __future__ import annotations
@@ -25,16 +25,20 @@ import threading
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
+
+import numpy as np
 
 from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 
-from ..analysis.replay import Frame, Replay
+from ..analysis.replay import Frame, Replay, default_windows, frame_times
+from ..analysis.replay import replay as replay_run
 from ..core.legs import LEGS
 from ..core.stability import HIP_OF, convex_hull, feet
 from ..cosim.recorder import replace_atomically, temporary_beside
+from ..cosim.system import Scenario
 
 # An animation stopped by Ctrl-C before its first frame is deleted unrendered: not a mistake here.
 warnings.filterwarnings("ignore", "Animation was deleted without rendering anything", UserWarning)
@@ -225,6 +229,33 @@ def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
     with replace_atomically(path, "wb") as out:
         fig.savefig(out, format="png")
     return path
+
+
+def animate(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarray], out: Path, windows=None,
+            frame_step: float | None = None, fps: float = 10.0, still: float | None = None,
+            name: str = "the result") -> list[Path]:
+    """Write the animation of a run of `scenario` (its recorded `time`, s, and columns by
+    `instance.variable`) to `out` (.gif; frames every `frame_step` s, default half a CPG update,
+    in `windows`, default analysis.replay.default_windows), with `still` (s) also the frame at
+    that time as <out name>_still.png; return the files. ValueErrors start with `name`."""
+    clocked = next((i.update_period for i in scenario.instances.values() if i.update_period is not None), None)
+    if clocked is None:
+        raise ValueError(f"{scenario.path}: an animation needs a CPG (an instance with an update_period)")
+    step = frame_step or clocked / 2
+    if not step > 0:
+        raise ValueError(f"--frame-step {step}: must be > 0 s")
+    times = [t for t in frame_times(windows or default_windows(scenario), step) if t <= time[-1]]
+    if not times:
+        raise ValueError(f"{name}: no frame in the windows asked for (the result ends at t = {time[-1]:g} s)")
+    try:
+        movie = replay_run(scenario, time, columns, times)
+        shown = replay_run(scenario, time, columns, [still]) if still is not None else None
+    except ValueError as error:
+        raise ValueError(f"{name}: {error}") from None
+    written = write_animation(movie, out, fps)
+    if shown is not None:
+        written.append(write_still(shown, shown.frames[0], out.with_name(f"{out.stem}_still.png")))
+    return written
 
 
 def write_animation(replay: Replay, path: Path, fps: float) -> list[Path]:
