@@ -15,8 +15,10 @@ import pytest
 from conftest import BUILT, COMMITTED_SCENARIOS, SCENARIOS
 from obbcpg.cli import main
 from obbcpg.sweep.engine import execute, execute_serial
-from obbcpg.sweep.runner import TIME_FIELDS, header
-from obbcpg.sweep.spec import load_sweep
+from obbcpg.analysis.segments import format_summary, segment_reports
+from obbcpg.cosim.master import Master
+from obbcpg.sweep.runner import TIME_FIELDS, header, names_for, run_one
+from obbcpg.sweep.spec import load_sweep, run_scenario_for
 from obbcpg.sweep.table import ResultsTable, read_rows
 
 #: The hexapod CPG alone, 30 s at its update period: 300 updates per run.
@@ -87,6 +89,29 @@ def test_rows_name_the_gait_and_failed_runs_carry_the_fmus_error(grid, serial):
                                   "no step is possible")
     assert failed[0]["s0.gait"] == ""
     assert all(r["status"] == "ok" and r["error"] == "" for r in rows.values() if r["cpg.r_extensor"] == "1")
+
+
+def test_a_sweep_row_holds_what_run_reports_for_the_segment(fmus, tmp_path):
+    """The wave preset under r_flexor = 1 walks into the tripod. `obbcpg run` reads the gait off
+    the legs' contacts: converged after 14 updates, {L1,L3,R2} swinging first; the row must say
+    the same (the runner once read it off the CPG's commands by a rule of its own: 15 updates,
+    {L2,R1,R3} first)."""
+    write(tmp_path, "wave.toml", (SCENARIOS / "hexapod_wave.toml").read_text().replace("stop = 20.0", "stop = 6.0"))
+    sweep = load_sweep(write(tmp_path, "one.toml", 'description = "one run"\nscenario = "wave.toml"\n'
+                                                   '[grid]\n"cpg.r_flexor" = [1]\n'))
+    [(number, values)] = sweep.runs()
+    row = dict(zip(header(sweep), run_one(sweep, number, values, names_for(sweep))))
+    with Master(run_scenario_for(sweep.scenario, values), log=None) as master:
+        result = master.run()
+    [report] = segment_reports(result)
+    printed = format_summary(result, [report]).splitlines()[-1]  # the segment's line of `obbcpg run`
+    assert row["status"] == "ok" and row["s0.gait"] == "tripod" and row["s0.deadlock"] == "no"
+    assert f" {row['s0.period']} upd = " in printed and f"  {row['s0.duty']}  " in printed
+    assert f"  {row['s0.swing_groups']}  " in printed
+    assert f"  {row['s0.mean_speed']:.4f}  " in printed and f"  {1000 * row['s0.min_margin']:.2f}  " in printed
+    assert (row["s0.period"], row["s0.convergence"]) == (report.gait.period, report.gait.convergence) == (2, 14)
+    assert row["s0.swing_groups"] == "{L1,L3,R2} {L2,R1,R3}" and row["s0.silent"] == report.silent
+    assert (row["s0.mean_speed"], row["s0.min_margin"]) == (report.mean_speed, report.min_margin)
 
 
 def test_network_base_gives_the_presets_gaits(tmp_path):
