@@ -40,8 +40,7 @@ def harness_command(folder: Path, gen: Path, output: Path, cc: str, root: Path |
     sources = {str(p) for v in build.VERSIONS for p in build._sources(declaration, v)}
     flags = [c for c in command if c.startswith(("-D", "-I", "-std", "-ffp-contract"))]
     libraries = ["-lm"]
-    if declaration.kind == "mujoco":  # the wheel's library, found where it is installed
-        library = build.mujoco_library().library
-        libraries = [str(library), f"-Wl,-rpath,{library.parent}", "-lm"]
+    for engine in build.engines(declaration):  # the wheel's library, found where it is installed
+        libraries[:0] = [str(engine.library), f"-Wl,-rpath,{engine.library.parent}"]
     return [cc, *SANITIZE, *flags, f"-I{HARNESS}", *sorted(sources), *map(str, sorted(HARNESS.glob("*.c"))),
             "-o", str(output), *libraries]

@@ -1,7 +1,7 @@
 """What a physical body's run tells beyond the gait table (MujocoHexapod.fmu, docs/physics.md).
 
 Per segment of `segments.segment_reports`, from the recorded rows of a plant whose contacts
-are decided by the ground (check kind `contact`):
+are decided by the ground (fmi.kinds `Kind.physical`):
 
 - duty: the CPG's (the extensor's share of the updates) and the body's (the share of
   recorded rows with the foot in contact), mean over the legs;
@@ -84,10 +84,10 @@ def mjcf_mass(path: str | Path) -> float:
 
 
 def plant_of(result: Result) -> str | None:
-    """The instance holding a physical body (contacts of check kind `contact`), if any."""
+    """The instance holding a physical body (its kind's `physical`, fmi.kinds), if any."""
     for inst in result.scenario.instances.values():
         declaration = declaration_of(inst.model_name)
-        if declaration is not None and declaration.kind == "mujoco":
+        if declaration is not None and declaration.kind_entry.physical:
             return inst.name
     return None
 

@@ -29,6 +29,7 @@ from ..core.simulate import simulate
 from ..core.timing import TIME_TOLERANCE
 from ..cosim.system import Scenario
 from ..fmi.catalog import declaration_of, network_of
+from ..fmi.kinds import BODY
 from ..paths import DATA, LEG_PARAMS
 from .smerlink import potentials_to_held
 
@@ -72,7 +73,7 @@ def _instances(scenario: Scenario) -> tuple[str, str]:
     """(network CPG instance, legs instance), or ValueError."""
     cpg = next((n for n, i in scenario.instances.items() if network_of(i.model_name) is not None), None)
     legs = next((n for n, i in scenario.instances.items()
-                 if (d := declaration_of(i.model_name)) is not None and d.kind in ("legs", "mujoco")), None)
+                 if (d := declaration_of(i.model_name)) is not None and d.kind_entry.role == BODY), None)
     if cpg is None or legs is None:
         raise ValueError(f"{scenario.path}: an animation needs a network CPG and a body (LegDynamics or "
                          f"MujocoHexapod) instance")
@@ -133,7 +134,7 @@ def replay(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarra
     angle = np.column_stack([column(f"{legs}.angle_{leg}") for leg in LEGS])
     contact = np.column_stack([column(f"{legs}.contact_{leg}") for leg in LEGS]) > 0.5
     margin = column(f"{legs}.stability_margin")
-    physical = declaration_of(scenario.instances[legs].model_name).kind == "mujoco"
+    physical = declaration_of(scenario.instances[legs].model_name).kind_entry.physical
     if physical:
         feet = np.stack([np.column_stack([column(f"{legs}.foot_{a}_{leg}") for a in "xyz"]) for leg in LEGS], axis=1)
         com = np.column_stack([column(f"{legs}.body_{a}") for a in "xyz"])

@@ -4,7 +4,7 @@ Segments are cut at the schedule's transition times. The gait metrics are those 
 `analysis.gait` (docs/network.md), computed from the co-simulation trace sampled at
 the CPG's update instants t = k * update_period: from the legs' foot contacts when the
 scenario has legs (swing = not in contact), else from the CPG's flexor/extensor outputs.
-A physical body's contacts (check kind `contact`, MujocoHexapod) are sampled half an update
+A physical body's contacts (fmi.kinds `Kind.physical`: MujocoHexapod) are sampled half an update
 later, at t = (k + 1/2) * update_period: a foot commanded down at an update touches the
 ground some ms later, so at the update instant itself it is still in the air.
 A lone OBB (ObbCpg) gets its period and the duty of each neuron instead (Section III.A).
@@ -76,7 +76,7 @@ def find_signals(result: Result) -> Signals:
     margin = next((n for n in result.names if n.endswith(".stability_margin")), None)
     reversibilities = tuple(n for n in result.names if re.fullmatch(r"[^.]+\.r_\w+_eff", n))
     physical = any((d := declaration_of(s.instances[c.split(".")[0]].model_name)) is not None
-                   and d.checks.get(c.split(".", 1)[1]) == "contact" for c in contact.values())
+                   and d.kind_entry.physical for c in contact.values())
     return Signals(cpg, period, legs, _reference_leg(s, cpg), tuple(contact[leg] for leg in legs if contact),
                    tuple(flexor[leg] for leg in legs if flexor and not contact),
                    tuple(extensor[leg] for leg in legs if extensor and not contact),

@@ -40,6 +40,7 @@ from ..cosim.schedule import InputSchedule
 from ..cosim.system import Instance, Scenario
 from ..fmi.catalog import declaration_of
 from ..fmi.declarations import FmuDeclaration
+from ..fmi.kinds import BODY, CPG, SOURCE, resolve
 from ..paths import DATA
 from . import crosscheck
 from .crosscheck import Files, Options, Table
@@ -198,9 +199,18 @@ def _mujoco_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclarat
     return out
 
 
-#: How the independent path computes each kind of model: CPGs, and the plants they drive.
-_CPGS = {"obb": _obb_outputs, "network_cpg": _network_outputs}
-_PLANTS = {"legs": _legs_outputs, "mujoco": _mujoco_outputs}
+#: Reference generator (fmi.kinds Kind.reference) -> how the independent path computes that kind
+#: of model. By the kind's role: a CPG's (K per point, outputs per update) from (scenario,
+#: instance, declaration); a body's outputs per point from those and the CPGs' outputs; a
+#: signal source's outputs per point from (scenario, instance, declaration).
+GENERATORS = {"obb": _obb_outputs, "network_cpg": _network_outputs, "legs": _legs_outputs,
+              "mujoco": _mujoco_outputs, "signal_table": _table_outputs}
+
+
+def generator(declaration: FmuDeclaration):
+    """The reference generator of the declaration's kind; ValueError naming the kind without one."""
+    kind = declaration.kind_entry
+    return resolve(kind, kind.reference, GENERATORS, "conformance.reference.GENERATORS")
 
 
 def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
@@ -215,7 +225,7 @@ def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
         found[inst.name] = declaration
     for c in scenario.connections:
         source, target = found[c.source.instance], found[c.target.instance]
-        if source.kind not in _CPGS or target.kind not in _PLANTS:
+        if source.kind_entry.role != CPG or target.kind_entry.role != BODY:
             raise ValueError(f"{scenario.path}: {c.entry}: the reference path couples CPG outputs to leg-model "
                              f"inputs only ({c.source.path} is {source.model_name}, {c.target.path} is "
                              f"{target.model_name})")
@@ -224,8 +234,8 @@ def _declarations(scenario: Scenario) -> dict[str, FmuDeclaration]:
 
 def _cpg_outputs(scenario: Scenario, declarations: dict[str, FmuDeclaration]) -> dict:
     """Instance -> (K per point, outputs per update) of every CPG instance."""
-    return {name: _CPGS[declarations[name].kind](scenario, inst, declarations[name])
-            for name, inst in scenario.instances.items() if declarations[name].kind in _CPGS}
+    return {name: generator(declarations[name])(scenario, inst, declarations[name])
+            for name, inst in scenario.instances.items() if declarations[name].kind_entry.role == CPG}
 
 
 def leg_commands(scenario: Scenario, legs: str) -> list[dict[str, float]]:
@@ -239,10 +249,10 @@ def reference_table(scenario: Scenario) -> Table:
     """Every reference signal the scenario records, at every recorded point (start included)."""
     declarations = _declarations(scenario)
     cpgs = _cpg_outputs(scenario, declarations)
-    legs = {name: _PLANTS[declarations[name].kind](scenario, inst, declarations[name], cpgs)
-            for name, inst in scenario.instances.items() if declarations[name].kind in _PLANTS}
-    legs.update({name: _table_outputs(scenario, inst, declarations[name])  # outputs per point too
-                 for name, inst in scenario.instances.items() if declarations[name].kind == "signal_table"})
+    legs = {name: generator(declarations[name])(scenario, inst, declarations[name], cpgs)
+            for name, inst in scenario.instances.items() if declarations[name].kind_entry.role == BODY}
+    legs.update({name: generator(declarations[name])(scenario, inst, declarations[name])  # outputs per point too
+                 for name, inst in scenario.instances.items() if declarations[name].kind_entry.role == SOURCE})
     recorded = {v.path for v in scenario.record}
     points = np.arange(scenario.rows) * scenario.record_every
     names, columns = [], []

@@ -320,7 +320,7 @@ def whole_steps(h: float, dt: float, name: str) -> int:
 
 
 class LegModel:
-    """Six identical legs and a body, stepped by `step(t, h, commands)`.
+    """Six identical legs and a body, stepped by `step(t, h, commands)`: a core.body.Body.
 
     Starts at t = start_time (s) standing: all feet down (stance), angles neutral, muscles
     relaxed, no command on (so the first command above threshold is a rising edge).

@@ -89,8 +89,8 @@ class PhysicsOptions:
 
 
 class MujocoBody:
-    """The hexapod of an MJCF file, stepped by `step(t, h, commands)`; starts at `start_time` (s)
-    standing on its six feet, muscles relaxed."""
+    """The hexapod of an MJCF file, stepped by `step(t, h, commands)` (a core.body.Body); starts at
+    `start_time` (s) standing on its six feet, muscles relaxed."""
 
     def __init__(self, mjcf: str | Path, options: PhysicsOptions = PhysicsOptions(), start_time: float = 0.0):
         if isinstance(start_time, bool) or not isinstance(start_time, (int, float)) or not math.isfinite(start_time):

@@ -4,11 +4,11 @@ The pythonfmu flavour registers them at instantiation; the native flavour's
 modelDescription.xml and generated C header come from the same list. A manifest holds:
 
     model_name = "HexapodCpg"
-    kind = "network_cpg"               # obb | network_cpg | legs | mujoco: which model it is
+    kind = "network_cpg"               # which model it is: a kind of fmi.kinds (its keys, legs, role)
     description = "..."
-    network = "models/hexapod.toml"   # a CPG's network; its legs expand {leg} (kind "legs": the leg model's)
-    leg_parameters = "models/legs.toml" # optional: expands each = "leg_parameter"
-    mjcf = "models/mujoco_hexapod.xml" # kind "mujoco": the MuJoCo model (MJCF) it simulates
+    network = "models/hexapod.toml"   # kind network_cpg: its network; its legs expand {leg}
+    leg_parameters = "models/legs.toml" # kind legs: expands each = "leg_parameter"
+    mjcf = "models/mujoco_hexapod.xml" # kind mujoco: the MuJoCo model (MJCF) it simulates
     data = ["models/hexapod.toml"]     # files the FMU carries under resources/data/
     variables_from = "../_shared/network_cpg.toml"  # optional: [[variables]] of a shared file
 
@@ -18,7 +18,7 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     type = "Real"                      # Real | Integer | Boolean | String
     start = 0.0
     unit = "1"                         # Real only; a unit of UNITS
-    check = "discrete"                 # outputs: discrete | held | continuous | contact (the checker's rule)
+    check = "discrete"                 # outputs: discrete | held | continuous | contact (CHECKS: the checker's rule)
     description = "flexor neuron of leg {leg}: 1.0 firing, 0.0 silent"
 
     [[variables]]
@@ -38,8 +38,8 @@ with one entry per time (at most MAX_TABLE_ROWS):
     time = [0.0, 20.0, 40.0]
     cpg_s_flexor = [false, true, true]
 
-In names, descriptions and String starts, {leg} expands to each leg of the network (in
-its file's order), {network} to the network file, {presets} to its presets and
+In names, descriptions and String starts, {leg} expands to each leg of the kind's legs
+(a network's in its file's order; the leg model's six for a body), {network} to the network file, {presets} to its presets and
 {first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
 type and `check`: parameters are fixed, Real inputs continuous, other inputs discrete,
 outputs discrete unless `check = "continuous"`.
@@ -48,7 +48,7 @@ outputs discrete unless `check = "continuous"`.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -56,6 +56,7 @@ from typing import Any
 from ..core import legs as leg_model
 from ..core.files import read_toml
 from ..core.network import NetworkModel, load
+from .kinds import KEYS, LEG_MODEL, REGISTRY, Kind, kind_named
 
 MANIFEST = "fmu.toml"
 #: SI base-unit exponents of every unit an obbcpg FMU declares (UnitDefinitions).
@@ -76,9 +77,6 @@ UNITS: dict[str, dict[str, int]] = {
 TYPES = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
 CAUSALITIES = ("parameter", "input", "output")
 CHECKS = ("discrete", "held", "continuous", "contact")
-#: The models an FMU can hold: one OBB, a network CPG of a network file, the leg model, a
-#: MuJoCo body (the six legs of the leg model, its physics from an MJCF file), a signal table.
-KINDS = ("obb", "network_cpg", "legs", "mujoco", "signal_table")
 #: Most rows a signal table may have (its times and values are compiled into the native FMU).
 MAX_TABLE_ROWS = 100_000
 #: The types a signal table's outputs may have; the range of an FMI Integer.
@@ -99,7 +97,7 @@ class Variable:
     unit: str | None
     description: str
     vr: int  #: value reference: position in the declaration
-    check: str | None = None  #: outputs: how the checker compares it (discrete, held, continuous)
+    check: str | None = None  #: outputs: how the checker compares it (one of CHECKS)
 
 
 @dataclass(frozen=True)
@@ -107,7 +105,7 @@ class FmuDeclaration:
     """An FMU's manifest with its variables expanded."""
 
     model_name: str
-    kind: str  #: one of KINDS
+    kind: str  #: a kind of fmi.kinds.REGISTRY
     description: str
     folder: Path
     data: tuple[str, ...]  #: repository-relative files carried under resources/data/
@@ -117,6 +115,18 @@ class FmuDeclaration:
     mjcf: str | None = None  #: repository-relative MJCF file of a MuJoCo body
     table: "SignalTableData | None" = None  #: kind signal_table: its times and values
     default_experiment: tuple[float, float, float] | None = None  #: (start, stop, step) in s
+    legs: tuple[str, ...] | None = None  #: what {leg} expanded to (its kind's legs), None without legs
+
+    @property
+    def kind_entry(self) -> Kind:
+        """Its kind's entry in fmi.kinds.REGISTRY."""
+        return REGISTRY[self.kind]
+
+    @cached_property
+    def commands(self) -> tuple[str, ...]:
+        """A body's inputs from the CPG: each of its kind's commands for every leg (flexor_<leg>
+        for each leg, then extensor_<leg>); () for the other kinds."""
+        return tuple(command.format(leg=leg) for command in self.kind_entry.commands for leg in self.legs or ())
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:
@@ -333,10 +343,13 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     name = data.get("model_name")
     if not isinstance(name, str) or not name.isidentifier():
         raise _fail(where, f"model_name = {name!r}: must be an identifier")
-    kind = data.get("kind")
-    if not isinstance(kind, str) or kind not in KINDS:
-        raise _fail(where, f"kind = {kind!r}: must be one of {', '.join(KINDS)}")
-    for key in ("network", "variables_from", "leg_parameters"):
+    try:
+        entry = kind_named(data.get("kind"))
+    except ValueError as error:
+        raise _fail(where, str(error)) from None
+    kind = entry.name
+    _check_kind_keys(data, entry, where)
+    for key in ("network", "variables_from", "leg_parameters", "mjcf"):
         if not isinstance(data.get(key, ""), str):
             raise _fail(where, f"{key} = {data[key]!r}: give a file name")
     carried = data.get("data", [])
@@ -345,7 +358,7 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     if not isinstance(data.get("variables", []), list):
         raise _fail(where, f"variables = {data['variables']!r}: give [[variables]] tables")
     network = data.get("network")
-    legs = leg_model.LEGS if kind in ("legs", "mujoco") else None  # the leg model's own six legs
+    legs = leg_model.LEGS if entry.legs == LEG_MODEL else None  # the leg model's own six legs
     words = {}
     if network:
         net = network_file(str(root / network))
@@ -365,22 +378,28 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate:
         raise _fail(where, f"variable {duplicate!r} is declared twice")
-    table = None
-    if kind == "signal_table":
-        table = _signal_table(data.get("table"), variables, where)
-    elif "table" in data:
-        raise _fail(where, f"table: only a signal table (kind = 'signal_table') has one, not kind = {kind!r}")
+    table = _signal_table(data["table"], variables, where) if "table" in data else None
     carried = tuple(carried)
     mjcf = data.get("mjcf")
-    if kind == "mujoco" and not isinstance(mjcf, str):
-        raise _fail(where, f"mjcf = {mjcf!r}: kind 'mujoco' needs its MJCF file")
     for needed in (network, leg_parameters, mjcf):
         if needed and needed not in carried:
             raise _fail(where, f"{needed} must be listed in data (the FMU reads it at run time)")
     return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
                           data=carried, network=network, leg_parameters=leg_parameters, variables=variables,
                           mjcf=mjcf, table=table,
-                          default_experiment=_default_experiment(data.get("default_experiment"), where))
+                          default_experiment=_default_experiment(data.get("default_experiment"), where), legs=legs)
+
+
+def _check_kind_keys(data: dict, kind: Kind, where: str) -> None:
+    """ValueError naming the first key of fmi.kinds.KEYS the kind needs and the manifest lacks,
+    or one the manifest gives and the kind has none of."""
+    for key in kind.required:
+        if key not in data:
+            raise _fail(where, f"{kind.noun} needs {KEYS[key]}")
+    for key in KEYS:
+        if key in data and key not in kind.keys:
+            having = [k.name for k in REGISTRY.values() if key in k.keys]
+            raise _fail(where, f"{key}: kind {kind.name!r} has none (only kind {' or '.join(having)})")
 
 
 def _default_experiment(table: Any, where: str) -> tuple[float, float, float] | None:

@@ -1,21 +1,21 @@
-"""The model side of a body FMU the CPG drives (LegDynamics, MujocoHexapod): the twelve
-flexor/extensor commands in, the model's outputs out (see `slave`)."""
+"""The model side of a body FMU the CPG drives (LegDynamics, MujocoHexapod): the
+flexor/extensor commands of its legs in, the model's outputs out (see `slave`)."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from ..core.legs import COMMANDS
+from ..core.body import Body
 from ..core.timing import MAX_WORK_PER_STEP
 from . import slave
 
 
 class PlantSlave(slave.Slave):
-    """A body the CPG drives (LegDynamics, MujocoHexapod): `start()` builds `self.model`, which
-    steps with the twelve commands (`step(t, h, commands)`) in fixed steps of the parameter
-    named `STEP` (s), has `time` (s), `outputs()`, `get_state()` (with its "start_time") and
-    `set_state(state)`."""
+    """A body the CPG drives (LegDynamics, MujocoHexapod): `start()` builds `self.model`, a
+    core.body.Body stepped with the declaration's commands in fixed steps of the parameter
+    named `STEP` (s)."""
 
+    model: Body
     STEP = "internal_step"  #: the parameter giving the model's fixed step (s)
     STEPS = "internal steps"  #: what those steps are called in a refusal
 
@@ -23,7 +23,7 @@ class PlantSlave(slave.Slave):
         dt = getattr(self, self.STEP)
         if not h / dt <= MAX_WORK_PER_STEP + 0.5:
             raise slave.too_much_work(f"communication step h = {h!r} s", h / dt, f"{self.STEPS} of {self.STEP} = {dt!r} s")
-        self.model.step(t, h, {name: getattr(self, name) for name in COMMANDS})
+        self.model.step(t, h, {name: getattr(self, name) for name in self.declaration.commands})
 
     def publish(self) -> None:
         # Every output is a plain instance attribute (Slave.declare): one update sets them all.

@@ -3,13 +3,14 @@
 For each FMU folder `fmu_src/<Name>/` with a `model.c`, `codegen` writes the generated
 headers and both modelDescription.xml files from the folder's `fmu.toml`; the system C
 compiler (`$CC`, else cc, gcc or clang) compiles the shared FMI wrapper (`c/fmi2.c` or
-`c/fmi3.c`), the FMU's `model.c` and the core it needs (`c/cpg_core.c` or
-`c/legs_core.c` with `c/stability.c`; a signal table needs none) into one shared library, zipped as
+`c/fmi3.c`), the FMU's `model.c` and the model maths its kind names (fmi.kinds
+`Kind.c_sources`, e.g. `c/cpg_core.c`) into one shared library, zipped as
 
     build/native/fmi2/<Name>.fmu   binaries/linux64/<Name>.so
     build/native/fmi3/<Name>.fmu   binaries/x86_64-linux/<Name>.so
 
-The binaries need libc and libm only (no Python). A physics FMU (kind "mujoco") links
+The binaries need libc and libm only (no Python). A physics FMU (kind "mujoco", whose
+`Kind.libraries` name the engine "mujoco" of LIBRARIES) links
 the `libmujoco.so.<version>` of the installed mujoco wheel (`mujoco_library`) and carries
 it beside its binary (`binaries/linux64/`), found there through RUNPATH `$ORIGIN`; without
 the wheel it is skipped with one line (NoEngine). With `cross`, zig (the PyPI package
@@ -32,6 +33,7 @@ from pathlib import Path
 
 from ...paths import BUILD, DATA
 from ..declarations import FmuDeclaration, generation_time, load_declaration
+from ..kinds import resolve
 from . import codegen
 
 HERE = Path(__file__).resolve().parent
@@ -88,6 +90,16 @@ def mujoco_library() -> MujocoLibrary:
     return MujocoLibrary(libraries[-1], include)
 
 
+#: Engine (fmi.kinds Kind.libraries) -> its library and headers, found now (NoEngine if missing).
+LIBRARIES = {"mujoco": mujoco_library}
+
+
+def engines(declaration: FmuDeclaration) -> list[MujocoLibrary]:
+    """The libraries of the engines the FMU's kind links; NoEngine when one is not installed."""
+    kind = declaration.kind_entry
+    return [resolve(kind, name, LIBRARIES, "fmi.native.build.LIBRARIES")() for name in kind.libraries]
+
+
 def compiler() -> str | None:
     """The C compiler to use: $CC, else the first of cc, gcc, clang on PATH."""
     if os.environ.get("CC"):
@@ -113,13 +125,8 @@ class NativeBuild:
 
 
 def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
-    if declaration.table is not None:
-        cores = ()  # a signal table: its model.c alone
-    elif declaration.kind == "mujoco":
-        cores = ("stability.c",)
-    else:
-        cores = ("legs_core.c", "stability.c") if declaration.leg_parameters else ("cpg_core.c",)
-    return [C_DIR / f"fmi{version}.c", declaration.folder / "model.c"] + [C_DIR / core for core in cores]
+    return [C_DIR / f"fmi{version}.c", declaration.folder / "model.c"] + \
+        [C_DIR / core for core in declaration.kind_entry.c_sources]
 
 
 def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
@@ -127,9 +134,7 @@ def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
     files = sorted(C_DIR.glob("*.[ch]")) + sorted(declaration.folder.glob("*.[ch]"))
     files += sorted((root / "fmu_src" / "_shared").glob("*.[ch]")) + [declaration.folder / "fmu.toml"]
     files += [root / name for name in declaration.data] + [Path(codegen.__file__), Path(__file__)]
-    if declaration.kind == "mujoco":
-        files.append(mujoco_library().library)
-    return files
+    return files + [engine.library for engine in engines(declaration)]
 
 
 def generate(declaration: FmuDeclaration, out: Path, root: Path = DATA) -> dict[str, Path]:
@@ -168,10 +173,11 @@ def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output
     defines = [f"-DCPG_MAX_NEURONS={size[0]}", f"-DCPG_MAX_EDGES={size[1]}"] if size else []
     includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_DIR}", f"-I{fmi_headers()}"]
     libraries = ["-lm"]
-    if declaration.kind == "mujoco":  # the wheel's library, found beside the binary at run time
-        mujoco = mujoco_library()
-        includes.append(f"-I{mujoco.include}")
-        libraries = [str(mujoco.library), "-Wl,-rpath,$ORIGIN", "-Wl,--enable-new-dtags", "-lm"]
+    linked = engines(declaration)
+    if linked:  # the wheel's library, found beside the binary at run time
+        includes += [f"-I{engine.include}" for engine in linked]
+        libraries = [*(str(engine.library) for engine in linked), "-Wl,-rpath,$ORIGIN", "-Wl,--enable-new-dtags",
+                     "-lm"]
     return [*cc, *CFLAGS, *defines, *includes, *map(str, _sources(declaration, version)), "-o", str(output),
             *libraries]
 
@@ -183,10 +189,10 @@ def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cro
     library = gen / f"fmi{version}" / f"{name}.so"
     out = [(compile_command(declaration, version, gen, library, [cc], root), library,
             f"binaries/{PLATFORM[version]}/{name}.so")]
-    if declaration.kind == "mujoco":  # the engine beside the binary (RUNPATH $ORIGIN)
-        engine = mujoco_library().library
-        out.append(([], engine, f"binaries/{PLATFORM[version]}/{engine.name}"))
-    if cross and declaration.kind != "mujoco":
+    linked = engines(declaration)
+    for engine in linked:  # the engine beside the binary (RUNPATH $ORIGIN)
+        out.append(([], engine.library, f"binaries/{PLATFORM[version]}/{engine.library.name}"))
+    if cross and not linked:  # an engine's wheel ships it for linux only
         zig_cc = zig()
         if zig_cc is None:
             raise NoCompiler("cross-compiling needs zig, which is not installed: pip install 'obbcpg[cross]'")
@@ -262,19 +268,14 @@ def build_native(names: list[str] | None = None, force: bool = False, versions=V
         folders = [known[n] for n in names]
     out = []
     for folder in folders:
-        if load_declaration(folder).kind == "mujoco":
-            try:
-                mujoco_library()
-            except NoEngine as error:
-                if skipped is None:
-                    raise
-                if str(error) not in skipped:
-                    skipped.append(str(error))
-                continue
+        try:
+            engines(load_declaration(folder))
+        except NoEngine as error:
+            if skipped is None:
+                raise
+            if str(error) not in skipped:
+                skipped.append(str(error))
+            continue
         out += [build_one(folder, version, force, out_root, root, cross) for version in versions]
     return out
 
-
-def native_fmu(name: str, version: int, out_root: Path = NATIVE_BUILD) -> Path:
-    """Where the native FMU `name` for FMI `version` is built."""
-    return out_root / f"fmi{version}" / f"{name}.fmu"

@@ -1,0 +1,28 @@
+"""What a body the CPG drives is to its FMU and to the reference path: `core.legs.LegModel`
+and `core.mujoco_body.MujocoBody` are two (tests/fmi/test_kinds.py holds them to it)."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, Protocol, runtime_checkable
+
+
+@runtime_checkable
+class Body(Protocol):
+    """A body stepped by the CPG's commands (flexor_<leg>, extensor_<leg>, each in [0, 1])."""
+
+    @property
+    def time(self) -> float:
+        """Model time (s)."""
+
+    def step(self, t: float, h: float, commands: Mapping[str, float]) -> None:
+        """Advance from t (s, the model time) to t + h with the commands held; a bad input is
+        refused (ValueError) before anything changes."""
+
+    def outputs(self) -> dict[str, float]:
+        """The FMU's outputs by name, of the current state."""
+
+    def get_state(self) -> dict[str, Any]:
+        """The whole state, JSON numbers, with its "start_time" (s)."""
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        """Go back to a state of get_state (ValueError, unchanged, for one that is not)."""
