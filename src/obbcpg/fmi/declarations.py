@@ -38,9 +38,9 @@ with one entry per time (at most MAX_TABLE_ROWS):
     time = [0.0, 20.0, 40.0]
     cpg_s_flexor = [false, true, true]
 
-In names, descriptions and String starts, {leg} expands to each leg of the kind's legs
-(a network's in its file's order; the leg model's six for a body), {network} to the network file, {presets} to its presets and
-{first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
+In names, descriptions and String starts, {leg} expands to each leg of the kind's legs (a
+network's in its file's order, the leg model's six for a body), {network} to the network
+file, {presets} to its presets and {first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
 type and `check`: parameters are fixed, Real inputs continuous, other inputs discrete,
 outputs discrete unless `check = "continuous"`.
 """
