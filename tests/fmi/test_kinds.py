@@ -47,12 +47,14 @@ def test_each_kind_agrees_with_the_manifests_of_its_fmus(name):
     inputs = tuple(v.name for v in d.variables if v.causality == "input")
     assert d.commands == (inputs if kind.role == kinds.BODY else ())
     assert kind.physical == any(check == "contact" for check in d.checks.values())  # the ground decides its contacts
-    assert all((build.C_DIR / source).is_file() for source in kind.c_sources)
+    assert all((build.C_MODELS / source).is_file() for source in kind.c_sources)
     assert (codegen.cpg_size(d, DATA) is not None) == (kind.role == kinds.CPG)
     spec = importlib.util.spec_from_file_location(f"_kinds_{name}", FMU_SRC / name / f"{name}.py")
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
     assert issubclass(getattr(script, name), kind.slave_class())
+    if kind.body:
+        assert "start" not in vars(getattr(script, name))  # a body's FMU builds what its kind names
 
 
 def test_the_leg_model_kind_has_the_leg_models_commands():
@@ -104,7 +106,7 @@ def test_a_kind_whose_key_has_no_entry_is_named(monkeypatch):
     with pytest.raises(ValueError) as error:
         reference.generator(legs)
     assert str(error.value) == ("kind 'legs': 'legs_v2' is not one of conformance.reference.GENERATORS (obb, "
-                                "network_cpg, legs, mujoco, signal_table)")
+                                "network_cpg, body, signal_table)")
     with pytest.raises(ValueError, match=r"^kind 'legs': 'legs_v2' is not one of fmi.native.codegen.DATA_SECTIONS"):
         codegen.data_header(legs, DATA)
     with pytest.raises(ValueError, match=r"^kind 'legs': 'bullet' is not one of fmi.native.build.LIBRARIES \(mujoco\)$"):
@@ -138,6 +140,23 @@ def test_the_leg_model_and_the_mujoco_body_are_bodies():
                 list(inspect.signature(getattr(Body, name)).parameters)[1:]
         assert isinstance(body.time, float)
     assert not isinstance(SimpleNamespace(time=0.0, step=None, outputs=None, get_state=None), Body)  # no set_state
+
+
+@pytest.mark.parametrize("kind", ["legs", "mujoco"])
+def test_a_body_kind_names_the_body_its_fmu_and_the_reference_path_both_build(kind):
+    d = _shipped(kind)
+    cls = d.kind_entry.body_class()
+    assert cls is {"legs": leg_model.LegModel, "mujoco": MujocoBody}[kind]
+    parameters = {v.name: v.start for v in d.variables if v.causality == "parameter"}
+    body = cls.build(parameters, d.files(lambda name: DATA / name), 1.5)
+    assert isinstance(body, Body) and body.time == 1.5
+    built = PlantSlave()  # the FMU side: the same class from the same values
+    built.declaration, built.start_time, built.data_file = d, 1.5, lambda name: DATA / name
+    vars(built).update(parameters)
+    built.start()
+    assert type(built.model) is cls and built.model.get_state() == body.get_state()
+    if kind == "legs":
+        assert body.params == leg_model.load_leg_params(LEG_PARAMS)  # the manifest's starts are legs.toml's values
 
 
 def test_a_plant_steps_its_body_with_the_commands_of_its_declarations_legs():

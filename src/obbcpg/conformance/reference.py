@@ -2,10 +2,10 @@
 
 No FMU, no fmpy, no co-simulation master: the CPGs are the exact rational core
 (`simulate(..., exact=True)`: an OBB, paper Sections II.B and III.A-B; a network CPG such
-as HexapodCpg or QuadrupedCpg, Section III.C, from its network file and presets), the legs
-are `core.legs.LegModel` stepped by hand, a MuJoCo body is `core.mujoco_body.MujocoBody`
-stepped by hand (the same MuJoCo calls, no FMI). Which model an instance holds, its signals and
-its data files come from the FMU's declaration (fmu_src/<Name>/fmu.toml); only the
+as HexapodCpg or QuadrupedCpg, Section III.C, from its network file and presets), a body is
+the core.body.Body its kind names (`core.legs.LegModel`, `core.mujoco_body.MujocoBody`: the
+same maths and MuJoCo calls, no FMI) built as its FMU builds it and stepped by hand. Which
+model an instance holds, its signals and its data files come from the FMU's declaration (fmu_src/<Name>/fmu.toml); only the
 scenario's settings are read from its file. The coupling is rebuilt here from the written
 contract (docs/design.md "Timing", docs/scenarios.md "The master"):
 
@@ -29,8 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import transition
-from ..core.legs import COMMANDS, UNITS, LegModel, load_leg_params
-from ..core.mujoco_body import MujocoBody, PhysicsOptions
+from ..core.legs import COMMANDS
 from ..core.network import load
 from ..core.params import EdgeParams
 from ..core.simulate import simulate
@@ -153,13 +152,13 @@ def _leg_commands(scenario: Scenario, inst: Instance, cpgs: dict) -> list[dict[s
     return out
 
 
-def _legs_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
+def _body_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
                   cpgs: dict) -> list[dict[str, float]]:
-    """The leg model: its outputs at every communication point, stepped by hand with the
-    commands the master would pass."""
-    params = load_leg_params(DATA / declaration.leg_parameters)
-    overrides = {v.name: value for v, value in inst.parameters if v.name in UNITS}
-    model = LegModel(params.replace(**overrides) if overrides else params)
+    """A body (core.body.Body, the class its kind names, made as its FMU makes it): its outputs
+    at every communication point, stepped by hand with the commands the master would pass."""
+    parameters = {v.name: inst.start_value(v) for v in declaration.variables if v.causality == "parameter"}
+    model = declaration.kind_entry.body_class().build(parameters, declaration.files(lambda name: DATA / name),
+                                                      scenario.start)
     out = [model.outputs()]
     for n, commands in enumerate(_leg_commands(scenario, inst, cpgs)):
         model.step(scenario.time(n), scenario.step, commands)
@@ -181,26 +180,12 @@ def _table_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclarati
     return out
 
 
-def _mujoco_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclaration,
-                   cpgs: dict) -> list[dict[str, float]]:
-    """A MuJoCo body: its outputs at every communication point, stepped by hand with the
-    commands the master would pass (its physics options: the instance's parameters)."""
-    options = PhysicsOptions(*(_parameter(inst, name) for name in
-                               ("physics_step", "solver_iterations", "solver_tolerance", "friction")))
-    model = MujocoBody(DATA / declaration.mjcf, options, scenario.start)
-    out = [model.outputs()]
-    for n, commands in enumerate(_leg_commands(scenario, inst, cpgs)):
-        model.step(scenario.time(n), scenario.step, commands)
-        out.append(model.outputs())
-    return out
-
-
 #: Reference generator (fmi.kinds Kind.reference) -> how the independent path computes that kind
 #: of model. By the kind's role: a CPG's (K per point, outputs per update) from (scenario,
 #: instance, declaration); a body's outputs per point from those and the CPGs' outputs; a
 #: signal source's outputs per point from (scenario, instance, declaration).
-GENERATORS = {"obb": _obb_outputs, "network_cpg": _network_outputs, "legs": _legs_outputs,
-              "mujoco": _mujoco_outputs, "signal_table": _table_outputs}
+GENERATORS = {"obb": _obb_outputs, "network_cpg": _network_outputs, "body": _body_outputs,
+              "signal_table": _table_outputs}
 
 
 def generator(declaration: FmuDeclaration):

@@ -26,7 +26,7 @@ import math
 import struct
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -325,6 +325,11 @@ class LegModel:
     Starts at t = start_time (s) standing: all feet down (stance), angles neutral, muscles
     relaxed, no command on (so the first command above threshold is a rising edge).
     """
+
+    @classmethod
+    def build(cls, parameters: Mapping[str, Any], files: Mapping[str, Path], start_time: float) -> LegModel:
+        """The leg model of LegDynamics' parameters (one per entry of UNITS) from `start_time` (s)."""
+        return cls(LegParams(**{name: parameters[name] for name in UNITS}), start_time)
 
     def __init__(self, params: LegParams, start_time: float = 0.0):
         if not isinstance(params, LegParams):

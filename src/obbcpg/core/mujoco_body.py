@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import Any, Mapping
 
 import mujoco
 import numpy as np
@@ -91,6 +91,14 @@ class PhysicsOptions:
 class MujocoBody:
     """The hexapod of an MJCF file, stepped by `step(t, h, commands)` (a core.body.Body); starts at
     `start_time` (s) standing on its six feet, muscles relaxed."""
+
+    @classmethod
+    def build(cls, parameters: Mapping[str, Any], files: Mapping[str, Path], start_time: float) -> MujocoBody:
+        """The body of the MJCF file `files["mjcf"]` with MujocoHexapod's physics parameters, from
+        `start_time` (s)."""
+        options = PhysicsOptions(*(parameters[name] for name in ("physics_step", "solver_iterations",
+                                                                  "solver_tolerance", "friction")))
+        return cls(files["mjcf"], options, start_time)
 
     def __init__(self, mjcf: str | Path, options: PhysicsOptions = PhysicsOptions(), start_time: float = 0.0):
         if isinstance(start_time, bool) or not isinstance(start_time, (int, float)) or not math.isfinite(start_time):

@@ -115,11 +115,11 @@ def _imports(path: Path, dotted: str) -> list[str]:
     return out
 
 
-def core_modules(script: Path) -> list[Path]:
-    """The obbcpg source files the script needs (relative to the package), with every
-    package __init__ on the way."""
+def core_modules(script: Path, also: tuple[str, ...] = ()) -> list[Path]:
+    """The obbcpg source files the script needs (relative to the package), with the modules
+    `also` (dotted names) and every package __init__ on the way."""
     wanted: set[str] = set()
-    todo = _imports(script, "")
+    todo = _imports(script, "") + list(also)
     while todo:
         name = todo.pop()
         if name in wanted:
@@ -204,7 +204,8 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = paths.DATA, 
     script = declaration.folder / f"{name}.py"
     if not script.is_file():
         raise ValueError(f"{name}: script {script} not found")
-    modules = sorted({*core_modules(script), FIXES})
+    body = declaration.kind_entry.body_module  # made by the kind's name, imported by no script
+    modules = sorted({*core_modules(script, (f"obbcpg.{body}",) if body else ()), FIXES})
     package = vendor_name(modules)
     stamp = fingerprint(declaration, modules, repo)
     target = dest / f"{name}.fmu"

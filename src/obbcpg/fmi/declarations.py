@@ -51,12 +51,12 @@ import math
 from functools import cached_property, lru_cache
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ..core import legs as leg_model
 from ..core.files import read_toml
 from ..core.network import NetworkModel, load
-from .kinds import KEYS, LEG_MODEL, REGISTRY, Kind, kind_named
+from .kinds import FILE_KEYS, KEYS, LEG_MODEL, REGISTRY, Kind, kind_named
 
 MANIFEST = "fmu.toml"
 #: SI base-unit exponents of every unit an obbcpg FMU declares (UnitDefinitions).
@@ -127,6 +127,11 @@ class FmuDeclaration:
         """A body's inputs from the CPG: each of its kind's commands for every leg (flexor_<leg>
         for each leg, then extensor_<leg>); () for the other kinds."""
         return tuple(command.format(leg=leg) for command in self.kind_entry.commands for leg in self.legs or ())
+
+    def files(self, path_of: Callable[[str], Path]) -> dict[str, Path]:
+        """Its data files by manifest key (fmi.kinds FILE_KEYS), each at `path_of(file name)`:
+        what its body is built from (core.body.Body.build)."""
+        return {key: path_of(getattr(self, key)) for key in FILE_KEYS if getattr(self, key, None)}
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:

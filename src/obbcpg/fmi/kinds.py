@@ -15,6 +15,9 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 
+_PACKAGE = __name__.split(".")[0]  #: obbcpg, or the _obbcpg_<hash> copy an FMU carries
+#: The manifest keys that name a data file (a body gets its files by these keys: core.body.Body.build).
+FILE_KEYS = ("network", "leg_parameters", "mjcf")
 #: Roles: a CPG (its outputs drive a body), a body the CPG drives, a source of signals.
 CPG, BODY, SOURCE = "cpg", "body", "signal source"
 #: Where a kind's legs (the `{leg}` of its variable names) come from: its network file, or
@@ -46,6 +49,17 @@ class Kind:
     c_sources: tuple[str, ...] = ()  #: model-maths C files of fmi/native/models/ compiled beside its model.c
     libraries: tuple[str, ...] = ()  #: engines its native flavour links (fmi.native.build.LIBRARIES)
     data_section: str | None = None  #: its model_data.h section (fmi.native.codegen.DATA_SECTIONS), if any
+    body: str | None = None  #: a body's "module:Class" in core (a core.body.Body), relative to the package
+
+    @property
+    def body_module(self) -> str | None:
+        """The core module holding its body ("core.legs"), relative to the package; None if it has none."""
+        return self.body.split(":")[0] if self.body else None
+
+    def body_class(self) -> type:
+        """Its body class, from the package this module belongs to (obbcpg, or an FMU's bundled copy)."""
+        module, name = self.body.split(":")
+        return getattr(importlib.import_module(f"{_PACKAGE}.{module}"), name)
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -64,11 +78,12 @@ REGISTRY: dict[str, Kind] = {k.name: k for k in (
     Kind("obb", "an OBB", CPG, "obbcpg.fmi.slave:CpgSlave", "obb", c_sources=("cpg_core.c",)),
     Kind("network_cpg", "a network CPG", CPG, "obbcpg.fmi.network_cpg:NetworkCpg", "network_cpg",
          required=("network",), legs=NETWORK, c_sources=("cpg_core.c",), data_section="network"),
-    Kind("legs", "a leg model", BODY, "obbcpg.fmi.plant:PlantSlave", "legs", required=("leg_parameters",),
-         legs=LEG_MODEL, commands=_COMMANDS, c_sources=("legs_core.c", "stability.c"), data_section="legs"),
-    Kind("mujoco", "a MuJoCo body", BODY, "obbcpg.fmi.plant:PlantSlave", "mujoco", required=("mjcf",),
-         legs=LEG_MODEL, physical=True, commands=_COMMANDS, c_sources=("mujoco_body.c", "stability.c"), libraries=("mujoco",),
-         data_section="mujoco"),
+    Kind("legs", "a leg model", BODY, "obbcpg.fmi.plant:PlantSlave", "body", required=("leg_parameters",),
+         legs=LEG_MODEL, commands=_COMMANDS, c_sources=("legs_core.c", "stability.c"), data_section="legs",
+         body="core.legs:LegModel"),
+    Kind("mujoco", "a MuJoCo body", BODY, "obbcpg.fmi.plant:PlantSlave", "body", required=("mjcf",),
+         legs=LEG_MODEL, physical=True, commands=_COMMANDS, c_sources=("mujoco_body.c", "stability.c"),
+         libraries=("mujoco",), data_section="mujoco", body="core.mujoco_body:MujocoBody"),
     Kind("signal_table", "a signal table", SOURCE, "obbcpg.fmi.slave:Slave", "signal_table", required=("table",),
          data_section="table"),
 )}

@@ -11,13 +11,18 @@ from . import slave
 
 
 class PlantSlave(slave.Slave):
-    """A body the CPG drives (LegDynamics, MujocoHexapod): `start()` builds `self.model`, a
-    core.body.Body stepped with the declaration's commands in fixed steps of the parameter
-    named `STEP` (s)."""
+    """A body the CPG drives (LegDynamics, MujocoHexapod): `start()` builds `self.model`, the
+    core.body.Body its kind names, from the parameters and data files; it steps with the
+    declaration's commands in fixed steps of the parameter named `STEP` (s)."""
 
     model: Body
     STEP = "internal_step"  #: the parameter giving the model's fixed step (s)
     STEPS = "internal steps"  #: what those steps are called in a refusal
+
+    def start(self) -> None:
+        d = self.declaration
+        parameters = {v.name: getattr(self, v.name) for v in d.variables if v.causality == "parameter"}
+        self.model = d.kind_entry.body_class().build(parameters, d.files(self.data_file), self.start_time)
 
     def advance(self, t: float, h: float) -> None:
         dt = getattr(self, self.STEP)
