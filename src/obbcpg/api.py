@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Callable
 
 from .conformance.check import CheckReport, check_scenario
-from .cosim.master import CoSimulationError, LogSink, print_log, run_scenario
+from .cosim.callbacks import LogSink, print_log
+from .cosim.master import CoSimulationError, run_scenario
 from .cosim.recorder import Result
 from .cosim.scenario import load_scenario
 from .cosim.system import Scenario

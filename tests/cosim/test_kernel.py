@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from obbcpg.cosim import kernel
+from obbcpg.cosim.coupling import COUPLINGS
 from obbcpg.cosim.master import CoSimulationError, Master
 from obbcpg.cosim.scenario import load_scenario
 
@@ -18,7 +19,7 @@ from conftest import BUILT, SCENARIOS  # noqa: E402
 from test_master import FAILING as FAILING_AT_30  # noqa: E402
 
 NAMES = sorted(p.stem for p in SCENARIOS.glob("*.toml"))
-SEMANTICS = [("gauss-seidel", True), ("jacobi", True), ("jacobi", False)]
+SEMANTICS = [(c.algorithm, c.initial_exchange) for c in COUPLINGS]
 
 
 def _run(scenario, algorithm, initial_exchange, kernel_on, progress=None):
@@ -28,7 +29,7 @@ def _run(scenario, algorithm, initial_exchange, kernel_on, progress=None):
             result = master.run()
         except CoSimulationError as failure:
             result = failure.result
-        return result, master.stepper is not None
+        return result, isinstance(master.stepper, kernel.Stepper)
 
 
 @pytest.fixture(scope="module")
@@ -97,7 +98,7 @@ def test_ctrl_c_during_a_stretch_stops_the_run_at_the_next_stretch_with_the_rows
     with Master(scenario, log=None, progress=progress) as master:
         with pytest.raises(KeyboardInterrupt):
             master.run()
-        assert master.stepper is not None
+        assert isinstance(master.stepper, kernel.Stepper)
         # Stopped at the first progress point (1 % of the steps), that row recorded.
         assert len(seen) == 1 and master.result.rows == scenario.steps // 100 + 1
 

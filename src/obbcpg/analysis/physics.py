@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim.master import Result
+from ..cosim.recorder import Result
 from ..fmi.catalog import declaration_of
 from ..paths import DATA
 from .segments import SegmentReport, find_signals, margin_summary, update_rows

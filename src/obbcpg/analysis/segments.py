@@ -22,7 +22,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..core.timing import TIME_TOLERANCE
-from ..cosim.master import Result
+from ..cosim.recorder import Result
 from ..fmi.catalog import declaration_of, network_of
 from .gait import GaitMetrics, gait_metrics, steady_period
 

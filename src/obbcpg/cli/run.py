@@ -21,7 +21,8 @@ from pathlib import Path
 from ..analysis.physics import format_physics, physics_reports
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
-from ..cosim.scenario import ALGORITHMS, FLAVOURS, load_scenario
+from ..cosim.coupling import ALGORITHMS
+from ..cosim.scenario import FLAVOURS, load_scenario
 from . import build_dir_option, command, file_argument, output_folder, require
 
 

@@ -38,6 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from ..core.files import read_toml
+# A coupling semantics of a fixed-step master is one of its coupling algorithms: every one has
+# a reference trace (SEMANTICS), the scenario's own (semantics_of) in NAME_ref.csv.
+from ..cosim.coupling import COUPLINGS as SEMANTICS, Coupling as Semantics, coupling_of as semantics_of
 from ..cosim.recorder import replace_atomically, write_csv
 from ..fmi.catalog import declaration_of
 
@@ -63,29 +66,6 @@ CONTACT_TOL = 0.02
 #: does not read it.
 REL_TOL = 1e-6
 OPT_FIELDS = ("StartTime", "StopTime", "StepSize", "RelTol", "AbsTol", "RangeTol", "TimeTol")
-
-
-@dataclass(frozen=True)
-class Semantics:
-    """A coupling semantics of a fixed-step master, as the reference path rebuilds it."""
-
-    tag: str  #: in the reference file's name: NAME_<tag>_ref.csv
-    algorithm: str  #: gauss-seidel or jacobi (as in a scenario's [experiment])
-    initial_exchange: bool  #: Jacobi: the first step gets the outputs of initialisation
-    label: str  #: what `obbcpg check` calls it
-
-
-SEMANTICS = (
-    Semantics("gauss_seidel", "gauss-seidel", True, "the Gauss-Seidel reference (the scenario's order)"),
-    Semantics("jacobi", "jacobi", True, "the Jacobi reference with initial exchange"),
-    Semantics("jacobi_noinit", "jacobi", False, "the Jacobi reference without initial exchange"),
-)
-
-
-def semantics_of(algorithm: str, initial_exchange: bool) -> Semantics:
-    """The semantics of a master (Gauss-Seidel has no initial exchange to choose)."""
-    return next(s for s in SEMANTICS if s.algorithm == algorithm and (algorithm != "jacobi"
-                                                                       or s.initial_exchange == initial_exchange))
 
 
 def _scenario_table(path: Path) -> dict:

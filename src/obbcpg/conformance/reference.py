@@ -36,6 +36,7 @@ from ..core.params import EdgeParams
 from ..core.simulate import simulate
 from ..core.timing import TIME_TOLERANCE
 from ..core.topology import OBB
+from ..cosim.coupling import coupling_of
 from ..cosim.schedule import InputSchedule
 from ..cosim.system import Instance, Scenario
 from ..fmi.catalog import declaration_of
@@ -138,20 +139,21 @@ def _leg_commands(scenario: Scenario, inst: Instance, cpgs: dict) -> list[dict[s
     connected = {c.target.name: c.source for c in scenario.connections if c.target.instance == inst.name}
     starts = {v.name: inst.start_value(v) for v in inst.inputs()}
     schedule = InputSchedule(scenario)
-    seidel = scenario.algorithm == "gauss-seidel"
+    coupling = coupling_of(scenario.algorithm, scenario.initial_exchange)
     out = []
     for n in range(scenario.steps):
         held = schedule.inputs_of(inst.name, n)
+        point = coupling.source_point(n)
         commands = {}
         for name in COMMANDS:
             source = connected.get(name)
             if source is None:
                 commands[name] = float(held[name])
-            elif seidel or n > 0 or scenario.initial_exchange:
+            elif point is not None:
                 K, values = cpgs[source.instance]
-                commands[name] = float(values[source.name][K[n + 1] if seidel else K[n]])
+                commands[name] = float(values[source.name][K[point]])
             else:
-                commands[name] = float(starts[name])  # Jacobi without the initial exchange
+                commands[name] = float(starts[name])  # no exchange before this step: the start value
         out.append(commands)
     return out
 

@@ -18,10 +18,15 @@ check every argument against their declared types).
 from __future__ import annotations
 
 import ctypes
+import os
+import re
 import struct
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any, Callable
+
+from .callbacks import LogSink, fmi3_logger
 
 #: C type of one value of each FMI 2 type the master moves (its stores hold these).
 C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
@@ -37,6 +42,33 @@ _SUFFIX = {"linux": ".so", "darwin": ".dylib", "win32": ".dll"}.get(sys.platform
 #: pythonfmu's file naming a PythonFMU's script, in an extracted FMU: there only in a PythonFMU.
 PYTHONFMU_MARKER = Path("resources") / "slavemodule.txt"
 
+#: Characters a file URI carries as they are. pythonfmu 0.7.0 decodes only %20 of the
+#: resource URI, so an FMU extracted under any other character cannot find its script
+#: (a host crash); FMUs are extracted only into folders named with these.
+URI_SAFE = re.compile(r"[A-Za-z0-9/._~-]*")
+
+
+def extraction_base() -> str:
+    """The folder FMUs are extracted under: the temporary folder (TMPDIR) when its
+    path needs no percent-encoding in a file URI, else the first such of /tmp, /var/tmp.
+    ValueError when there is none."""
+    for folder in (tempfile.gettempdir(), "/tmp", "/var/tmp"):
+        folder = os.path.realpath(folder)
+        if URI_SAFE.fullmatch(folder) and os.path.isdir(folder) and os.access(folder, os.W_OK | os.X_OK):
+            return folder
+    raise ValueError(f"temporary folder {tempfile.gettempdir()!r}: FMUs cannot be extracted under a path with "
+                     f"characters other than letters, digits and /._~-; set TMPDIR to such a folder")
+
+
+def extraction_folder(label: str) -> Path:
+    """A new temporary folder under `extraction_base()`, named obbcpg-<label>-... (label made safe)."""
+    return Path(tempfile.mkdtemp(prefix=f"obbcpg-{safe_name(label)}-", dir=extraction_base()))
+
+
+def safe_name(text: str) -> str:
+    """`text` with every character other than letters, digits and _.- replaced by _ (for a file name)."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
+
 
 def extract_instance(scenario, name: str, folder: Path) -> None:
     """Extract the FMU of instance `name` of `scenario` into `folder` and check that it would load
@@ -49,7 +81,7 @@ def extract_instance(scenario, name: str, folder: Path) -> None:
                     inst.fmi_version)
 
 
-def adapter_for(inst, folder: Path, name: str, sink=None) -> "Fmi2Adapter | Fmi3Adapter":
+def adapter_for(inst, folder: Path, name: str, sink: LogSink | None = None) -> "Fmi2Adapter | Fmi3Adapter":
     """An adapter, not yet instantiated, of scenario instance `inst` named `name` on its FMU extracted
     in `folder`; `sink` gets an FMI 3 instance's messages (FMI 2 logs through its callbacks)."""
     if inst.fmi_version == 3:
@@ -211,7 +243,7 @@ class Fmi3Adapter(_Adapter):
     SET = {"Real": "fmi3SetFloat64", "Integer": "fmi3SetInt32", "Boolean": "fmi3SetBoolean"}
 
     def __init__(self, folder: Path, guid: str, model_identifier: str, instance_name: str,
-                 sink: Callable[[str, int, str, str], None] | None = None):
+                 sink: LogSink | None = None):
         from fmpy.fmi3 import FMU3Slave
 
         self.name = instance_name
@@ -243,13 +275,7 @@ class Fmi3Adapter(_Adapter):
 
     def instantiate(self, callbacks=None) -> None:
         """Instantiate, the FMU's messages going to the sink (`callbacks` is FMI 2's)."""
-        sink, name = self.sink, self.name
-
-        def log(environment, status, category, message):
-            if sink is not None:
-                sink(name, status, (category or b"").decode("utf-8", "replace"),
-                     (message or b"").decode("utf-8", "replace"))
-        self.fmu.instantiate(loggingOn=True, logMessage=log)
+        self.fmu.instantiate(loggingOn=True, logMessage=fmi3_logger(self.sink, self.name))
         self.component = self.fmu.component
 
     def setup_experiment(self, start: float, stop: float) -> None:

@@ -28,7 +28,9 @@ from pathlib import Path
 import numpy as np
 
 from ..paths import build_folder
-from .recorder import temporary_beside
+from .loop import CallRefused
+from .plan import Gather, Plan, Slave
+from .recorder import Result, temporary_beside
 
 SOURCE = Path(__file__).with_name("kernel.c")
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off")
@@ -51,7 +53,9 @@ class Record(ctypes.Structure):
                 ("width", ctypes.c_size_t)]
 
 
-class Plan(ctypes.Structure):
+class CPlan(ctypes.Structure):
+    """kernel.c's plan: the operations of a step, the records, and the stretch of steps to run."""
+
     _fields_ = [("ops", ctypes.POINTER(Op)), ("n_ops", ctypes.c_int), ("records", ctypes.POINTER(Record)),
                 ("n_records", ctypes.c_int), ("start", ctypes.c_double), ("h", ctypes.c_double),
                 ("every", ctypes.c_longlong), ("n0", ctypes.c_longlong), ("n1", ctypes.c_longlong),
@@ -69,7 +73,7 @@ def library():
     if not path.is_file() and not _compile(path):
         return None
     steps = ctypes.CDLL(str(path)).obb_steps
-    steps.argtypes = (ctypes.POINTER(Plan),)
+    steps.argtypes = (ctypes.POINTER(CPlan),)
     steps.restype = ctypes.c_int
     return steps
 
@@ -100,47 +104,51 @@ def _address(x) -> int:
 
 
 class Stepper:
-    """The kernel's plan of one Master run: the operations of a step and the record rows.
+    """The kernel's plan of one Master run: the operations of a step and the record rows; the
+    same interface as `loop.PythonLoop`.
 
-    `phases` and `columns` are the master's (`Master.phases`, `Master.columns`: per store, the
-    recorded slots and their columns in `values`, the result's rows): the operations point at
-    the master's own buffers and value-reference arrays, the records at the result itself."""
+    The operations point at the plan's own buffers and value-reference arrays (`plan.Plan`),
+    the records at `result.values`, which the kernel fills row by row."""
 
-    def __init__(self, steps_fn, phases, columns, values: np.ndarray, start: float, h: float, every: int):
+    def __init__(self, steps_fn, plan: Plan, result: Result, start: float, h: float, every: int):
         self.fn = steps_fn
+        self.plan, self.result = plan, result
         self.keep: list = []  # every buffer the plan points at, alive as long as the plan
         self.names: list[tuple[str, str]] = []  # (instance, FMI function) per operation
         ops = []
-        for sets, slaves in phases:
-            for fn, args, buffer, gather, name, _ in sets:
-                ops.append(self._values(OP_SET, fn, args, buffer, gather))
-                self.names.append((name, fn.__name__))
-            for slave in slaves:
-                fmi3 = slave.fmu.PREFIX == "fmi3"
-                ops.append(Op(op=OP_STEP, fmi3=int(fmi3), fn=_address(slave.fmu.raw(slave.step_name)),
+        for phase in plan.phases:
+            for put in phase.sets:
+                ops.append(self._values(OP_SET, put.fn, put.args, put.buffer, put.gather))
+                self.names.append((put.instance, put.fn.__name__))
+            for slave in phase.slaves:
+                fmi3 = slave.adapter.PREFIX == "fmi3"
+                ops.append(Op(op=OP_STEP, fmi3=int(fmi3), fn=_address(slave.adapter.raw(slave.step_name)),
                               instance=slave.component))
                 self.names.append((slave.name, slave.step_name))
-                for fn, args, name in slave.gets:
-                    ops.append(self._values(OP_GET, fn, args, args[3], None))
-                    self.names.append((name, fn.__name__))
+                for get in slave.gets:
+                    ops.append(self._values(OP_GET, get.fn, get.args, get.args[3], None))
+                    self.names.append((get.instance, get.fn.__name__))
         self.ops = (Op * max(1, len(ops)))(*ops)
+        values = result.values
         if not (values.flags.c_contiguous and values.dtype == np.float64):
             raise ValueError("the result's rows must be one C-contiguous array of doubles")
         self.keep.append(values)
         recs = []
-        for store, slots, cols in columns:
-            slots, cols = np.ascontiguousarray(slots, dtype=np.intp), np.ascontiguousarray(cols, dtype=np.intp)
+        for recorded in plan.recorded:
+            store = recorded.store
+            slots = np.ascontiguousarray(recorded.slots, dtype=np.intp)
+            cols = np.ascontiguousarray(recorded.columns, dtype=np.intp)
             self.keep += [slots, cols]
             recs.append(Record(store=store.ctypes.data, kind=KIND_REAL if store.dtype == np.float64 else KIND_INT,
                                n=len(slots), slots=slots.ctypes.data, columns=cols.ctypes.data,
                                rows=values.ctypes.data, width=values.shape[1]))
         self.records = (Record * max(1, len(recs)))(*recs)
-        self.plan = Plan(ops=self.ops, n_ops=len(ops), records=self.records, n_records=len(recs), start=start, h=h,
-                         every=every)
-        self.ref = ctypes.byref(self.plan)
+        self.c_plan = CPlan(ops=self.ops, n_ops=len(ops), records=self.records, n_records=len(recs), start=start,
+                            h=h, every=every)
+        self.ref = ctypes.byref(self.c_plan)
 
-    def _values(self, op: int, fn, args, buffer, gather) -> Op:
-        """The operation of a batched get or set (fn, args: the master's call, see adapter.value_call)."""
+    def _values(self, op: int, fn, args, buffer, gather: Gather | None) -> Op:
+        """The operation of a batched get or set (fn, args: the plan's call, see adapter.value_call)."""
         name = fn.__name__
         fmi3 = name.startswith("fmi3")
         kind = KIND_REAL if ctypes.sizeof(buffer) // len(buffer) == 8 else KIND_INT
@@ -153,28 +161,38 @@ class Stepper:
                  instance=args[0].value if isinstance(args[0], ctypes.c_void_p) else args[0],
                  vr=_address(args[1]), n=count, buffer=ctypes.addressof(buffer), last=ctypes.addressof(last))
         if gather is not None:
-            out.gather, out.store = gather[1].ctypes.data, gather[0].ctypes.data
+            out.gather, out.store = gather.index.ctypes.data, gather.store.ctypes.data
         return out
 
-    def steps(self, n0: int, n1: int, skip_sets: bool, rows: int):
-        """Steps n0 .. n1-1 (no sets if `skip_sets`); returns (rows recorded, None) or, for a
-        refused call, (rows recorded, (status, instance, function, step))."""
-        plan = self.plan
-        plan.n0, plan.n1, plan.skip_sets, plan.rows = n0, n1, int(skip_sets), rows
+    def record(self, row: int) -> None:
+        """Record the stores as row `row`, as the kernel records: into the result's columns."""
+        values = self.result.values[row]
+        for recorded in self.plan.recorded:
+            values[recorded.columns] = recorded.store[recorded.slots]
+        self.result.rows = row + 1
+
+    def fill(self) -> None:
+        """Nothing: the kernel's records are in the result's columns already."""
+
+    def steps(self, n0: int, n1: int, skip_sets: bool) -> None:
+        """Steps n0 .. n1-1 (no sets if `skip_sets`), recording into the result; CallRefused
+        for a refused call."""
+        plan = self.c_plan
+        plan.n0, plan.n1, plan.skip_sets, plan.rows = n0, n1, int(skip_sets), self.result.rows
         status = self.fn(self.ref)
+        self.result.rows = plan.rows
         if status:
-            return plan.rows, (status, *self.names[plan.failed], plan.at)
-        return plan.rows, None
+            instance, function = self.names[plan.failed]
+            raise CallRefused(instance, function, status, plan.at)
 
 
-def eligible(slaves) -> bool:
+def eligible(slaves: list[Slave]) -> bool:
     """Whether the kernel can step these instances: all native (no PythonFMU), every FMI 3
     Boolean call within MAX_BOOLS values."""
     for slave in slaves:
-        if not slave.native:
+        if not slave.adapter.native:
             return False
         for call in slave.gets + slave.sets:
-            if call[0].__name__ == "fmi3GetBoolean" or call[0].__name__ == "fmi3SetBoolean":
-                if len(call[1][3]) > MAX_BOOLS:
-                    return False
+            if call.fn.__name__ in ("fmi3GetBoolean", "fmi3SetBoolean") and len(call.args[3]) > MAX_BOOLS:
+                return False
     return True

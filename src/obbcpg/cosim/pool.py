@@ -18,17 +18,12 @@ runs every run through its pool.
 
 from __future__ import annotations
 
-import re
 import shutil
-import tempfile
 from pathlib import Path
-from typing import Callable
 
-from .adapter import adapter_for, extract_instance
+from .adapter import Fmi2Adapter, Fmi3Adapter, adapter_for, extract_instance, extraction_folder, safe_name
+from .callbacks import LogSink, fmi2_callbacks
 from .system import Instance, Scenario
-
-#: sink(instance, status, category, message): where an FMU's log messages go.
-Sink = Callable[[str, int, str, str], None]
 
 
 class InstancePool:
@@ -37,31 +32,30 @@ class InstancePool:
     def __init__(self):
         self.folder: Path | None = None
         self.kept: dict[tuple, list] = {}  #: (FMU file, FMI version, instance name) -> reset adapters
-        self.sink: Sink | None = None  #: the sink of the run now using the pool
+        self.sink: LogSink | None = None  #: the sink of the run now using the pool
         self._callbacks = None  #: FMI 2 callbacks of every instance, logging to `sink`
         self._extracted: dict[tuple[str, int], Path] = {}
 
-    def _relay(self, instance: str, status: int, category: str, message: str) -> None:
+    def _relay(self, instance: str, status: str, category: str, message: str) -> None:
         if self.sink is not None:
             self.sink(instance, status, category, message)
 
-    def take(self, scenario: Scenario, name: str, sink: Sink, extraction_base: str):
+    def take(self, scenario: Scenario, name: str, sink: LogSink) -> tuple[Fmi2Adapter | Fmi3Adapter, bool]:
         """(adapter, instantiated already) of instance `name`: a kept one, or a new one not yet
-        instantiated (instantiate it with `callbacks()`). ValueError for an FMU that cannot load."""
-        from .master import _callbacks
-
+        instantiated (instantiate it with `callbacks()`). ValueError for an FMU that cannot load
+        (or when there is no folder to extract it under: adapter.extraction_base)."""
         self.sink = sink
         inst: Instance = scenario.instances[name]
         kept = self.kept.get(_key(inst, name))
         if kept:
             return kept.pop(), True
         if self.folder is None:
-            self.folder = Path(tempfile.mkdtemp(prefix="obbcpg-pool-", dir=extraction_base))
-            self._callbacks = _callbacks(self._relay)
+            self.folder = extraction_folder("pool")
+            self._callbacks = fmi2_callbacks(self._relay)
         where = (str(inst.fmu), inst.fmi_version)
         folder = self._extracted.get(where)
         if folder is None:
-            folder = self.folder / f"{len(self._extracted)}-{re.sub(r'[^A-Za-z0-9_.-]', '_', inst.fmu.stem)}"
+            folder = self.folder / f"{len(self._extracted)}-{safe_name(inst.fmu.stem)}"
             extract_instance(scenario, name, folder)
             self._extracted[where] = folder
         return adapter_for(inst, folder, name, self._relay), False
@@ -70,23 +64,23 @@ class InstancePool:
         """The FMI 2 callbacks to instantiate a new instance with (its messages go to `sink`)."""
         return self._callbacks
 
-    def give(self, inst: Instance, name: str, fmu) -> None:
+    def give(self, inst: Instance, name: str, adapter: Fmi2Adapter | Fmi3Adapter) -> None:
         """Take back the instance of a run that ended well: terminate and reset it (freed if either
         is refused)."""
         try:
-            ok = fmu.terminate() <= 1 and fmu.reset() <= 1
+            ok = adapter.terminate() <= 1 and adapter.reset() <= 1
         except Exception:  # noqa: BLE001 -- an instance that cannot be reset is not kept
             ok = False
         if ok:
-            self.kept.setdefault(_key(inst, name), []).append(fmu)
+            self.kept.setdefault(_key(inst, name), []).append(adapter)
         else:
-            fmu.free()
+            adapter.free()
 
     def close(self) -> None:
         """Free every kept instance, unload the binaries, remove the extracted FMUs. Never raises."""
         for adapters in self.kept.values():
-            for fmu in adapters:
-                fmu.free()
+            for adapter in adapters:
+                adapter.free()
         self.kept = {}
         if self.folder is not None:
             shutil.rmtree(self.folder, ignore_errors=True)

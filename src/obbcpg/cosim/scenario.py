@@ -22,11 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from ..core.files import read_toml as read_toml_file
+from .coupling import ALGORITHMS
 from .fmu_ref import resolve_fmu
 from .system import Change, Connection, Instance, Scenario, Variable
 
-#: Master algorithms (docs/scenarios.md explains the one-step delay of Jacobi).
-ALGORITHMS = ("gauss-seidel", "jacobi")
 #: FMI 2.0 value types a connection or a schedule entry can carry.
 CONNECTABLE = ("Real", "Integer", "Boolean")
 #: Relative tolerance on "this time is a whole number of communication steps".

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from ..analysis.physics import plant_of
 from ..analysis.segments import SegmentReport, find_signals
-from ..cosim.master import Result
+from ..cosim.recorder import Result
 from .gait import STANCE_COLOUR, SWING_COLOUR, save_figure
 
 WINDOW = 3.0  #: s of each segment shown up close

@@ -10,7 +10,7 @@ from matplotlib.ticker import MaxNLocator
 
 from ..analysis.gait import latch
 from ..analysis.segments import SegmentReport, find_signals, segment_reports
-from ..cosim.master import Result
+from ..cosim.recorder import Result
 from .gait import STANCE_COLOUR, SWING_COLOUR, draw_gait, save_figure, subplots
 
 TRANSITION_COLOUR = "#1f5fa8"
