@@ -1,6 +1,6 @@
 """Where the time of one co-simulation step goes: manual timers around every FMI call.
 
-Runs a scenario with `obbcpg.cosim.master.Master`'s own plan (its value-reference arrays,
+Runs a scenario with `obbcpg.cosim.master.Master`'s own plan (`cosim.plan`: its value-reference arrays,
 buffers and batched calls) in a copy of its Jacobi loop that reads `time.perf_counter`
 around each doStep, get and set. The master's own work is what an untimed run costs
 beyond the FMI calls: (untimed run) - (sum of the timed calls). The model cores' share
@@ -13,6 +13,7 @@ import time
 from collections import defaultdict
 
 from obbcpg.cosim.master import Master
+from obbcpg.cosim.plan import make_plan
 from obbcpg.cosim.system import Scenario
 
 _KIND = {f"fmi{v}{d}{t}": f"{d.lower()}{k}" for v, types in ((2, ("Real", "Integer", "Boolean")),
@@ -26,36 +27,35 @@ def timed_calls(scenario: Scenario) -> dict[str, float]:
     totals: dict[str, float] = defaultdict(float)
     clock = time.perf_counter
     with Master(scenario, "jacobi", False, log=None) as master:
-        master._plan()
-        sets = [(f"{slave.name} {_KIND[x[0].__name__]}", x)
+        plan = make_plan(scenario, master.slaves, master.coupling)
+        sets = [(f"{slave.name} {_KIND[x.fn.__name__]}", x)
                 for slave in master.slaves.values() for x in slave.sets]
-        slaves = [(slave, f"{slave.name} doStep", [(f"{slave.name} {_KIND[x[0].__name__]}", x) for x in slave.gets])
+        slaves = [(slave, f"{slave.name} doStep", [(f"{slave.name} {_KIND[x.fn.__name__]}", x) for x in slave.gets])
                   for slave in master.slaves.values()]
-        changes = dict(master.changes)
         start, h = scenario.start, scenario.step
         for n in range(scenario.steps):
-            if n in changes:
-                master._apply(changes[n])
+            if n in plan.changes:
+                master._apply(plan, n)
             t = start + n * h
             if n > 0:  # no initial exchange: the first step runs on the start values
-                for key, (fn, args, buffer, gather, _, last) in sets:
+                for key, put in sets:
                     t0 = clock()
-                    if gather is not None:
-                        gather[2][:] = gather[0][gather[1]]
-                    values = bytes(buffer)
-                    if values != last[0]:  # as the master does: set only a change
-                        status = fn(*args)
+                    if put.gather is not None:
+                        put.gather.out[:] = put.gather.store[put.gather.index]
+                    values = bytes(put.buffer)
+                    if values != put.last:  # as the master does: set only a change
+                        status = put.fn(*put.args)
                         assert status <= 1, (key, status)
-                        last[0] = values
+                        put.last = values
                     totals[key] += clock() - t0
             for slave, key, gets in slaves:
                 t0 = clock()
                 status = slave.do_step(t, h)
                 totals[key] += clock() - t0
                 assert status <= 1, (key, status)
-                for key, (fn, args, _) in gets:
+                for key, get in gets:
                     t0 = clock()
-                    status = fn(*args)
+                    status = get.fn(*get.args)
                     totals[key] += clock() - t0
                     assert status <= 1, (key, status)
     # What the timing itself adds to each call (two clock reads and a sum), taken off.
@@ -92,7 +92,7 @@ def empty_call(scenario: Scenario, instance: str, calls: int) -> float:
     clock = time.perf_counter
     with Master(scenario, "jacobi", False, log=None) as master:
         slave = master.slaves[instance]
-        get, args = slave.fmu.value_call("get", "Real", (ctypes.c_uint * 1)(), 0, (ctypes.c_double * 1)())
+        get, args = slave.adapter.value_call("get", "Real", (ctypes.c_uint * 1)(), 0, (ctypes.c_double * 1)())
         batches = []
         for _ in range(5):
             t0 = clock()

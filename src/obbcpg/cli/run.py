@@ -21,6 +21,7 @@ from pathlib import Path
 from ..analysis.physics import format_physics, physics_reports
 from ..analysis.segments import format_summary, segment_reports
 from ..cosim.master import CoSimulationError, Master
+from ..cosim.recorder import Result
 from ..cosim.coupling import ALGORITHMS
 from ..cosim.scenario import FLAVOURS, load_scenario
 from . import build_dir_option, command, file_argument, output_folder, require
@@ -50,34 +51,38 @@ def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
     return name, ""
 
 
+def _run(master: Master, out: Path, bar: ProgressBar | None) -> tuple[Result, CoSimulationError | None]:
+    """(the result, the failure or None) of the run of an entered master. On Ctrl-C the rows so
+    far are written (when there are any) and the KeyboardInterrupt goes on."""
+    try:
+        return master.run(), None
+    except CoSimulationError as error:
+        return error.result, error
+    except KeyboardInterrupt:
+        result, name = master.result, master.scenario.name
+        if result is not None and result.rows:
+            result.error = "interrupted"
+            stem, kept = _stem(out, name, True)
+            path = result.write_csv(out / f"{stem}.csv")
+            print(f"obbcpg run: interrupted; rows up to t = {result.times()[-1]:g} s in {path}{kept}", file=sys.stderr)
+        raise
+    finally:
+        if bar:
+            bar.end()
+
+
 def _command(args: argparse.Namespace) -> int:
     if not args.no_plots or args.animate:
         require("plot", "pictures", "" if args.animate else "; or give --no-plots")
     scenario = load_scenario(args.scenario, fmus=args.fmus)
     out = output_folder(args.out, "--out") or Path("results") / scenario.name
     bar = ProgressBar(scenario.name, scenario.stop, scenario.start) if sys.stderr.isatty() else None
-    failure = None
     try:
-        master = Master(scenario, algorithm=args.algorithm, progress=bar).__enter__()
+        with Master(scenario, algorithm=args.algorithm, progress=bar) as master:
+            result, failure = _run(master, out, bar)
     except CoSimulationError as error:  # refused while loading or initialising (a native FMU): nothing to record
         print(f"obbcpg run: {scenario.path}: {error}", file=sys.stderr)
         return 1
-    try:
-        result = master.run()
-    except CoSimulationError as error:
-        failure, result = error, error.result
-    except KeyboardInterrupt:
-        if getattr(master, "result", None) is not None and master.result.rows:
-            master.result.error = "interrupted"
-            stem, kept = _stem(out, scenario.name, True)
-            path = master.result.write_csv(out / f"{stem}.csv")
-            print(f"obbcpg run: interrupted; rows up to t = {master.result.times()[-1]:g} s in {path}{kept}",
-                  file=sys.stderr)
-        raise
-    finally:
-        if bar:
-            bar.end()
-        master.close()
     stem, kept = _stem(out, scenario.name, failure is not None)
     csv = result.write_csv(out / f"{stem}.csv")
     algorithm = args.algorithm or scenario.algorithm
