@@ -140,12 +140,12 @@ class _Adapter:
 
     def function(self, name: str) -> Callable[..., int]:
         """The binary's FMI function `name` (fmpy has set its argument and result types)."""
-        return getattr(self.fmu.dll, name)
+        return getattr(self.fmpy.dll, name)
 
     def raw(self, name: str) -> Callable[..., int]:
         """The binary's FMI function `name` without argument types (result: the int status):
         every argument must be a ctypes object of the C parameter's type."""
-        dll = self.fmu.dll
+        dll = self.fmpy.dll
         function = dll._FuncPtr((name, dll))
         function.__name__ = name  # for the messages that name a refused call
         return function
@@ -153,7 +153,7 @@ class _Adapter:
     @property
     def native(self) -> bool:
         """No PythonFMU: a compiled model (the C kernel may step it)."""
-        return not (Path(self.fmu.unzipDirectory) / PYTHONFMU_MARKER).is_file()
+        return not (Path(self.fmpy.unzipDirectory) / PYTHONFMU_MARKER).is_file()
 
     def instance(self) -> ctypes.c_void_p:
         """The instantiated component as the raw functions take it."""
@@ -173,7 +173,7 @@ class _Adapter:
     def free(self) -> None:
         """Free the instance (if any) and unload the binary; never raises."""
         free = self.function(f"{self.PREFIX}FreeInstance")
-        for call in ((lambda: free(self.component)) if self.component else None, self.fmu.freeLibrary):
+        for call in ((lambda: free(self.component)) if self.component else None, self.fmpy.freeLibrary):
             if call is None:
                 continue
             try:
@@ -186,10 +186,10 @@ class _Adapter:
         """Set one start value of type Real, Integer, Enumeration, Boolean or String."""
         name = {"Real": self.REAL, "Integer": self.INTEGER, "Enumeration": self.INTEGER,
                 "Boolean": "setBoolean"}.get(kind, "setString")
-        getattr(self.fmu, name)([value_reference], [value])
+        getattr(self.fmpy, name)([value_reference], [value])
 
     def exit_initialization(self) -> None:
-        self.fmu.exitInitializationMode()
+        self.fmpy.exitInitializationMode()
 
 
 class Fmi2Adapter(_Adapter):
@@ -203,8 +203,9 @@ class Fmi2Adapter(_Adapter):
         from fmpy.fmi2 import FMU2Slave
 
         self.name = instance_name
-        self.fmu = FMU2Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
-                             instanceName=instance_name)
+        #: fmpy's FMU2Slave of the extracted FMU (the loaded binary, the set-up calls)
+        self.fmpy = FMU2Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
+                              instanceName=instance_name)
         self.component = None  #: the fmi2Component, once instantiated
 
     def value_call(self, direction: str, kind: str, vr, count: int, buffer) -> tuple[Callable[..., int], tuple]:
@@ -218,14 +219,14 @@ class Fmi2Adapter(_Adapter):
         return _stepper(self.raw("fmi2DoStep"), self.instance(), ctypes.c_int(1), ())
 
     def instantiate(self, callbacks) -> None:
-        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
-        self.component = self.fmu.component
+        self.fmpy.instantiate(callbacks=callbacks, loggingOn=True)
+        self.component = self.fmpy.component
 
     def setup_experiment(self, start: float, stop: float) -> None:
-        self.fmu.setupExperiment(startTime=start, stopTime=stop)
+        self.fmpy.setupExperiment(startTime=start, stopTime=stop)
 
     def enter_initialization(self) -> None:
-        self.fmu.enterInitializationMode()
+        self.fmpy.enterInitializationMode()
 
 
 class Fmi3Adapter(_Adapter):
@@ -248,8 +249,9 @@ class Fmi3Adapter(_Adapter):
 
         self.name = instance_name
         self.sink = sink  #: sink(instance, status, category, message) of the FMU's log
-        self.fmu = FMU3Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
-                             instanceName=instance_name)
+        #: fmpy's FMU3Slave of the extracted FMU (the loaded binary, the set-up calls)
+        self.fmpy = FMU3Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
+                              instanceName=instance_name)
         self.component = None  #: the fmi3Instance, once instantiated
         self.start, self.stop = 0.0, None
         #: eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime of doStep
@@ -275,14 +277,14 @@ class Fmi3Adapter(_Adapter):
 
     def instantiate(self, callbacks=None) -> None:
         """Instantiate, the FMU's messages going to the sink (`callbacks` is FMI 2's)."""
-        self.fmu.instantiate(loggingOn=True, logMessage=fmi3_logger(self.sink, self.name))
-        self.component = self.fmu.component
+        self.fmpy.instantiate(loggingOn=True, logMessage=fmi3_logger(self.sink, self.name))
+        self.component = self.fmpy.component
 
     def setup_experiment(self, start: float, stop: float) -> None:
         self.start, self.stop = start, stop
 
     def enter_initialization(self) -> None:
-        self.fmu.enterInitializationMode(startTime=self.start, stopTime=self.stop)
+        self.fmpy.enterInitializationMode(startTime=self.start, stopTime=self.stop)
 
 
 def _stepper(do_step: Callable[..., int], instance: ctypes.c_void_p, no_set, results: tuple) -> Callable[..., int]:

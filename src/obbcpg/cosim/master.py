@@ -26,7 +26,7 @@ import numpy as np
 from . import kernel as _kernel
 from .adapter import adapter_for, extract_instance, extraction_folder
 from .callbacks import LogSink, MessageLog, fmi2_callbacks, print_log, status_name
-from .coupling import ALGORITHMS, coupling_of
+from .coupling import coupling_of
 from .interrupts import Deferred, SigtermAsInterrupt
 from .loop import CallRefused, PythonLoop, check
 from .plan import Plan, Slave, make_plan
@@ -69,10 +69,8 @@ class Master:
         self.scenario = scenario
         self.pool = pool
         self.algorithm = scenario.algorithm if algorithm is None else algorithm
-        if self.algorithm not in ALGORITHMS:
-            raise ValueError(f"algorithm = {self.algorithm!r}: must be one of {', '.join(ALGORITHMS)}")
         self.initial_exchange = scenario.initial_exchange if initial_exchange is None else initial_exchange
-        self.coupling = coupling_of(self.algorithm, self.initial_exchange)
+        self.coupling = coupling_of(self.algorithm, self.initial_exchange)  #: ValueError for an unknown algorithm
         self.log = MessageLog(log)
         self.messages = self.log.messages  #: (instance, status, message) of every FMU message
         self.progress = progress
