@@ -5,10 +5,10 @@ and the Python loop around them (one ctypes call per doStep and batched get and 
 input comparison, the record copy) costs more than that. The kernel (`kernel.c`) runs a
 stretch of steps -- from one schedule change, progress point or interrupt check to the
 next -- in one ctypes call: it calls the binaries' own fmi2DoStep/fmi3DoStep and batched
-get and set functions through their addresses, on the master's own value stores, gather
-buffers and record rows, in the order of the coupling semantics. The Python master keeps
-everything else (loading, the plan, the schedule, the records' columns), so a run gives
-the same bits either way.
+get and set functions through their addresses, on the plan's own value stores, gather
+buffers and record rows (`plan.Plan`), in the order of the coupling's phases. The Python
+master keeps everything else (loading, the plan, the schedule, the records' columns), so a
+run gives the same bits either way.
 
 `kernel.c` is compiled on first use with the system C compiler (as the native FMUs are)
 into the build folder's `kernel/` (`paths.build_folder()`), under the hash of its source

@@ -115,6 +115,8 @@ class Recorded:
 
 @dataclass
 class Plan:
+    """The plan of one run (`make_plan`)."""
+
     store: Store
     phases: list[Phase]  #: the phases of one communication step
     changes: dict[int, list[ScheduledSet]]  #: communication point -> the schedule's sets there
