@@ -26,7 +26,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..core.timing import TIME_TOLERANCE
-from ..cosim.master import Result
+from ..cosim.recorder import Result
 from ..fmi.catalog import declaration_of, network_of
 from .gait import GaitMetrics, duty_text, gait_metrics, groups_text, silent_updates, steady_period
 

@@ -18,10 +18,15 @@ check every argument against their declared types).
 from __future__ import annotations
 
 import ctypes
+import os
+import re
 import struct
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any, Callable
+
+from .callbacks import LogSink, fmi3_logger
 
 #: C type of one value of each FMI 2 type the master moves (its stores hold these).
 C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
@@ -37,6 +42,33 @@ _SUFFIX = {"linux": ".so", "darwin": ".dylib", "win32": ".dll"}.get(sys.platform
 #: pythonfmu's file naming a PythonFMU's script, in an extracted FMU: there only in a PythonFMU.
 PYTHONFMU_MARKER = Path("resources") / "slavemodule.txt"
 
+#: Characters a file URI carries as they are. pythonfmu 0.7.0 decodes only %20 of the
+#: resource URI, so an FMU extracted under any other character cannot find its script
+#: (a host crash); FMUs are extracted only into folders named with these.
+URI_SAFE = re.compile(r"[A-Za-z0-9/._~-]*")
+
+
+def extraction_base() -> str:
+    """The folder FMUs are extracted under: the temporary folder (TMPDIR) when its
+    path needs no percent-encoding in a file URI, else the first such of /tmp, /var/tmp.
+    ValueError when there is none."""
+    for folder in (tempfile.gettempdir(), "/tmp", "/var/tmp"):
+        folder = os.path.realpath(folder)
+        if URI_SAFE.fullmatch(folder) and os.path.isdir(folder) and os.access(folder, os.W_OK | os.X_OK):
+            return folder
+    raise ValueError(f"temporary folder {tempfile.gettempdir()!r}: FMUs cannot be extracted under a path with "
+                     f"characters other than letters, digits and /._~-; set TMPDIR to such a folder")
+
+
+def extraction_folder(label: str) -> Path:
+    """A new temporary folder under `extraction_base()`, named obbcpg-<label>-... (label made safe)."""
+    return Path(tempfile.mkdtemp(prefix=f"obbcpg-{safe_name(label)}-", dir=extraction_base()))
+
+
+def safe_name(text: str) -> str:
+    """`text` with every character other than letters, digits and _.- replaced by _ (for a file name)."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
+
 
 def extract_instance(scenario, name: str, folder: Path) -> None:
     """Extract the FMU of instance `name` of `scenario` into `folder` and check that it would load
@@ -49,7 +81,7 @@ def extract_instance(scenario, name: str, folder: Path) -> None:
                     inst.fmi_version)
 
 
-def adapter_for(inst, folder: Path, name: str, sink=None) -> "Fmi2Adapter | Fmi3Adapter":
+def adapter_for(inst, folder: Path, name: str, sink: LogSink | None = None) -> "Fmi2Adapter | Fmi3Adapter":
     """An adapter, not yet instantiated, of scenario instance `inst` named `name` on its FMU extracted
     in `folder`; `sink` gets an FMI 3 instance's messages (FMI 2 logs through its callbacks)."""
     if inst.fmi_version == 3:
@@ -108,12 +140,12 @@ class _Adapter:
 
     def function(self, name: str) -> Callable[..., int]:
         """The binary's FMI function `name` (fmpy has set its argument and result types)."""
-        return getattr(self.fmu.dll, name)
+        return getattr(self.fmpy.dll, name)
 
     def raw(self, name: str) -> Callable[..., int]:
         """The binary's FMI function `name` without argument types (result: the int status):
         every argument must be a ctypes object of the C parameter's type."""
-        dll = self.fmu.dll
+        dll = self.fmpy.dll
         function = dll._FuncPtr((name, dll))
         function.__name__ = name  # for the messages that name a refused call
         return function
@@ -121,7 +153,7 @@ class _Adapter:
     @property
     def native(self) -> bool:
         """No PythonFMU: a compiled model (the C kernel may step it)."""
-        return not (Path(self.fmu.unzipDirectory) / PYTHONFMU_MARKER).is_file()
+        return not (Path(self.fmpy.unzipDirectory) / PYTHONFMU_MARKER).is_file()
 
     def instance(self) -> ctypes.c_void_p:
         """The instantiated component as the raw functions take it."""
@@ -141,7 +173,7 @@ class _Adapter:
     def free(self) -> None:
         """Free the instance (if any) and unload the binary; never raises."""
         free = self.function(f"{self.PREFIX}FreeInstance")
-        for call in ((lambda: free(self.component)) if self.component else None, self.fmu.freeLibrary):
+        for call in ((lambda: free(self.component)) if self.component else None, self.fmpy.freeLibrary):
             if call is None:
                 continue
             try:
@@ -154,10 +186,10 @@ class _Adapter:
         """Set one start value of type Real, Integer, Enumeration, Boolean or String."""
         name = {"Real": self.REAL, "Integer": self.INTEGER, "Enumeration": self.INTEGER,
                 "Boolean": "setBoolean"}.get(kind, "setString")
-        getattr(self.fmu, name)([value_reference], [value])
+        getattr(self.fmpy, name)([value_reference], [value])
 
     def exit_initialization(self) -> None:
-        self.fmu.exitInitializationMode()
+        self.fmpy.exitInitializationMode()
 
 
 class Fmi2Adapter(_Adapter):
@@ -171,8 +203,9 @@ class Fmi2Adapter(_Adapter):
         from fmpy.fmi2 import FMU2Slave
 
         self.name = instance_name
-        self.fmu = FMU2Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
-                             instanceName=instance_name)
+        #: fmpy's FMU2Slave of the extracted FMU (the loaded binary, the set-up calls)
+        self.fmpy = FMU2Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
+                              instanceName=instance_name)
         self.component = None  #: the fmi2Component, once instantiated
 
     def value_call(self, direction: str, kind: str, vr, count: int, buffer) -> tuple[Callable[..., int], tuple]:
@@ -186,14 +219,14 @@ class Fmi2Adapter(_Adapter):
         return _stepper(self.raw("fmi2DoStep"), self.instance(), ctypes.c_int(1), ())
 
     def instantiate(self, callbacks) -> None:
-        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
-        self.component = self.fmu.component
+        self.fmpy.instantiate(callbacks=callbacks, loggingOn=True)
+        self.component = self.fmpy.component
 
     def setup_experiment(self, start: float, stop: float) -> None:
-        self.fmu.setupExperiment(startTime=start, stopTime=stop)
+        self.fmpy.setupExperiment(startTime=start, stopTime=stop)
 
     def enter_initialization(self) -> None:
-        self.fmu.enterInitializationMode()
+        self.fmpy.enterInitializationMode()
 
 
 class Fmi3Adapter(_Adapter):
@@ -211,13 +244,14 @@ class Fmi3Adapter(_Adapter):
     SET = {"Real": "fmi3SetFloat64", "Integer": "fmi3SetInt32", "Boolean": "fmi3SetBoolean"}
 
     def __init__(self, folder: Path, guid: str, model_identifier: str, instance_name: str,
-                 sink: Callable[[str, int, str, str], None] | None = None):
+                 sink: LogSink | None = None):
         from fmpy.fmi3 import FMU3Slave
 
         self.name = instance_name
         self.sink = sink  #: sink(instance, status, category, message) of the FMU's log
-        self.fmu = FMU3Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
-                             instanceName=instance_name)
+        #: fmpy's FMU3Slave of the extracted FMU (the loaded binary, the set-up calls)
+        self.fmpy = FMU3Slave(guid=guid, unzipDirectory=str(folder), modelIdentifier=model_identifier,
+                              instanceName=instance_name)
         self.component = None  #: the fmi3Instance, once instantiated
         self.start, self.stop = 0.0, None
         #: eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime of doStep
@@ -243,20 +277,14 @@ class Fmi3Adapter(_Adapter):
 
     def instantiate(self, callbacks=None) -> None:
         """Instantiate, the FMU's messages going to the sink (`callbacks` is FMI 2's)."""
-        sink, name = self.sink, self.name
-
-        def log(environment, status, category, message):
-            if sink is not None:
-                sink(name, status, (category or b"").decode("utf-8", "replace"),
-                     (message or b"").decode("utf-8", "replace"))
-        self.fmu.instantiate(loggingOn=True, logMessage=log)
-        self.component = self.fmu.component
+        self.fmpy.instantiate(loggingOn=True, logMessage=fmi3_logger(self.sink, self.name))
+        self.component = self.fmpy.component
 
     def setup_experiment(self, start: float, stop: float) -> None:
         self.start, self.stop = start, stop
 
     def enter_initialization(self) -> None:
-        self.fmu.enterInitializationMode(startTime=self.start, stopTime=self.stop)
+        self.fmpy.enterInitializationMode(startTime=self.start, stopTime=self.stop)
 
 
 def _stepper(do_step: Callable[..., int], instance: ctypes.c_void_p, no_set, results: tuple) -> Callable[..., int]:

@@ -23,12 +23,11 @@ from typing import Any
 
 from ..core import transition
 from ..core.files import TomlReader, read_toml, suggest
+from .coupling import ALGORITHMS
 from .locate import resolve_fmu
 from .model_description import read_model_description
 from .system import Change, Connection, Instance, Scenario, Variable, stepping_order
 
-#: Master algorithms (docs/scenarios.md explains the one-step delay of Jacobi).
-ALGORITHMS = ("gauss-seidel", "jacobi")
 #: FMI 2.0 value types a connection or a schedule entry can carry.
 CONNECTABLE = ("Real", "Integer", "Boolean")
 #: Relative tolerance on "this time is a whole number of communication steps".
