@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 
 from ..core import transition
-from ..core.legs import COMMANDS
 from ..core.network import load
 from ..core.params import EdgeParams
 from ..core.simulate import simulate
@@ -130,18 +129,19 @@ def _network_outputs(scenario: Scenario, inst: Instance, declaration: FmuDeclara
 
 
 def _leg_commands(scenario: Scenario, inst: Instance, cpgs: dict) -> list[dict[str, float]]:
-    """The commands the leg model gets for each communication step, as the master passes
-    them (module docstring): connected ones from the CPG, the others as scheduled."""
+    """The commands a body gets for each communication step (its declaration's `commands`), as
+    the master passes them (module docstring): connected ones from the CPG, the others as scheduled."""
     connected = {c.target.name: c.source for c in scenario.connections if c.target.instance == inst.name}
     starts = {v.name: inst.start_value(v) for v in inst.inputs()}
     schedule = InputSchedule(scenario)
     coupling = coupling_of(scenario.algorithm, scenario.initial_exchange)
+    names = declaration_of(inst.model_name).commands
     out = []
     for n in range(scenario.steps):
         held = schedule.inputs_of(inst.name, n)
         point = coupling.source_point(n)
         commands = {}
-        for name in COMMANDS:
+        for name in names:
             source = connected.get(name)
             if source is None:
                 commands[name] = float(held[name])
