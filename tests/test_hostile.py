@@ -196,19 +196,25 @@ def test_gait_refuses_a_trace_that_does_not_fit(main, tmp_path, updates):
 
 # -- 4. lost or corrupt data ------------------------------------------------------------------
 def test_sigterm_stops_a_run_like_ctrl_c(fmus, tmp_path):
+    """SIGTERM while stepping: exit 130, the rows so far written, nothing left in TMPDIR. On a
+    loaded machine the signal may still come before the first step (then no rows, one line):
+    the run is tried again with a longer wait until it lands in the stepping."""
     path = scenario(tmp_path, "long.toml", WAVE.replace("stop = 0.5", "stop = 600.0"))
     tmpdir = tmp_path / "tmp"
-    proc = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path, wait=False)
-    deadline = time.monotonic() + 120
-    while not any(tmpdir.iterdir()) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(1.0)  # stepping
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "Traceback" not in err
+    for wait in (1.0, 3.0, 9.0):
+        proc = obbcpg(["run", path, "--out", tmp_path / "out"], tmp_path, wait=False)
+        deadline = time.monotonic() + 120
+        while not any(tmpdir.iterdir()) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(wait)  # stepping
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 130 and "Traceback" not in err
+        assert os.listdir(tmpdir) == []
+        if err.splitlines() != ["obbcpg run: interrupted"]:  # else: before the first step, no rows to write
+            break
     assert re.fullmatch(r"obbcpg run: interrupted; rows up to t = [\d.]+ s in .*long.csv", err.splitlines()[0])
-    assert err.splitlines()[1] == "obbcpg run: interrupted"
-    assert os.listdir(tmpdir) == []
+    assert err.splitlines()[1:] == ["obbcpg run: interrupted"]
     rows = list(csv.reader((tmp_path / "out" / "long.csv").open()))
     assert len(rows) > 2 and all(len(row) == len(rows[0]) for row in rows)
 
