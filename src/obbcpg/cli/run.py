@@ -27,14 +27,15 @@ from . import build_dir_option, command, file_argument, output_folder, require
 
 
 class ProgressBar:
-    """A one-line progress bar on stderr (only used when stderr is a terminal)."""
+    """A one-line progress bar on stderr (only used when stderr is a terminal): the fraction
+    done and the simulated time t (s) reached, by default that fraction of start..stop."""
 
     def __init__(self, label: str, stop: float, start: float, width: int = 40):
         self.label, self.stop, self.start, self.width = label, stop, start, width
 
-    def __call__(self, fraction: float) -> None:
+    def __call__(self, fraction: float, t: float | None = None) -> None:
         done = int(self.width * fraction)
-        t = self.start + fraction * (self.stop - self.start)
+        t = self.start + fraction * (self.stop - self.start) if t is None else t
         sys.stderr.write(f"\r{self.label} [{'#' * done}{'.' * (self.width - done)}] {100 * fraction:3.0f}%  "
                          f"t = {t:g} s ")
         sys.stderr.flush()
@@ -106,8 +107,14 @@ def _command(args: argparse.Namespace) -> int:
         from ..plot.animate import animate
 
         table = read_table(csv)
-        for path in animate(load_scenario(scenario.path), table.time, table.columns(), out / f"{stem}.gif",
-                            name=str(csv)):
+        bar = ProgressBar(f"{stem}.gif", table.time[-1], table.time[0]) if sys.stderr.isatty() else None
+        try:
+            movies = animate(load_scenario(scenario.path), table.time, table.columns(), out / f"{stem}.gif",
+                             name=str(csv), progress=bar)
+        finally:
+            if bar:
+                bar.end()
+        for path in movies:
             print(f"animation: {path}")
     if failure is not None:
         print(f"obbcpg run: {scenario.path}: {failure}; results up to t = {result.times()[-1]:g} s written to "

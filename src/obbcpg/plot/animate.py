@@ -20,18 +20,17 @@ from __future__ import annotations
 
 import math
 import shutil
-import signal
-import threading
-import warnings
-from contextlib import contextmanager
+from contextlib import ExitStack, suppress
+from dataclasses import replace
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
-
-from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+from matplotlib.animation import FFMpegWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, FancyBboxPatch, Polygon
+from matplotlib.patches import Circle, Ellipse, FancyBboxPatch, Polygon
+from PIL import Image
 
 from ..analysis.replay import Frame, Replay, default_windows, frame_times
 from ..analysis.replay import replay as replay_run
@@ -40,8 +39,10 @@ from ..core.legs import LEGS
 from ..core.stability import HIP_OF, convex_hull, feet
 from ..cosim.system import Scenario
 
-# An animation stopped by Ctrl-C before its first frame is deleted unrendered: not a mistake here.
-warnings.filterwarnings("ignore", "Animation was deleted without rendering anything", UserWarning)
+FPS = 10.0  #: frames per second of a GIF, by default (half speed at a frame every half update of 0.1 s)
+#: told after each frame drawn: (fraction of the frames done, that frame's time in s)
+Progress = Callable[[float, float], None]
+
 
 def _layout(neurons: Sequence[str]) -> dict[str, tuple[float, float]]:
     """Neuron -> (x, y) in the network picture: flexors inside, extensors outside, legs 1-3 top down."""
@@ -51,6 +52,16 @@ def _layout(neurons: Sequence[str]) -> dict[str, tuple[float, float]]:
         side = -1.0 if leg[0] == "L" else 1.0
         place[name] = (side * (1.0 if kind == "F" else 2.2), 1.0 - (int(leg[1]) - 1))
     return place
+
+
+def _support(ax, points: Sequence[tuple[float, float]], margin: float) -> None:
+    """The support polygon of the stance feet `points` (plot coordinates): green while the
+    centre of mass is inside (`margin` > 0), red when not; two feet as a red line."""
+    if len(points) >= 3:
+        ax.add_patch(Polygon(convex_hull(points), closed=True, alpha=0.25,
+                             fc="tab:green" if margin > 0 else "tab:red", ec="none"))
+    elif len(points) == 2:
+        ax.plot(*zip(*points), color="tab:red", lw=3, alpha=0.4)
 
 
 def _body(ax, replay: Replay, frame: Frame) -> None:
@@ -64,12 +75,7 @@ def _body(ax, replay: Replay, frame: Frame) -> None:
                                                    boxstyle="round,pad=0,rounding_size=2.5", fc="0.85", ec="0.4"))
     positions = feet(p, LEGS, frame.angles)
     support = [to_plot(f) for f, down in zip(positions, frame.stance) if down]
-    if len(support) >= 3:
-        hull = convex_hull(support)
-        ax.add_patch(Polygon(hull, closed=True, alpha=0.25,
-                                                fc="tab:green" if frame.margin > 0 else "tab:red", ec="none"))
-    elif len(support) == 2:
-        ax.plot(*zip(*support), color="tab:red", lw=3, alpha=0.4)
+    _support(ax, support, frame.margin)
     for leg, foot, down in zip(LEGS, positions, frame.stance):
         row, side = HIP_OF[leg]
         hip = to_plot((getattr(p, row), side * p.hip_y))
@@ -158,16 +164,11 @@ def _physical(top, side, replay: Replay, frame: Frame) -> None:
     hips = [hip(leg) for leg in LEGS]
     down = frame.stance
     support = [(-f[1], f[0]) for f, d in zip(feet, down) if d]
-    if len(support) >= 3:
-        top.add_patch(matplotlib.patches.Polygon(convex_hull(support), closed=True, alpha=0.25,
-                                                 fc="tab:green" if frame.margin > 0 else "tab:red", ec="none"))
-    elif len(support) == 2:
-        top.plot(*zip(*support), color="tab:red", lw=3, alpha=0.4)
+    _support(top, support, frame.margin)
     length = (p.hip_x_front - p.hip_x_hind + 0.006) * 1000
-    top.add_patch(matplotlib.patches.Ellipse((0, 0), 12, length, fc="0.85", ec="0.4"))
+    top.add_patch(Ellipse((0, 0), 12, length, fc="0.85", ec="0.4"))
     side.axhline(0, color="0.5", lw=1)
-    side.add_patch(matplotlib.patches.Ellipse((0, 1000 * cz), length, 5, angle=-math.degrees(pose.pitch),
-                                              fc="0.85", ec="0.4"))
+    side.add_patch(Ellipse((0, 1000 * cz), length, 5, angle=-math.degrees(pose.pitch), fc="0.85", ec="0.4"))
     for leg, h, f, d in zip(LEGS, hips, feet, down):
         style = dict(color="k" if d else "tab:orange", lw=2, ls="-" if d else "--")
         dot = dict(ms=7, mfc="k" if d else "white", mec="k" if d else "tab:orange", mew=1.5)
@@ -218,8 +219,11 @@ def draw(fig, replay: Replay, frame: Frame) -> None:
     fig.suptitle(text, color=colour, fontsize=11)
 
 
-def _figure(physical: bool = False):
-    return Figure(figsize=(8.4, 5.4 if physical else 4.2), dpi=80)
+def _figure(physical: bool = False) -> Figure:
+    """The figure every frame is drawn into (672 x 336 pixels, a physical body's 672 x 432)."""
+    fig = Figure(figsize=(8.4, 5.4 if physical else 4.2), dpi=80)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
@@ -232,66 +236,70 @@ def write_still(replay: Replay, frame: Frame, path: Path) -> Path:
 
 
 def animate(scenario: Scenario, time: np.ndarray, columns: Mapping[str, np.ndarray], out: Path, windows=None,
-            frame_step: float | None = None, fps: float = 10.0, still: float | None = None,
-            name: str = "the result") -> list[Path]:
+            frame_step: float | None = None, fps: float = FPS, still: float | None = None, gif: bool = True,
+            name: str = "the result", progress: Progress | None = None) -> list[Path]:
     """Write the animation of a run of `scenario` (its recorded `time`, s, and columns by
     `instance.variable`) to `out` (.gif; frames every `frame_step` s, default half a CPG update,
-    in `windows`, default analysis.replay.default_windows), with `still` (s) also the frame at
-    that time as <out name>_still.png; return the files. ValueErrors start with `name`."""
+    in `windows`, default analysis.replay.default_windows; `progress` told after each frame),
+    with `still` (s, within the run) also the frame at that time as <out name>_still.png;
+    with `gif` False only that still is drawn and written. Return the files written.
+    ValueErrors (bad input, before anything is drawn) start with `name` or the option at fault."""
     clocked = next((i.update_period for i in scenario.instances.values() if i.update_period is not None), None)
     if clocked is None:
         raise ValueError(f"{scenario.path}: an animation needs a CPG (an instance with an update_period)")
-    step = frame_step or clocked / 2
-    if not step > 0:
-        raise ValueError(f"--frame-step {step}: must be > 0 s")
-    times = [t for t in frame_times(windows or default_windows(scenario), step) if t <= time[-1]]
-    if not times:
-        raise ValueError(f"{name}: no frame in the windows asked for (the result ends at t = {time[-1]:g} s)")
+    if still is not None and not time[0] <= still <= time[-1]:
+        raise ValueError(f"--still {still:g}: outside the run of {name}, {time[0]:g}..{time[-1]:g} s")
+    times = []
+    if gif:
+        step = frame_step or clocked / 2
+        if not step > 0:
+            raise ValueError(f"--frame-step {step:g}: must be > 0 s")
+        if not fps > 0:
+            raise ValueError(f"--fps {fps:g}: must be > 0")
+        times = [t for t in frame_times(windows or default_windows(scenario), step) if time[0] <= t <= time[-1]]
+        if not times:
+            raise ValueError(f"{name}: no frame in the windows asked for (the result holds "
+                             f"t = {time[0]:g}..{time[-1]:g} s)")
     try:
-        movie = replay_run(scenario, time, columns, times)
-        shown = replay_run(scenario, time, columns, [still]) if still is not None else None
+        frames = replay_run(scenario, time, columns, times + ([still] if still is not None else []))
     except ValueError as error:
         raise ValueError(f"{name}: {error}") from None
-    written = write_animation(movie, out, fps)
-    if shown is not None:
-        written.append(write_still(shown, shown.frames[0], out.with_name(f"{out.stem}_still.png")))
+    written = write_animation(replace(frames, frames=frames.frames[:len(times)]), out, fps, progress) if gif else []
+    if still is not None:
+        written.append(write_still(frames, frames.frames[-1], out.with_name(f"{out.stem}_still.png")))
     return written
 
 
-def write_animation(replay: Replay, path: Path, fps: float) -> list[Path]:
-    """The frames as GIF at `path` (pillow) and, where ffmpeg is installed, as MP4 beside it;
-    each written to a temporary file renamed when complete (none left on an error or Ctrl-C)."""
+def write_animation(replay: Replay, path: Path, fps: float, progress: Progress | None = None) -> list[Path]:
+    """The frames as GIF at `path` and, where ffmpeg is installed, as MP4 beside it, each frame
+    drawn once, `progress` told after each; each file written to a temporary file renamed
+    when complete (none left on an error or Ctrl-C, which raise as they came)."""
     fig = _figure(replay.frames[0].pose is not None)
-    animation = FuncAnimation(fig, lambda n: draw(fig, replay, replay.frames[n]), frames=len(replay.frames))
-    movies = [(path, PillowWriter(fps=fps))]
-    if shutil.which("ffmpeg"):
-        movies.append((path.with_suffix(".mp4"), FFMpegWriter(fps=fps)))
-    for movie, writer in movies:
-        with temporary_beside(movie) as tmp, _interrupt_kept():
-            animation.save(tmp, writer=writer)
-    return [movie for movie, _ in movies]
-
-
-@contextmanager
-def _interrupt_kept():
-    """Ctrl-C or SIGTERM in the block raises KeyboardInterrupt even when matplotlib's writer,
-    cleaning up after it, raises another error (an IndexError when no frame was grabbed yet)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    noted = []
-
-    def stop(signum, frame):
-        noted.append(signum)
-        raise KeyboardInterrupt
-
-    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    except Exception:
-        if noted:
-            raise KeyboardInterrupt from None
-        raise
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+    targets = [path, path.with_suffix(".mp4")] if shutil.which("ffmpeg") else [path]
+    with ExitStack() as files:
+        temporary = [files.enter_context(temporary_beside(target)) for target in targets]
+        mp4 = None
+        if len(temporary) > 1:
+            mp4 = FFMpegWriter(fps=fps)
+            mp4.setup(fig, temporary[1], dpi=fig.dpi)
+        pictures = []
+        try:
+            for n, frame in enumerate(replay.frames):
+                draw(fig, replay, frame)
+                fig.canvas.draw()
+                pictures.append(Image.frombytes("RGBA", fig.canvas.get_width_height(),
+                                                bytes(fig.canvas.buffer_rgba())))
+                if mp4 is not None:
+                    mp4.grab_frame()
+                if progress is not None:
+                    progress((n + 1) / len(replay.frames), frame.t)
+        except BaseException:
+            if mp4 is not None:
+                with suppress(Exception):  # ends ffmpeg; its partial file is removed
+                    mp4.finish()
+            raise
+        pictures[0].save(temporary[0], format="GIF", save_all=True, append_images=pictures[1:],
+                         duration=int(1000 / fps), loop=0)
+        if mp4 is not None:
+            mp4.finish()
+    return targets
