@@ -166,7 +166,7 @@ def test_from_an_empty_folder_every_command_runs(user):
     (["sweep", "nope.toml"], "obbcpg sweep: nope.toml: no such sweep file"),
     (["build", "Quadcopter"], "obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, "),
     (["init", "."], "obbcpg init: .: not empty; give a new folder"),
-    (["animate", "nope.csv"], "obbcpg animate: nope.csv: give --scenario (no "),
+    (["animate", "nope.csv"], "obbcpg animate: nope.csv: no such result file"),
     (["gait", "--model", "nope.toml"], "obbcpg gait: "),
     (["walk", "--legs", "nope.toml"], "obbcpg walk: "),
     (["refs", "nope.toml", "--update"], "obbcpg refs: nope.toml: no such scenario file"),
