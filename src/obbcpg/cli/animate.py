@@ -5,7 +5,7 @@ margin; a MuJoCo body also from the side, with its height, roll and pitch), righ
 network as in the paper's Fig. 4 (firing neurons black, idle grey, the shared resources of
 every edge as the SMER engine holds them). By default the first 2 s and each transition
 (1.5 s before to 3.5 s after), a frame every half CPG update, 10 frames per second: the
-transitions run of `make run` gives a GIF of about 3 MB (240 frames); a progress bar on a
+transitions run of `make run` gives a GIF of about 2 MB (240 frames); a progress bar on a
 terminal. `--still T` alone draws and writes only the frame at T s (a PNG).
 """
 
