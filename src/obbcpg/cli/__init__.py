@@ -60,6 +60,24 @@ def require(extra: str, what: str, instead: str = "") -> None:
         raise ValueError(f"{package} is not installed (for {what}): pip install 'obbcpg[{extra}]'{instead}")
 
 
+class ProgressBar:
+    """A one-line progress bar on stderr (only used when stderr is a terminal): the fraction
+    done and the simulated time t (s) reached, by default that fraction of start..stop."""
+
+    def __init__(self, label: str, stop: float, start: float, width: int = 40):
+        self.label, self.stop, self.start, self.width = label, stop, start, width
+
+    def __call__(self, fraction: float, t: float | None = None) -> None:
+        done = int(self.width * fraction)
+        t = self.start + fraction * (self.stop - self.start) if t is None else t
+        sys.stderr.write(f"\r{self.label} [{'#' * done}{'.' * (self.width - done)}] {100 * fraction:3.0f}%  "
+                         f"t = {t:g} s ")
+        sys.stderr.flush()
+
+    def end(self) -> None:
+        sys.stderr.write("\n")
+
+
 def file_argument(parser: argparse.ArgumentParser, name: str, what: str) -> argparse.ArgumentParser:
     """Add the positional argument `name`: one file, `what` says which; returns the parser."""
     parser.add_argument(name, type=Path, metavar=name.upper(), help=what)

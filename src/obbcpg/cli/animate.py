@@ -18,8 +18,7 @@ from pathlib import Path
 from ..conformance.crosscheck import read_table
 from ..cosim.scenario import load_scenario
 from ..paths import scenario_folder
-from . import build_dir_option, command, output_file, require
-from .run import ProgressBar
+from . import ProgressBar, build_dir_option, command, output_file, require
 
 
 def _window(text: str) -> tuple[float, float]:

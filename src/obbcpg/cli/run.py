@@ -25,25 +25,7 @@ from ..cosim.master import CoSimulationError, Master
 from ..cosim.recorder import Result
 from ..cosim.coupling import ALGORITHMS
 from ..cosim.scenario import FLAVOURS, load_scenario
-from . import build_dir_option, command, file_argument, output_folder, require
-
-
-class ProgressBar:
-    """A one-line progress bar on stderr (only used when stderr is a terminal): the fraction
-    done and the simulated time t (s) reached, by default that fraction of start..stop."""
-
-    def __init__(self, label: str, stop: float, start: float, width: int = 40):
-        self.label, self.stop, self.start, self.width = label, stop, start, width
-
-    def __call__(self, fraction: float, t: float | None = None) -> None:
-        done = int(self.width * fraction)
-        t = self.start + fraction * (self.stop - self.start) if t is None else t
-        sys.stderr.write(f"\r{self.label} [{'#' * done}{'.' * (self.width - done)}] {100 * fraction:3.0f}%  "
-                         f"t = {t:g} s ")
-        sys.stderr.flush()
-
-    def end(self) -> None:
-        sys.stderr.write("\n")
+from . import ProgressBar, build_dir_option, command, file_argument, output_folder, require
 
 
 def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
