@@ -6,12 +6,16 @@ The rules, per reference signal (kinds and tolerances: conformance.crosscheck):
 - a result's value at time t is, for discrete and held signals, its last sample at or
   before t (sample and hold); for continuous signals, its sample at t if it has one,
   else the linear interpolation between its samples on either side;
+- the reference knows its value where it was recorded: at its recorded points (every
+  communication point, or every record.interval of the scenario when that is coarser;
+  decimation drops rows but no change) and over the communication step after each;
 - discrete signals must equal the reference exactly at every reference sample and at
-  every result sample (the reference held between its samples: it has a row at every
-  change), so a change at the wrong time fails even between reference rows;
+  every result sample where the reference knows its value (held between its samples: it
+  has a row at every change it recorded), so a change at the wrong time fails even
+  between reference rows;
 - contact signals (0/1 foot contacts of a physics engine) are held, both the result and the
-  reference, and compared at every communication point of the span (StartTime + n *
-  StepSize): they may differ at no more than a fraction CONTACT_TOL of those points;
+  reference, and compared at every recorded point of the reference in the span: they may
+  differ at no more than a fraction CONTACT_TOL of those points;
 - held and continuous signals must lie within the tube
   |result - reference| <= AbsTol + RangeTol * (max - min of the reference signal) at
   every reference sample.
@@ -32,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from .crosscheck import (CONTACT_TOL, SEMANTICS, Files, Options, Semantics, Table, read_options, read_table,
-                         scenario_semantics, signal_kinds)
+                         record_interval, scenario_semantics, signal_kinds)
 
 
 @dataclass(frozen=True)
@@ -41,7 +45,10 @@ class Reference:
 
     table: Table
     options: Options
-    kinds: dict[str, str]  #: signal -> discrete, held or continuous
+    kinds: dict[str, str]  #: signal -> discrete, held, continuous or contact
+    #: the times (s) the reference was recorded at, rows dropped by decimation included,
+    #: when coarser than every communication point; None: every communication point
+    recorded: np.ndarray | None = None
 
     @classmethod
     def of(cls, scenario: str | Path, trace: Path | None = None) -> "Reference":
@@ -59,7 +66,31 @@ class Reference:
         unknown = [name for name in table.names if name not in kinds]
         if unknown:
             raise ValueError(f"{files.ref}: signal {unknown[0]} is no declared output of the scenario's FMUs")
-        return cls(table, options, kinds)
+        every = round(record_interval(scenario, options.step) / options.step)
+        return cls(table, options, kinds, communication_points(options)[::every] if every > 1 else None)
+
+    @property
+    def every(self) -> float:
+        """The interval (s) the reference was recorded at."""
+        if self.recorded is None or len(self.recorded) < 2:
+            return self.options.step
+        return float(self.recorded[1] - self.recorded[0])
+
+    def known(self, at: np.ndarray) -> np.ndarray:
+        """Whether the reference knows its held value at each time in `at` (s): at one of its
+        recorded points or within the communication step after it (outputs change only at
+        communication points); everywhere when it was recorded at every one."""
+        if self.recorded is None:
+            return np.ones(len(at), dtype=bool)
+        tol = _tolerance(at, self.options)
+        index = np.clip(np.searchsorted(self.recorded, at + tol, side="right") - 1, 0, None)
+        return (at + tol >= self.recorded[index]) & (at + tol < self.recorded[index] + self.options.step)
+
+    def contact_points(self) -> np.ndarray:
+        """Where contact signals are compared: every recorded point of the span (s)."""
+        if self.recorded is None:
+            return communication_points(self.options)
+        return self.recorded[self.recorded >= self.options.start - self.options.same_time(self.options.start)]
 
 
 @dataclass(frozen=True)
@@ -155,7 +186,7 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
         kind = reference.kinds[name]
         expected, got = ref.column(name), result.column(name)
         if kind == "discrete":
-            at = union
+            at = union[reference.known(union)]
             want = _hold(ref.time, expected, at, options)
             have = _hold(result.time, got, at, options)
             tolerance = 0.0
@@ -163,7 +194,7 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
             bad = deviation > 0
             worst = int(np.argmax(deviation))  # the first sample with the largest deviation
         elif kind == "contact":
-            at = communication_points(options)
+            at = reference.contact_points()
             have, want = _hold(result.time, got, at, options), _hold(ref.time, expected, at, options)
             deviation = np.abs(have - want)
             tolerance = float(math.floor(CONTACT_TOL * len(at)))
@@ -259,6 +290,7 @@ class CheckReport:
     span: tuple[float, float]  #: s
     attempts: tuple[Attempt, ...]  #: the scenario's own semantics first
     error: str | None = None  #: the run stopped before it could be compared
+    every: float | None = None  #: s, the references' recording interval when coarser than the step
 
     @property
     def passed(self) -> bool:
@@ -285,8 +317,10 @@ class CheckReport:
         if self.error is not None:
             return f"{name}: FAIL, the run through the FMUs stopped: {self.error}"
         shown = self.matched or self.closest
+        coarse = "" if self.every is None else (f"; recorded every {self.every:g} s: discrete and contact signals "
+                                                 f"compared at those points only")
         lines = [f"{name}: {self.what} against {shown.reference} ({shown.samples} samples, "
-                 f"{self.span[0]:g}..{self.span[1]:g} s)"]
+                 f"{self.span[0]:g}..{self.span[1]:g} s{coarse})"]
         lines += [f"  {verdict.line()}" for verdict in shown.verdicts]
         count = f"{len(shown.verdicts) - shown.failed} of {len(shown.verdicts)} signals pass"
         if self.matched is not None:
@@ -389,4 +423,5 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
         what = f"{what} ({run.algorithm or run.scenario.algorithm})"
     if rows_after_step:
         span = (span[0] + reference.options.step, span[1])
-    return CheckReport(path, what, span, judge(path, result, rows_after_step))
+    every = None if reference.recorded is None else reference.every
+    return CheckReport(path, what, span, judge(path, result, rows_after_step), every=every)

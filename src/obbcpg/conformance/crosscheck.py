@@ -21,15 +21,14 @@ compared exactly and held between samples, `held` Reals (the CPG's potentials,
 thresholds and weights, which change only at updates) are held and compared within the
 tube, `continuous` Reals are interpolated linearly and compared within the tube.
 `contact` signals (a physics engine's 0/1 foot contacts, which may chatter at a touchdown)
-are held and compared at every communication point of the span: a run passes when they
-differ at no more than CONTACT_TOL of those points.
+are held and compared at every recorded point of the span: a run passes when they differ
+at no more than CONTACT_TOL of those points.
 """
 
 from __future__ import annotations
 
 import csv
 import math
-import re
 from array import array
 from collections.abc import Collection
 from dataclasses import dataclass
@@ -41,20 +40,13 @@ from ..core.files import read_toml, replace_atomically
 from ..cosim.recorder import write_csv
 from ..fmi.catalog import declaration_of
 
-KINDS = (
-    (re.compile(r"v_[ij]|r_\w+_eff|flexor_\w+|extensor_\w+|contact_\w+"), "discrete"),
-    (re.compile(r"M_[ij]|theta_[ij]|w_(ij|ji)"), "held"),
-    (re.compile(r"angle_\w+|body_velocity|body_position"), "continuous"),
-)
-KINDS = ("discrete", "held", "continuous")
-
 #: Our tolerance fields in the .opt file, with the values `obbcpg refs` writes.
 #: Tube half-width of a signal: AbsTol + RangeTol * (max - min of its reference samples).
 ABS_TOL = 1e-6
 RANGE_TOL = 1e-5
 #: Two times are the same when they differ by at most TimeTol * max(|t|, StepSize).
 TIME_TOL = 1e-9
-#: Contact signals: the largest fraction of communication points at which a run's contact
+#: Contact signals: the largest fraction of recorded points at which a run's contact
 #: may differ from the reference's. 2 %: a touchdown or lift-off one step early or late
 #: at one step in 50 passes; a leg stepping in another phase (half its points) fails.
 CONTACT_TOL = 0.02
@@ -96,6 +88,11 @@ def scenario_semantics(scenario: str | Path) -> Semantics:
     """The semantics a scenario file's own master uses ([experiment] algorithm, initial_exchange)."""
     experiment = _scenario_table(Path(scenario)).get("experiment", {})
     return semantics_of(experiment.get("algorithm", "gauss-seidel"), experiment.get("initial_exchange", True))
+
+
+def record_interval(scenario: str | Path, step: float) -> float:
+    """The interval (s) a scenario file records at: its record.interval, else `step`."""
+    return float(_scenario_table(Path(scenario)).get("record", {}).get("interval", step))
 
 
 def signal_kinds(scenario: str | Path) -> dict[str, str]:
