@@ -111,6 +111,9 @@ def test_check_refuses_what_it_cannot_compare_in_one_line(fig3):
               "reference traces: write it to a file, then `obbcpg refs --update FILE`"),
              (lambda: obbcpg.check(FIG3, result=fig3, fmus="native"), "fmus = 'native': the result is already run; "
               "give fmus only to run the FMUs now"),
+             (lambda: obbcpg.check(tomllib.loads(FIG3.read_text()), result=fig3), "scenario = a dict: a scenario "
+              "made from a dict has no reference traces: write it to a file, then `obbcpg refs --update FILE`"),
+             (lambda: obbcpg.check(42), "scenario = 42: give a scenario file or a Scenario loaded from one"),
              (lambda: obbcpg.check(FIG3, result=42), "result = 42: give a Result of obbcpg.run, a CSV file, or None"),
              (lambda: obbcpg.check(FIG3, instance="obb"), "rename, instance and rows_after_step describe a CSV "
               "result; give result=FILE"))
@@ -118,3 +121,13 @@ def test_check_refuses_what_it_cannot_compare_in_one_line(fig3):
         with pytest.raises(ValueError) as error:
             call()
         assert str(error.value) == message
+
+
+def test_warnings_of_a_scenario_name_the_line_that_called_the_api(fmus):
+    """Inputs nothing drives: the warning points at the user's call, not into obbcpg."""
+    walk = {"experiment": {"stop": 0.2, "step": 0.1}, "instances": {"obb": {"fmu": "ObbCpg"}},
+            "record": {"variables": ["obb.v_i"]}}
+    for call in (lambda: obbcpg.load_scenario(walk), lambda: obbcpg.run(walk, log=None)):
+        with pytest.warns(UserWarning, match="is not connected nor scheduled") as caught:
+            call()
+        assert len(caught) == 4 and {w.filename for w in caught} == {__file__}, [(w.filename, w.lineno) for w in caught]

@@ -13,6 +13,8 @@ change between versions.
 
 from __future__ import annotations
 
+import sys
+import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -28,8 +30,17 @@ __all__ = ["run", "check", "load_scenario", "Result", "Scenario", "CheckReport",
 def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
                   name: str = "scenario") -> Scenario:
     """Read and check a scenario file or dict (`cosim.scenario.load_scenario`, whose docstring
-    says more); an FMU named by model that is not built yet is built first. No FMU is instantiated."""
-    return _load_scenario(source, fmus, base=base, name=name, build_missing=True)
+    says more); an FMU named by model that is not built yet is built first. No FMU is instantiated.
+    Its warnings (an input nothing drives) name the line that called the API."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scenario = _load_scenario(source, fmus, base=base, name=name, build_missing=True)
+    frame, level = sys._getframe(), 1
+    while frame.f_back is not None and frame.f_globals.get("__name__") == __name__:  # out of this module
+        frame, level = frame.f_back, level + 1
+    for caught_warning in caught:
+        warnings.warn(caught_warning.message, caught_warning.category, stacklevel=level)
+    return scenario
 
 
 def _scenario(scenario: str | Path | dict | Scenario, fmus: str | None, base, name) -> Scenario:
@@ -74,11 +85,15 @@ def check(scenario: str | Path | Scenario, result: Result | str | Path | None = 
     None to run the scenario's FMUs of flavour `fmus` now. Raises ValueError (one line)
     when the scenario, its references or the CSV are missing or bad.
     """
+    from_dict = ("a scenario made from a dict has no reference traces: write it to a file, then "
+                 "`obbcpg refs --update FILE`")
+    if isinstance(scenario, dict):
+        raise ValueError(f"scenario = a dict: {from_dict}")
+    if not isinstance(scenario, (str, Path, Scenario)):
+        raise ValueError(f"scenario = {scenario!r}: give a scenario file or a Scenario loaded from one")
     path = scenario.path if isinstance(scenario, Scenario) else Path(scenario)
     if not path.is_file():
-        how = ("a scenario made from a dict has no reference traces: write it to a file, then "
-               f"`obbcpg refs --update FILE`" if isinstance(scenario, Scenario) else "no such scenario file")
-        raise ValueError(f"{path}: {how}")
+        raise ValueError(f"{path}: {from_dict if isinstance(scenario, Scenario) else 'no such scenario file'}")
     csv = None
     if isinstance(result, (str, Path)):
         csv, result = Path(result), None

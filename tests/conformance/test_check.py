@@ -27,8 +27,8 @@ FMPY = Path(sys.executable).parent / "fmpy"
 FIG2A_VALUES = ["r_i", "3", "r_j", "12", "M_i_start", "0.66", "M_j_start", "0.34", "update_period", "3.0"]
 
 
-def check(capsys, *args) -> tuple[int, str, str]:
-    code = cli.main(["check", *map(str, args)])
+def check(capsys, *args, verbose: bool = True) -> tuple[int, str, str]:
+    code = cli.main(["check", *map(str, args), *(["-v"] if verbose else [])])
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -79,14 +79,24 @@ def wave_csv(fmus, tmp_path_factory) -> Path:
 
 
 # -- every scenario passes -----------------------------------------------------------------
-def test_every_scenario_passes_through_the_fmus(fmus, capsys):
-    code, out, err = check(capsys, *sorted(SCENARIOS.glob("*.toml")))
+def test_every_scenario_passes_through_the_fmus_in_a_line_each(fmus, capsys):
+    code, out, err = check(capsys, *sorted(SCENARIOS.glob("*.toml")), verbose=False)
     assert code == 0, out + err
-    for name in ("paper_fig2a", "paper_fig3", "hexapod_wave", "hexapod_tripod", "hexapod_transitions",
-                 "quadruped_walk_trot", "mujoco_wave", "mujoco_medium", "mujoco_tripod", "mujoco_transitions"):
-        assert f"{name}: PASS" in out
-    assert "FAIL" not in out
-    assert "10 of 10 scenarios pass" in out
+    names = ("hexapod_transitions", "hexapod_tripod", "hexapod_wave", "mujoco_medium", "mujoco_transitions",
+             "mujoco_tripod", "mujoco_wave", "paper_fig2a", "paper_fig3", "quadruped_walk_trot")
+    lines = out.splitlines()
+    assert [line.partition(": PASS (")[0] for line in lines[:-1]] == list(names), out
+    assert lines[-1] == "10 of 10 scenarios pass"
+
+
+def test_a_failing_scenario_prints_its_signals_without_verbose(wave_csv, tmp_path, capsys):
+    names, rows = read_csv(wave_csv)
+    rows[:, names.index("legs.angle_L1")] += 1e-3
+    path = tmp_path / "off.csv"
+    write_csv(path, names, rows)
+    code, out, _ = check(capsys, SCENARIOS / "hexapod_wave.toml", "--result", path, verbose=False)
+    assert code == 1 and "FAIL" in verdict(out, "legs.angle_L1"), out
+    assert len(out.splitlines()) == 31  # the heading, the 29 signals, the verdict
 
 
 def test_our_own_csv_passes_as_a_result_file(wave_csv, capsys):
@@ -167,7 +177,9 @@ def test_a_leg_parameter_off_by_5_percent_fails(fmus, tmp_path, capsys):
         assert "FAIL" in line and "outside the tube; worst deviation" in line and " at t = " in line, line
         assert "pass" in verdict(out, f"cpg.flexor_{leg}")  # the CPG is not touched by a leg parameter
     assert "FAIL" in verdict(out, "legs.body_position")
-    line = last_line(out)
+    *_, line, note = out.strip().splitlines()  # the references are of the scenario before the edit: the note says so
+    assert note == f"hexapod_wave: the references were made from another version of this scenario: obbcpg refs " \
+                   f"--update {path}"
     assert "first failing signal legs.angle_" in line and "also tried the Jacobi reference" in line, line
 
 

@@ -29,7 +29,7 @@ def test_committed_sets_equal_what_refs_regenerates(fmus, tmp_path):
     write_fmu_sets(SCENARIOS, tmp_path)
     fresh = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*.*"))
     committed = sorted(str(p.relative_to(COMMITTED_SCENARIOS / "fmus")) for p in (COMMITTED_SCENARIOS / "fmus").rglob("*.*"))
-    assert fresh == committed and len(fresh) == 4 * len(CASES) - 1  # the SignalTable has no inputs
+    assert fresh == committed and len(fresh) == 5 * len(CASES) - 1  # the SignalTable has no inputs
     for name in fresh:
         ours, theirs = tmp_path / name, COMMITTED_SCENARIOS / "fmus" / name
         if name.endswith("_ref.csv"):  # the same arithmetic; allow the last bit of another machine's libm

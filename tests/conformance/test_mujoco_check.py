@@ -41,7 +41,7 @@ def verdict(out: str, signal: str) -> str:
 def test_the_fmus_meet_the_reference_of_their_masters_semantics(short_tripod, tmp_path, capsys, algorithm,
                                                                 initial_exchange, label):
     run = run_scenario(load_scenario(short_tripod), algorithm=algorithm, initial_exchange=initial_exchange, log=None)
-    assert cli.main(["check", str(short_tripod), "--result", str(run.write_csv(tmp_path / "run.csv"))]) == 0
+    assert cli.main(["check", str(short_tripod), "--result", str(run.write_csv(tmp_path / "run.csv")), "-v"]) == 0
     out = capsys.readouterr().out
     assert out.strip().splitlines()[-1].endswith(f"PASS (61 of 61 signals pass): matches {label}"), out
     assert re.search(r"legs\.contact_L1 +contact +<= 4 differ +pass", out), out  # 2 % of 201 points

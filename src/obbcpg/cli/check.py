@@ -3,8 +3,9 @@
 Runs each scenario through its FMUs (or reads --result, a CSV another FMI tool wrote) and
 compares every recorded signal with the reference traces beside the scenario file
 (NAME_ref.csv, NAME_ref.opt; one per coupling semantics for coupled scenarios). Prints a
-verdict per signal and which coupling semantics the run matches; exit 0 only when every
-signal of one passes, 1 when a scenario fails. Without SCENARIO: every scenario in
+line per scenario: which coupling semantics the run matches; for a failing scenario (and
+for every scenario with -v) a verdict per signal before it. Exit 0 only when every signal
+of one passes, 1 when a scenario fails. Without SCENARIO: every scenario in
 scenarios/ of the current directory (a folder of `obbcpg init`), else the package's.
 The rules (tolerances, sample and hold, interpolation) are in docs/conformance.md.
 """
@@ -31,7 +32,7 @@ def _command(args: argparse.Namespace) -> int:
     for scenario in scenarios:
         report = check.check_scenario(Path(scenario), args.result, rename, args.instance, args.rows_after_step,
                                       fmus=args.fmus, build_missing=True)
-        print(report.text())
+        print(report.text(details=args.verbose or not report.passed))
         passed.append(report.passed)
     if len(passed) > 1:
         print(f"{sum(passed)} of {len(passed)} scenarios pass")
@@ -49,6 +50,8 @@ def register(subparsers) -> None:
                    help="read the result's column COLUMN as reference signal SIGNAL (repeatable)")
     p.add_argument("--fmus", choices=FLAVOURS, help="run the FMUs of this flavour (python, native, native-fmi2, "
                    "native-fmi3; default: the scenario's fmus, else python)")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="print every signal's verdict of a passing scenario too (a failing one's are always printed)")
     p.add_argument("--instance", metavar="NAME", help="prefix NAME. to the result's names that have no instance")
     p.add_argument("--rows-after-step", action="store_true",
                    help="the result's row labelled t holds the values after the step from t (fmpy's simulate_ssp): "

@@ -35,8 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .crosscheck import (CONTACT_TOL, SEMANTICS, Files, Options, Semantics, Table, read_options, read_table,
-                         record_interval, scenario_semantics, signal_kinds)
+from .crosscheck import (CONTACT_TOL, SEMANTICS, Files, Options, Semantics, Table, made_from, read_made_from,
+                         read_options, read_table, record_interval, scenario_semantics, signal_kinds)
 
 
 @dataclass(frozen=True)
@@ -291,6 +291,7 @@ class CheckReport:
     attempts: tuple[Attempt, ...]  #: the scenario's own semantics first
     error: str | None = None  #: the run stopped before it could be compared
     every: float | None = None  #: s, the references' recording interval when coarser than the step
+    stale: str | None = None  #: why the references may not be of the scenario as it is (made_from differs)
 
     @property
     def passed(self) -> bool:
@@ -311,21 +312,25 @@ class CheckReport:
             return "the reference (no connections: every coupling semantics gives the same traces)"
         return attempt.semantics.label
 
-    def text(self) -> str:
-        """The report as `obbcpg check` prints it: a heading, one line per signal, the verdict."""
-        name = self.scenario.stem
+    def text(self, details: bool = True) -> str:
+        """The report as `obbcpg check -v` prints it: a heading, one line per signal, the
+        verdict (and the stale note); without `details`, the verdict (and the note) only."""
+        notes = [f"{self.scenario.stem}: {self.stale}"] if self.stale else []
         if self.error is not None:
-            return f"{name}: FAIL, the run through the FMUs stopped: {self.error}"
+            return "\n".join([f"{self.scenario.stem}: FAIL, the run through the FMUs stopped: {self.error}", *notes])
         shown = self.matched or self.closest
         coarse = "" if self.every is None else (f"; recorded every {self.every:g} s: discrete and contact signals "
                                                  f"compared at those points only")
-        lines = [f"{name}: {self.what} against {shown.reference} ({shown.samples} samples, "
+        lines = [f"{self.scenario.stem}: {self.what} against {shown.reference} ({shown.samples} samples, "
                  f"{self.span[0]:g}..{self.span[1]:g} s{coarse})"]
         lines += [f"  {verdict.line()}" for verdict in shown.verdicts]
+        return "\n".join([*(lines if details else []), self._verdict(shown), *notes])
+
+    def _verdict(self, shown: Attempt) -> str:
+        name = self.scenario.stem
         count = f"{len(shown.verdicts) - shown.failed} of {len(shown.verdicts)} signals pass"
         if self.matched is not None:
-            lines.append(f"{name}: PASS ({count}): matches {self._label(shown)}")
-            return "\n".join(lines)
+            return f"{name}: PASS ({count}): matches {self._label(shown)}"
         first = shown.first_failure()
         verdict = f"{name}: FAIL ({count} against the closest, {self._label(shown)})"
         others = [f"{a.semantics.label}: {len(a.verdicts) - a.failed} of {len(a.verdicts)}"
@@ -340,8 +345,7 @@ class CheckReport:
                         f"(values passed or recorded one step off)")
         else:
             verdict += "; it is no reference shifted by one communication step"
-        lines.append(verdict)
-        return "\n".join(lines)
+        return verdict
 
 
 def reference_traces(path: Path) -> list[tuple[Semantics, Path]]:
@@ -385,6 +389,19 @@ def judge(path: Path, result: Table, rows_after_step: bool = False) -> tuple[Att
     return tuple(out)
 
 
+def stale_note(path: Path) -> str | None:
+    """What to do when the references beside scenario file `path` were made from another
+    version of it or of its FMUs' models (their NAME_ref.digest differs from made_from);
+    None when they match or the references have no digest."""
+    recorded = read_made_from(Files.beside(path).digest)
+    now = made_from(path)
+    if recorded is None or recorded == now:
+        return None
+    what = "this scenario" if recorded.get("scenario") != now["scenario"] else \
+        "this scenario's models (its FMUs' declarations or data files)"
+    return f"the references were made from another version of {what}: obbcpg refs --update {path}"
+
+
 def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str, str] | None = None,
                    instance: str | None = None, rows_after_step: bool = False,
                    fmus: str | None = None, run=None, build_missing: bool = False) -> CheckReport:
@@ -398,6 +415,7 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
     read_scenario_file(path)  # a missing or unreadable scenario is named before its reference
     reference = Reference.of(path)
     span = (reference.options.start, reference.options.stop)
+    stale = stale_note(path)
     if result_file is not None:
         wrong = next(((column, signal) for column, signal in (rename or {}).items()
                       if signal not in reference.table.names), None)
@@ -416,12 +434,12 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
             try:
                 run = run_scenario(scenario, log=None)
             except CoSimulationError as error:
-                return CheckReport(path, what, span, (), str(error))
+                return CheckReport(path, what, span, (), str(error), stale=stale)
         elif not run.complete:
-            return CheckReport(path, what, span, (), run.error)
+            return CheckReport(path, what, span, (), run.error, stale=stale)
         result = result_table(run)
         what = f"{what} ({run.algorithm or run.scenario.algorithm})"
     if rows_after_step:
         span = (span[0] + reference.options.step, span[1])
     every = None if reference.recorded is None else reference.every
-    return CheckReport(path, what, span, judge(path, result, rows_after_step), every=every)
+    return CheckReport(path, what, span, judge(path, result, rows_after_step), every=every, stale=stale)

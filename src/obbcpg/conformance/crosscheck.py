@@ -15,6 +15,8 @@ Beside a scenario `scenarios/NAME.toml`:
 - `NAME_in.csv` (when the scenario schedules inputs): the inputs as a time table, a
   repeated time making a step change; the second row of a pair is in force for the
   communication step that starts at that time.
+- `NAME_ref.digest`: what the references were made from (made_from), a file of its own so
+  that no Cross-Check reader of the .opt meets a field it does not know.
 
 Signal kinds, declared per FMU output (`check` in fmu_src/<Name>/fmu.toml): `discrete` signals are
 compared exactly and held between samples, `held` Reals (the CPG's potentials,
@@ -28,6 +30,8 @@ at no more than CONTACT_TOL of those points.
 from __future__ import annotations
 
 import csv
+import hashlib
+import json
 import math
 from array import array
 from collections.abc import Collection
@@ -39,6 +43,7 @@ import numpy as np
 from ..core.files import read_toml, replace_atomically
 from ..cosim.recorder import write_csv
 from ..fmi.catalog import declaration_of
+from ..paths import DATA
 
 #: Our tolerance fields in the .opt file, with the values `obbcpg refs` writes.
 #: Tube half-width of a signal: AbsTol + RangeTol * (max - min of its reference samples).
@@ -109,13 +114,45 @@ def signal_kinds(scenario: str | Path) -> dict[str, str]:
     return kinds
 
 
+def _digest(value) -> str:
+    text = json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
+    return "sha256:" + hashlib.sha256(text.encode()).hexdigest()
+
+
+def _model(model_name: str) -> dict | None:
+    """What the references take of one of our FMUs: its kind, its variables' names, types,
+    causalities, start values and checks, its table, the bytes of its data files."""
+    declaration = declaration_of(model_name)
+    if declaration is None:
+        return None
+    files = sorted({f for f in (*declaration.data, declaration.network, declaration.leg_parameters,
+                                declaration.mjcf) if f})
+    return {"kind": declaration.kind, "table": declaration.table,
+            "variables": [(v.name, v.type, v.causality, v.start, v.check) for v in declaration.variables],
+            "data": {f: hashlib.sha256((DATA / f).read_bytes().replace(b"\r\n", b"\n")).hexdigest() for f in files}}
+
+
+def made_from(scenario: str | Path) -> dict[str, str]:
+    """{"scenario": digest, "models": digest} of scenario file `scenario`: its tables as read
+    (comments and layout aside, an instance's fmu by its model name, wherever the file is),
+    and what the references take of the FMUs its instances name (_model)."""
+    table = _scenario_table(Path(scenario))
+    models = set()
+    for inst in table.get("instances", {}).values():
+        if isinstance(inst, dict) and "fmu" in inst:
+            inst["fmu"] = Path(str(inst["fmu"])).stem
+            models.add(inst["fmu"])
+    return {"scenario": _digest(table), "models": _digest({name: _model(name) for name in sorted(models)})}
+
+
 @dataclass(frozen=True)
 class Files:
-    """The three reference files of one scenario."""
+    """The reference files of one scenario."""
 
     ref: Path
     opt: Path
     inputs: Path
+    digest: Path
 
     @classmethod
     def beside(cls, scenario: str | Path, folder: str | Path | None = None) -> "Files":
@@ -123,7 +160,8 @@ class Files:
         scenario = Path(scenario)
         where = Path(folder) if folder is not None else scenario.parent
         name = scenario.stem
-        return cls(where / f"{name}_ref.csv", where / f"{name}_ref.opt", where / f"{name}_in.csv")
+        return cls(where / f"{name}_ref.csv", where / f"{name}_ref.opt", where / f"{name}_in.csv",
+                   where / f"{name}_ref.digest")
 
     def ref_for(self, semantics: Semantics, own: Semantics) -> Path:
         """The reference trace under `semantics`: NAME_ref.csv for the scenario's `own`, else
@@ -184,7 +222,26 @@ def write_options(options: Options, path: Path) -> Path:
     return Path(path)
 
 
+def write_made_from(scenario: str | Path, path: Path) -> Path:
+    """NAME_ref.digest: `Key, digest` lines of made_from(scenario)."""
+    with replace_atomically(path) as out:
+        out.write(f"# what obbcpg refs made the references of {Path(scenario).name} from: obbcpg check compares\n")
+        out.write("".join(f"{key}, {value}\n" for key, value in made_from(scenario).items()))
+    return Path(path)
+
+
 # -- reading ---------------------------------------------------------------------------
+def read_made_from(path: Path) -> dict[str, str] | None:
+    """The digests of a NAME_ref.digest file, None when there is none (references of an
+    older obbcpg)."""
+    try:
+        lines = Path(path).read_text().splitlines()
+    except FileNotFoundError:
+        return None
+    pairs = (line.partition(",") for line in lines if line.strip() and not line.startswith("#"))
+    return {key.strip(): value.strip() for key, _, value in pairs}
+
+
 def read_options(path: str | Path) -> Options:
     """Read a .opt file; ValueError naming the file and the line or field."""
     path = Path(path)

@@ -298,8 +298,9 @@ def input_table(scenario: Scenario) -> Table | None:
 
 def write_references(scenario: Scenario, folder: str | Path | None = None) -> list[Path]:
     """Write NAME_ref.csv (the scenario's own semantics), with connections the references
-    of the other semantics (NAME_<tag>_ref.csv), NAME_ref.opt and (with a schedule)
-    NAME_in.csv beside the scenario or into `folder`; return the paths written or removed."""
+    of the other semantics (NAME_<tag>_ref.csv), NAME_ref.opt, (with a schedule)
+    NAME_in.csv and (for a scenario from a file) NAME_ref.digest beside the scenario or into
+    `folder`; return the paths written or removed."""
     files = Files.beside(scenario.path, folder)
     kinds = crosscheck.signal_kinds(scenario.path)
     own = crosscheck.semantics_of(scenario.algorithm, scenario.initial_exchange)
@@ -315,6 +316,8 @@ def write_references(scenario: Scenario, folder: str | Path | None = None) -> li
     options = Options(scenario.start, scenario.stop, scenario.step, crosscheck.REL_TOL, crosscheck.ABS_TOL,
                       crosscheck.RANGE_TOL, crosscheck.TIME_TOL)
     written.append(crosscheck.write_options(options, files.opt))
+    if Path(scenario.path).is_file():
+        written.append(crosscheck.write_made_from(scenario.path, files.digest))
     inputs = input_table(scenario)
     if inputs is not None:
         if len(scenario.instances) == 1:  # the file a tool feeds to the one FMU: its variables' names
