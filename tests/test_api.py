@@ -28,7 +28,8 @@ def test_import_obbcpg_imports_no_numpy_fmpy_nor_matplotlib_until_an_api_name_is
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == [
         "[]", "['numpy']",
-        "['CheckReport', 'CoSimulationError', 'Result', 'Scenario', '__version__', 'check', 'load_scenario', 'run']"]
+        "['CheckReport', 'CoSimulationError', 'Result', 'Scenario', '__version__', 'check', 'load_scenario', 'run', "
+        "'run_ssp']"]
     with pytest.raises(AttributeError, match="module 'obbcpg' has no attribute 'runn'"):
         obbcpg.runn
 

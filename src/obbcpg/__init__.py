@@ -5,7 +5,7 @@ the bottom and `cli` (one module per command) at the top: docs/design.md lists t
 each holds and may import, and every module (tests/test_layers.py reads that table).
 
 The Python API (docs/api.md) is at the top: `obbcpg.run`, `obbcpg.check`,
-`obbcpg.load_scenario` and the types they return, `Result`, `Scenario`, `CheckReport`,
+`obbcpg.load_scenario`, `obbcpg.run_ssp` and the types they return, `Result`, `Scenario`, `CheckReport`,
 `CoSimulationError`. They are imported at first use, so `import obbcpg` imports no numpy,
 fmpy nor matplotlib.
 
@@ -15,7 +15,7 @@ importing it must import nothing and look nothing up (not even the version's met
 
 
 #: The API's names, each imported from `obbcpg.api` at first use (module __getattr__).
-_API = ("run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError")
+_API = ("run", "check", "load_scenario", "run_ssp", "Result", "Scenario", "CheckReport", "CoSimulationError")
 __all__ = ["__version__", *_API]
 
 

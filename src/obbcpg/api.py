@@ -6,8 +6,8 @@
     report = obbcpg.check("scenarios/hexapod_wave.toml", result=result)
     report.passed, report.text()
 
-These three names, `Result`, `Scenario`, `CheckReport` and `CoSimulationError` are the
-stable surface; the modules below them (`obbcpg.cosim`, `obbcpg.conformance`, ...) may
+These four names (and `run_ssp`, which runs an exported SSP package in fmpy), `Result`,
+`Scenario`, `CheckReport` and `CoSimulationError` are the stable surface; the modules below them (`obbcpg.cosim`, `obbcpg.conformance`, ...) may
 change between versions.
 """
 
@@ -24,7 +24,7 @@ from .cosim.recorder import Result
 from .cosim.scenario import load_scenario as _load_scenario
 from .cosim.system import Scenario
 
-__all__ = ["run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError"]
+__all__ = ["run", "check", "load_scenario", "run_ssp", "Result", "Scenario", "CheckReport", "CoSimulationError"]
 
 
 def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
@@ -104,3 +104,24 @@ def check(scenario: str | Path | Scenario, result: Result | str | Path | None = 
     if csv is None and (rename or instance or rows_after_step):
         raise ValueError("rename, instance and rows_after_step describe a CSV result; give result=FILE")
     return check_scenario(path, csv, rename, instance, rows_after_step, fmus, result, build_missing=True)
+
+
+def run_ssp(scenario: str | Path | Scenario, ssp: str | Path, fmus: str | None = None):
+    """Run the SSP package `ssp` that `obbcpg export-ssp` wrote of `scenario` with fmpy's SSP
+    master, `fmpy.ssp.simulation.simulate_ssp` (fixed-step Jacobi without the initial
+    exchange), over the scenario's span and step and with its start values: fmpy reads
+    neither the package's DefaultExperiment nor its ParameterBindings, so a bare
+    `simulate_ssp(ssp)` runs 0..1 s from the FMUs' own start values.
+
+    Returns fmpy's rows (a numpy structured array), one per communication step: `time`, the
+    start of the step (s), and `component.connector`, the values after it;
+    `fmpy.util.write_csv(FILE, rows)` writes them and `obbcpg check SCENARIO --result FILE
+    --rows-after-step` judges them. `fmus`: the flavour to load the scenario with (its
+    variables' types; the package holds its own FMUs). ValueError (one line) for a String
+    start value, which fmpy's master cannot set.
+    """
+    from .cosim.ssp import simulate_exported
+
+    if not Path(ssp).is_file():
+        raise ValueError(f"{ssp}: no such SSP package; write it with `obbcpg export-ssp SCENARIO --out {ssp}`")
+    return simulate_exported(_scenario(scenario, fmus, None, "scenario"), ssp)

@@ -229,3 +229,28 @@ def test_a_scenario_with_a_signal_table_of_its_own_keeps_both(native_build, tmp_
     sources = {c.get("name"): c.get("source") for c in ssd_of(ssp).iter(f"{SSD}Component")}
     assert sources == {"table": "resources/SignalTable.fmu", "obb": "resources/ObbCpg.fmu",
                        SCHEDULE: "resources/schedule_SignalTable.fmu"}
+
+
+def test_export_ssp_says_how_to_run_the_package_and_obbcpg_run_ssp_runs_it(fmus, tmp_path, capsys, monkeypatch):
+    """fmpy's simulate_ssp reads no stop time from the package (a bare call runs 0..1 s): the
+    command prints the call that gives it, obbcpg.run_ssp, and the check of what it records."""
+    import obbcpg
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "scenarios").mkdir()
+    for path in SCENARIOS.glob("paper_fig3*"):
+        (tmp_path / "scenarios" / path.name).write_bytes(path.read_bytes())
+    assert main(["export-ssp", "scenarios/paper_fig3.toml", "--out", "fig3.ssp"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "SSP package: fig3.ssp (0..120 s, step 1 s)"
+    assert "stop_time=120, step_size=1" in lines[1]
+    python, check = lines[2].strip(), lines[3].strip()
+    assert python.startswith("python -c ") and check.startswith("obbcpg check ")
+    assert lines[5].strip() == "python -m obbcpg.cosim.libcosim scenarios/paper_fig3.toml libcosim.csv --ssp fig3.ssp"
+    done = subprocess.run([sys.executable, "-c", python[len('python -c "'):-1]], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert main(check.split()[1:]) == 0, capsys.readouterr().out
+    rows = obbcpg.run_ssp("scenarios/paper_fig3.toml", "fig3.ssp")
+    assert len(rows) == 120 and rows["time"][-1] == 119.0 and list(rows["obb.r_j_eff"][40:43]) == [12, 3, 3]
+    with pytest.raises(ValueError, match="nope.ssp: no such SSP package; write it with `obbcpg export-ssp"):
+        obbcpg.run_ssp("scenarios/paper_fig3.toml", "nope.ssp")

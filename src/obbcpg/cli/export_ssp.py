@@ -20,8 +20,22 @@ def _command(args: argparse.Namespace) -> int:
     except RuntimeError as error:  # the schedule's SignalTable not built: no C compiler, a failed build
         print(f"obbcpg export-ssp: {scenario.path}: the schedule's SignalTable.fmu: {error}", file=sys.stderr)
         return 1
-    print(f"SSP package: {path}")
+    print(f"SSP package: {path} ({scenario.start:g}..{scenario.stop:g} s, step {scenario.step:g} s)")
+    print(_how_to_run(args.scenario, path, scenario.stop, scenario.step))
     return 0
+
+
+def _how_to_run(scenario: Path, ssp: Path, stop: float, step: float) -> str:
+    """The commands that run the package in fmpy and libcosim and check what they record."""
+    rows = f"obbcpg.run_ssp({str(scenario)!r}, {str(ssp)!r})"
+    return "\n".join((
+        f"fmpy (its simulate_ssp reads neither the package's stop time nor its start values: a bare "
+        f"simulate_ssp runs 0..1 s; obbcpg.run_ssp gives them, stop_time={stop:g}, step_size={step:g}):",
+        f"  python -c \"import fmpy.util, obbcpg; fmpy.util.write_csv('fmpy.csv', {rows})\"",
+        f"  obbcpg check {scenario} --result fmpy.csv --rows-after-step",
+        "libcosim (pip install libcosimpy; the stop time and step from the scenario):",
+        f"  python -m obbcpg.cosim.libcosim {scenario} libcosim.csv --ssp {ssp}",
+        f"  obbcpg check {scenario} --result libcosim.csv"))
 
 
 def register(subparsers) -> None:

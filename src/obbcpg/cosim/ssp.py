@@ -194,10 +194,13 @@ def fmpy_parameter_set(scenario: Scenario):
 
 
 def simulate_exported(scenario: Scenario, ssp: str | Path):
-    """Run an exported scenario with fmpy's `simulate_ssp` (fixed-step Jacobi) and return its
-    structured result: column `time` (the start of each step) and one column per declared
-    connector, named `<component>.<connector>`, holding the values after that step."""
+    """Run an exported scenario with fmpy's `simulate_ssp` (fixed-step Jacobi without the
+    initial exchange) over the scenario's span and step, with its start values, and return
+    its structured result, one row per communication step: column `time` (the start of the
+    step) and one column per declared connector, named `<component>.<connector>`, holding
+    the values after that step. (fmpy's running-sum time adds a row past the stop: cut.)"""
     from fmpy.ssp.simulation import simulate_ssp
 
-    return simulate_ssp(str(ssp), start_time=scenario.start, stop_time=scenario.stop, step_size=scenario.step,
+    rows = simulate_ssp(str(ssp), start_time=scenario.start, stop_time=scenario.stop, step_size=scenario.step,
                         parameter_set=fmpy_parameter_set(scenario))
+    return rows[: scenario.steps]
