@@ -6,13 +6,15 @@
     report = obbcpg.check("scenarios/hexapod_wave.toml", result=result)
     report.passed, report.text()
 
-These three names, `Result`, `Scenario`, `CheckReport` and `CoSimulationError` are the
-stable surface; the modules below them (`obbcpg.cosim`, `obbcpg.conformance`, ...) may
+These four names (and `run_ssp`, which runs an exported SSP package in fmpy), `Result`,
+`Scenario`, `CheckReport` and `CoSimulationError` are the stable surface; the modules below them (`obbcpg.cosim`, `obbcpg.conformance`, ...) may
 change between versions.
 """
 
 from __future__ import annotations
 
+import sys
+import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -23,14 +25,23 @@ from .cosim.recorder import Result
 from .cosim.scenario import load_scenario as _load_scenario
 from .cosim.system import Scenario
 
-__all__ = ["run", "check", "load_scenario", "Result", "Scenario", "CheckReport", "CoSimulationError"]
+__all__ = ["run", "check", "load_scenario", "run_ssp", "Result", "Scenario", "CheckReport", "CoSimulationError"]
 
 
 def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: str | Path | None = None,
                   name: str = "scenario") -> Scenario:
     """Read and check a scenario file or dict (`cosim.scenario.load_scenario`, whose docstring
-    says more); an FMU named by model that is not built yet is built first. No FMU is instantiated."""
-    return _load_scenario(source, fmus, base=base, name=name, build_missing=True)
+    says more); an FMU named by model that is not built yet is built first. No FMU is instantiated.
+    Its warnings (an input nothing drives) name the line that called the API."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scenario = _load_scenario(source, fmus, base=base, name=name, build_missing=True)
+    frame, level = sys._getframe(), 1
+    while frame.f_back is not None and frame.f_globals.get("__name__") == __name__:  # out of this module
+        frame, level = frame.f_back, level + 1
+    for caught_warning in caught:
+        warnings.warn(caught_warning.message, caught_warning.category, stacklevel=level)
+    return scenario
 
 
 def _scenario(scenario: str | Path | dict | Scenario, fmus: str | None, base, name) -> Scenario:
@@ -75,11 +86,15 @@ def check(scenario: str | Path | Scenario, result: Result | str | Path | None = 
     None to run the scenario's FMUs of flavour `fmus` now. Raises ValueError (one line)
     when the scenario, its references or the CSV are missing or bad.
     """
+    from_dict = ("a scenario made from a dict has no reference traces: write it to a file, then "
+                 "`obbcpg refs --update FILE`")
+    if isinstance(scenario, dict):
+        raise ValueError(f"scenario = a dict: {from_dict}")
+    if not isinstance(scenario, (str, Path, Scenario)):
+        raise ValueError(f"scenario = {scenario!r}: give a scenario file or a Scenario loaded from one")
     path = scenario.path if isinstance(scenario, Scenario) else Path(scenario)
     if not path.is_file():
-        how = ("a scenario made from a dict has no reference traces: write it to a file, then "
-               f"`obbcpg refs --update FILE`" if isinstance(scenario, Scenario) else "no such scenario file")
-        raise ValueError(f"{path}: {how}")
+        raise ValueError(f"{path}: {from_dict if isinstance(scenario, Scenario) else 'no such scenario file'}")
     csv = None
     if isinstance(result, (str, Path)):
         csv, result = Path(result), None
@@ -90,3 +105,24 @@ def check(scenario: str | Path | Scenario, result: Result | str | Path | None = 
     if csv is None and (rename or instance or rows_after_step):
         raise ValueError("rename, instance and rows_after_step describe a CSV result; give result=FILE")
     return check_scenario(path, csv, rename, instance, rows_after_step, fmus, result, build_missing=True)
+
+
+def run_ssp(scenario: str | Path | Scenario, ssp: str | Path, fmus: str | None = None):
+    """Run the SSP package `ssp` that `obbcpg export-ssp` wrote of `scenario` with fmpy's SSP
+    master, `fmpy.ssp.simulation.simulate_ssp` (fixed-step Jacobi without the initial
+    exchange), over the scenario's span and step and with its start values: fmpy reads
+    neither the package's DefaultExperiment nor its ParameterBindings, so a bare
+    `simulate_ssp(ssp)` runs 0..1 s from the FMUs' own start values.
+
+    Returns fmpy's rows (a numpy structured array), one per communication step: `time`, the
+    start of the step (s), and `component.connector`, the values after it;
+    `fmpy.util.write_csv(FILE, rows)` writes them and `obbcpg check SCENARIO --result FILE
+    --rows-after-step` judges them. `fmus`: the flavour to load the scenario with (its
+    variables' types; the package holds its own FMUs). ValueError (one line) for a String
+    start value, which fmpy's master cannot set.
+    """
+    from .cosim.ssp import simulate_exported
+
+    if not Path(ssp).is_file():
+        raise ValueError(f"{ssp}: no such SSP package; write it with `obbcpg export-ssp SCENARIO --out {ssp}`")
+    return simulate_exported(_scenario(scenario, fmus, None, "scenario"), ssp)

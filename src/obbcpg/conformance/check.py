@@ -6,12 +6,16 @@ The rules, per reference signal (kinds and tolerances: conformance.crosscheck):
 - a result's value at time t is, for discrete and held signals, its last sample at or
   before t (sample and hold); for continuous signals, its sample at t if it has one,
   else the linear interpolation between its samples on either side;
+- the reference knows its value where it was recorded: at its recorded points (every
+  communication point, or every record.interval of the scenario when that is coarser;
+  decimation drops rows but no change) and over the communication step after each;
 - discrete signals must equal the reference exactly at every reference sample and at
-  every result sample (the reference held between its samples: it has a row at every
-  change), so a change at the wrong time fails even between reference rows;
+  every result sample where the reference knows its value (held between its samples: it
+  has a row at every change it recorded), so a change at the wrong time fails even
+  between reference rows;
 - contact signals (0/1 foot contacts of a physics engine) are held, both the result and the
-  reference, and compared at every communication point of the span (StartTime + n *
-  StepSize): they may differ at no more than a fraction CONTACT_TOL of those points;
+  reference, and compared at every recorded point of the reference in the span: they may
+  differ at no more than a fraction CONTACT_TOL of those points;
 - held and continuous signals must lie within the tube
   |result - reference| <= AbsTol + RangeTol * (max - min of the reference signal) at
   every reference sample.
@@ -31,8 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .crosscheck import (CONTACT_TOL, SEMANTICS, Files, Options, Semantics, Table, read_options, read_table,
-                         scenario_semantics, signal_kinds)
+from .crosscheck import (CONTACT_TOL, SEMANTICS, Files, Options, Semantics, Table, made_from, read_made_from,
+                         read_options, read_table, record_interval, scenario_semantics, signal_kinds)
 
 
 @dataclass(frozen=True)
@@ -41,7 +45,10 @@ class Reference:
 
     table: Table
     options: Options
-    kinds: dict[str, str]  #: signal -> discrete, held or continuous
+    kinds: dict[str, str]  #: signal -> discrete, held, continuous or contact
+    #: the times (s) the reference was recorded at, rows dropped by decimation included,
+    #: when coarser than every communication point; None: every communication point
+    recorded: np.ndarray | None = None
 
     @classmethod
     def of(cls, scenario: str | Path, trace: Path | None = None) -> "Reference":
@@ -59,7 +66,31 @@ class Reference:
         unknown = [name for name in table.names if name not in kinds]
         if unknown:
             raise ValueError(f"{files.ref}: signal {unknown[0]} is no declared output of the scenario's FMUs")
-        return cls(table, options, kinds)
+        every = round(record_interval(scenario, options.step) / options.step)
+        return cls(table, options, kinds, communication_points(options)[::every] if every > 1 else None)
+
+    @property
+    def every(self) -> float:
+        """The interval (s) the reference was recorded at."""
+        if self.recorded is None or len(self.recorded) < 2:
+            return self.options.step
+        return float(self.recorded[1] - self.recorded[0])
+
+    def known(self, at: np.ndarray) -> np.ndarray:
+        """Whether the reference knows its held value at each time in `at` (s): at one of its
+        recorded points or within the communication step after it (outputs change only at
+        communication points); everywhere when it was recorded at every one."""
+        if self.recorded is None:
+            return np.ones(len(at), dtype=bool)
+        tol = _tolerance(at, self.options)
+        index = np.clip(np.searchsorted(self.recorded, at + tol, side="right") - 1, 0, None)
+        return (at + tol >= self.recorded[index]) & (at + tol < self.recorded[index] + self.options.step)
+
+    def contact_points(self) -> np.ndarray:
+        """Where contact signals are compared: every recorded point of the span (s)."""
+        if self.recorded is None:
+            return communication_points(self.options)
+        return self.recorded[self.recorded >= self.options.start - self.options.same_time(self.options.start)]
 
 
 @dataclass(frozen=True)
@@ -155,7 +186,7 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
         kind = reference.kinds[name]
         expected, got = ref.column(name), result.column(name)
         if kind == "discrete":
-            at = union
+            at = union[reference.known(union)]
             want = _hold(ref.time, expected, at, options)
             have = _hold(result.time, got, at, options)
             tolerance = 0.0
@@ -163,7 +194,7 @@ def compare(reference: Reference, result: Table) -> list[Verdict]:
             bad = deviation > 0
             worst = int(np.argmax(deviation))  # the first sample with the largest deviation
         elif kind == "contact":
-            at = communication_points(options)
+            at = reference.contact_points()
             have, want = _hold(result.time, got, at, options), _hold(ref.time, expected, at, options)
             deviation = np.abs(have - want)
             tolerance = float(math.floor(CONTACT_TOL * len(at)))
@@ -259,6 +290,8 @@ class CheckReport:
     span: tuple[float, float]  #: s
     attempts: tuple[Attempt, ...]  #: the scenario's own semantics first
     error: str | None = None  #: the run stopped before it could be compared
+    every: float | None = None  #: s, the references' recording interval when coarser than the step
+    stale: str | None = None  #: why the references may not be of the scenario as it is (made_from differs)
 
     @property
     def passed(self) -> bool:
@@ -279,19 +312,25 @@ class CheckReport:
             return "the reference (no connections: every coupling semantics gives the same traces)"
         return attempt.semantics.label
 
-    def text(self) -> str:
-        """The report as `obbcpg check` prints it: a heading, one line per signal, the verdict."""
-        name = self.scenario.stem
+    def text(self, details: bool = True) -> str:
+        """The report as `obbcpg check -v` prints it: a heading, one line per signal, the
+        verdict (and the stale note); without `details`, the verdict (and the note) only."""
+        notes = [f"{self.scenario.stem}: {self.stale}"] if self.stale else []
         if self.error is not None:
-            return f"{name}: FAIL, the run through the FMUs stopped: {self.error}"
+            return "\n".join([f"{self.scenario.stem}: FAIL, the run through the FMUs stopped: {self.error}", *notes])
         shown = self.matched or self.closest
-        lines = [f"{name}: {self.what} against {shown.reference} ({shown.samples} samples, "
-                 f"{self.span[0]:g}..{self.span[1]:g} s)"]
+        coarse = "" if self.every is None else (f"; recorded every {self.every:g} s: discrete and contact signals "
+                                                 f"compared at those points only")
+        lines = [f"{self.scenario.stem}: {self.what} against {shown.reference} ({shown.samples} samples, "
+                 f"{self.span[0]:g}..{self.span[1]:g} s{coarse})"]
         lines += [f"  {verdict.line()}" for verdict in shown.verdicts]
+        return "\n".join([*(lines if details else []), self._verdict(shown), *notes])
+
+    def _verdict(self, shown: Attempt) -> str:
+        name = self.scenario.stem
         count = f"{len(shown.verdicts) - shown.failed} of {len(shown.verdicts)} signals pass"
         if self.matched is not None:
-            lines.append(f"{name}: PASS ({count}): matches {self._label(shown)}")
-            return "\n".join(lines)
+            return f"{name}: PASS ({count}): matches {self._label(shown)}"
         first = shown.first_failure()
         verdict = f"{name}: FAIL ({count} against the closest, {self._label(shown)})"
         others = [f"{a.semantics.label}: {len(a.verdicts) - a.failed} of {len(a.verdicts)}"
@@ -306,8 +345,7 @@ class CheckReport:
                         f"(values passed or recorded one step off)")
         else:
             verdict += "; it is no reference shifted by one communication step"
-        lines.append(verdict)
-        return "\n".join(lines)
+        return verdict
 
 
 def reference_traces(path: Path) -> list[tuple[Semantics, Path]]:
@@ -351,6 +389,19 @@ def judge(path: Path, result: Table, rows_after_step: bool = False) -> tuple[Att
     return tuple(out)
 
 
+def stale_note(path: Path) -> str | None:
+    """What to do when the references beside scenario file `path` were made from another
+    version of it or of its FMUs' models (their NAME_ref.digest differs from made_from);
+    None when they match or the references have no digest."""
+    recorded = read_made_from(Files.beside(path).digest)
+    now = made_from(path)
+    if recorded is None or recorded == now:
+        return None
+    what = "this scenario" if recorded.get("scenario") != now["scenario"] else \
+        "this scenario's models (its FMUs' declarations or data files)"
+    return f"the references were made from another version of {what}: obbcpg refs --update {path}"
+
+
 def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str, str] | None = None,
                    instance: str | None = None, rows_after_step: bool = False,
                    fmus: str | None = None, run=None, build_missing: bool = False) -> CheckReport:
@@ -364,6 +415,7 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
     read_scenario_file(path)  # a missing or unreadable scenario is named before its reference
     reference = Reference.of(path)
     span = (reference.options.start, reference.options.stop)
+    stale = stale_note(path)
     if result_file is not None:
         wrong = next(((column, signal) for column, signal in (rename or {}).items()
                       if signal not in reference.table.names), None)
@@ -382,11 +434,12 @@ def check_scenario(path: Path, result_file: Path | None = None, rename: dict[str
             try:
                 run = run_scenario(scenario, log=None)
             except CoSimulationError as error:
-                return CheckReport(path, what, span, (), str(error))
+                return CheckReport(path, what, span, (), str(error), stale=stale)
         elif not run.complete:
-            return CheckReport(path, what, span, (), run.error)
+            return CheckReport(path, what, span, (), run.error, stale=stale)
         result = result_table(run)
         what = f"{what} ({run.algorithm or run.scenario.algorithm})"
     if rows_after_step:
         span = (span[0] + reference.options.step, span[1])
-    return CheckReport(path, what, span, judge(path, result, rows_after_step))
+    every = None if reference.recorded is None else reference.every
+    return CheckReport(path, what, span, judge(path, result, rows_after_step), every=every, stale=stale)
