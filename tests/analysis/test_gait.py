@@ -284,12 +284,3 @@ def test_gait_command_bad_input_exits_2(obbcpg, tmp_path, argv, message):
 def test_gait_command_missing_model_exits_2(obbcpg, tmp_path):
     code, _, err = obbcpg("gait", "--model", str(tmp_path / "none.toml"))
     assert code == 2 and "none.toml" in err
-
-
-def test_steady_period_with_cover_is_not_fooled_by_a_tail_of_equal_rows():
-    # Period 6, one swing update per cycle, cut after five stance updates: the last five
-    # rows are equal, which passes for "period 1 from row 55" unless
-    # the cycles must cover half the rows.
-    rows = np.array([[k % 6 == 0] for k in range(60)])
-    assert gait.steady_period(rows) == (55, 1)
-    assert gait.steady_period(rows, cover=0.5) == (0, 6)

@@ -42,21 +42,37 @@ def _as_bool(values, name: str) -> np.ndarray:
     return array.astype(bool)
 
 
-def steady_period(rows: np.ndarray, cover: float = 0.0) -> tuple[int, int] | None:
-    """(start, period) of the shortest period P such that rows[k] == rows[k + P] for every
-    k >= start, at least two full periods follow `start` and they span at least the fraction
-    `cover` of the rows; None if there is none. (With cover 0 the last rows of a long
-    cycle can pass for a short period, e.g. three updates of stance in a row for P = 1.)"""
+def steady_period(rows: np.ndarray) -> tuple[int, int] | None:
+    """(start, period) of the repetition of the rows' end that is verified longest; None if it
+    does not span two full periods.
+
+    For a lag P, the tail is the longest run of last rows with rows[k] == rows[k - P]
+    inside it after its first P, and its verified part is the tail minus those first P rows
+    (every P has a tail of at least P rows trivially: nothing is compared there). Of every
+    lag 1..len(rows) - 1 the one with the longest verified part is the period, the longer
+    lag on a tie; it counts when its verified part holds one whole period (the tail two),
+    and its tail then starts at `start`. Why (docs/network.md, "Gait metrics"): if the
+    rows' last 2T rows repeat with the true period T, then T is verified over at least T
+    rows; a shorter lag P that is no multiple of T over at most T - 2 (two periods P and T
+    over T + P - 1 rows would make gcd(P, T) a period: Fine and Wilf); a multiple kT over
+    fewer rows than T. So a run of equal rows inside the cycle (every foot down, every
+    extensor firing) never passes for period 1, whatever row the segment ends on, while a
+    deadlock (the same row to the end) is period 1 with the longest verified part of all,
+    and a long convergence costs nothing as long as two periods follow it. With fewer than
+    two true periods at the end the answer is None unless a shorter repetition is verified
+    longer than the true cycle is (the data cannot tell it from a deadlock begun there)."""
     n = len(rows)
-    if n < 2:
-        return None  # no two periods in fewer than two rows (and no shape to reshape an empty trace to)
-    flat = rows.reshape(n, -1)
-    for p in range(1, n // 2 + 1):
-        differ = np.flatnonzero((flat[:-p] != flat[p:]).any(axis=1))
+    flat = rows.reshape(n, -1) if n else rows
+    best = (-1, 0, 0)  # (verified rows, lag, start)
+    lag = 1
+    while lag < n and n - lag >= best[0]:  # a lag's verified part is at most n - lag rows
+        differ = np.flatnonzero((flat[:-lag] != flat[lag:]).any(axis=1))
         start = int(differ[-1]) + 1 if len(differ) else 0
-        if n - start >= max(2 * p, cover * n):
-            return start, p
-    return None
+        if n - lag - start >= best[0]:
+            best = (n - lag - start, lag, start)
+        lag += 1
+    verified, period, start = best
+    return (start, period) if period and verified >= period else None
 
 
 def silent_updates(swing: np.ndarray, stance: np.ndarray) -> np.ndarray:
@@ -100,13 +116,12 @@ def gait_metrics(
     start: int = 0,
     stop: int | None = None,
     reference: str | None = None,
-    cover: float = 0.0,
 ) -> GaitMetrics:
     """Measure the gait in updates [start, stop) of a flexor (`swing`) / extensor (`stance`) trace.
 
     Latching uses the whole trace up to `stop`, so a stretch that starts mid-swing is read
-    right. `reference` is the leg whose swing onset is phase 0 (default: the first leg);
-    `cover` is the least share of the stretch the steady cycles must span (steady_period).
+    right. `reference` is the leg whose swing onset is phase 0 (default: the first leg).
+    The steady measures are those of the period `steady_period` finds in the stretch's rows.
     """
     swing, stance = _as_bool(swing, "swing"), _as_bool(stance, "stance")
     n_updates, n_legs = swing.shape
@@ -124,7 +139,7 @@ def gait_metrics(
     silent = {leg: int(n) for leg, n in zip(legs, silent_updates(sw, st))}
     cofiring = {leg: int(n) for leg, n in zip(legs, (sw & st).sum(axis=0))}
     min_stance_all = int((~latched).sum(axis=1).min())
-    found = steady_period(np.concatenate([sw, st], axis=1), cover)
+    found = steady_period(np.concatenate([sw, st], axis=1))
     empty = dict(convergence=None, period=None, duty=None, onsets=None, phase=None, phase_lag=None,
                  swing_groups=None, swing_counts=None, min_stance=None)
     if found is None:

@@ -23,9 +23,6 @@ from .segments import SegmentReport
 #: Per-segment measures, in column order.
 MEASURES = ("gait", "period", "duty", "swing_groups", "convergence", "silent", "deadlock", "mean_speed",
             "min_margin", "cost_of_transport", "fell_at")
-#: A network run has settled when its outputs repeat over at least this share of its updates
-#: (analysis.gait.steady_period: a shorter tail can pass for a short period).
-NETWORK_COVER = 0.5
 
 
 def network_gait(network: NetworkModel, r, potentials, updates: int) -> GaitMetrics:
@@ -36,7 +33,7 @@ def network_gait(network: NetworkModel, r, potentials, updates: int) -> GaitMetr
     for k in range(1, updates + 1):
         v[k] = cpg.step()
     swing, stance = network.leg_arrays(v)
-    return gait_metrics(swing, stance, network.legs, reference=network.reference_leg, cover=NETWORK_COVER)
+    return gait_metrics(swing, stance, network.legs, reference=network.reference_leg)
 
 
 def gait_names(network: NetworkModel) -> dict[tuple, str]:
