@@ -58,7 +58,9 @@ def test_metrics_of_a_two_leg_alternation_with_a_transient():
     assert m.duty == {"a": F(3, 4), "b": F(3, 4)}
     assert m.phase == {"a": 0, "b": F(2, 4)}
     assert m.phase_lag[0, 1] == F(1, 2) and m.phase_lag[1, 0] == F(1, 2)
-    assert m.swing_groups == (("b",), ("a",))
+    assert m.swing_groups == (("a",), ("b",))  # from the reference leg (the first), though b swings first
+    assert gait.gait_metrics(np.array([a_sw, b_sw]).T, np.array([a_st, b_st]).T, ("a", "b"),
+                             reference="b").swing_groups == (("b",), ("a",))
     assert m.silent == {"a": 3, "b": 2}
     assert m.min_stance == 1 and m.min_stance_all == 1
 
@@ -193,7 +195,7 @@ def test_transition_table_and_diagram(transition_run, tmp_path):
     from obbcpg.plot.gait import run_diagram as write_diagram
 
     table = gait.format_table(transition_run.segments)
-    assert "1/1  (updates 120..179)" in table
+    assert "1/1  (updates 120..179: 60)" in table
     assert "converged after 10 updates; period 2 updates" in table
     png = write_diagram(transition_run, tmp_path / "gait.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -222,7 +224,7 @@ def test_quadruped_trot(quadruped, exact):
     m = preset_metrics(quadruped, "trot", exact)
     assert set(m.duty.values()) == {F(1, 2)}
     assert m.phase == {"LH": 0, "RF": 0, "LF": F(1, 2), "RH": F(1, 2)}
-    assert m.swing_groups == (("LF", "RH"), ("RF", "LH"))
+    assert m.swing_groups == (("RF", "LH"), ("LF", "RH"))  # from the reference leg LH
 
 
 def test_quadruped_walk_speeds_up_into_a_trot(quadruped):
@@ -255,7 +257,7 @@ def test_gait_command_prints_the_table_and_writes_the_diagram(obbcpg, tmp_path):
     code, out, err = obbcpg("gait", "--model", str(MODELS / "hexapod.toml"), "--preset", "wave",
                             "--at", "60:3/1", "--at", "120:1/1", "--at", "180:5/1", "--out", str(png))
     assert code == 0, err
-    assert "wave 5/1  (updates 0..59)" in out and "5/1  (updates 180..240)" in out
+    assert "wave 5/1  (updates 0..59: 60)" in out and "5/1  (updates 180..240: 61)" in out
     assert "swing groups in onset order: {L3} {L2} {L1} {R3} {R2} {R1}" in out
     assert png.exists()
 
@@ -264,7 +266,7 @@ def test_gait_command_runs_the_quadruped_file(obbcpg, tmp_path):
     code, out, err = obbcpg("gait", "--model", str(MODELS / "quadruped.toml"), "--preset", "trot",
                             "--updates", "20", "--out", str(tmp_path / "q.png"))
     assert code == 0, err
-    assert "swing groups in onset order: {LF,RH} {RF,LH}" in out
+    assert "swing groups in onset order: {RF,LH} {LF,RH}" in out
 
 
 @pytest.mark.parametrize("argv, message", [

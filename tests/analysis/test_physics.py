@@ -30,5 +30,15 @@ def test_a_wave_is_found_with_its_period_6_and_starts_at_a_group_after_an_empty_
     assert cycle(np.zeros((3, 6), dtype=bool), LEGS) is None  # too short to tell
 
 
+def test_the_cycle_starts_where_the_reference_leg_lifts_as_the_gait_summary_s_onset_order():
+    wave = np.zeros((6, 6), dtype=bool)
+    for k, leg in enumerate((1, 0, 5, 4, 3, 2)):  # L2 L1 R3 R2 R1 L3: the wave, seen from L2's swing
+        wave[k, leg] = True
+    air = np.tile(wave, (5, 1))
+    assert cycle(air, LEGS, "L3")[1] == [("L3",), ("L2",), ("L1",), ("R3",), ("R2",), ("R1",)]
+    assert cycle(air, LEGS, "R1")[1][0] == ("R1",)
+    assert cycle(np.tile(TRIPOD, (10, 1)), LEGS, "L2")[1] == [("L2", "R1", "R3"), ("L1", "L3", "R2")]
+
+
 def test_the_mjcf_weighs_the_animal_of_full_and_tu():
     assert abs(mjcf_mass(MODELS / "mujoco_hexapod.xml") - 0.83e-3) < 1e-15

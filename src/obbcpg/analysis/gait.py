@@ -97,7 +97,8 @@ class GaitMetrics:
     onsets: dict[str, tuple[int, ...]] | None  #: swing onsets in the first steady cycle, updates
     phase: dict[str, Fraction] | None  #: first swing onset relative to the reference leg's, in cycles
     phase_lag: np.ndarray | None  #: phi[a, b] = ((t_on_b - t_on_a) / T) mod 1, Fractions
-    swing_groups: tuple[tuple[str, ...], ...] | None  #: legs whose swings start together, in onset order
+    swing_groups: tuple[tuple[str, ...], ...] | None  #: legs whose swings start together, in onset order from
+    #: the reference leg's group (the first onset's when the reference leg does not swing)
     swing_counts: tuple[int, ...] | None  #: legs in swing at each update of one cycle
     min_stance: int | None  #: least number of legs in stance during the steady cycle
     min_stance_all: int  #: least number of legs in stance over the whole stretch
@@ -165,6 +166,8 @@ def gait_metrics(
         for k in onsets[leg]:
             groups.setdefault(k, []).append(leg)
     swing_groups = tuple(tuple(groups[k]) for k in sorted(groups))
+    lead = next((i for i, g in enumerate(swing_groups) if reference in g), 0)
+    swing_groups = swing_groups[lead:] + swing_groups[:lead]
     return GaitMetrics(
         legs, start, stop,
         convergence=first, period=period, duty=duty, onsets=onsets, phase=phase, phase_lag=phase_lag,
@@ -221,11 +224,12 @@ def fraction_text(x: Fraction | None) -> str:
 
 
 def format_table(segments: Sequence[Segment]) -> str:
-    """A plain-text table: one block per segment, one row per leg, then the segment's summary."""
+    """A plain-text table: one block per segment, one row per leg, then the segment's summary.
+    A segment's updates are given first..last, both included, and counted."""
     lines = []
     for seg in segments:
         m = seg.metrics
-        lines.append(f"{seg.label}  (updates {m.start}..{m.stop - 1})")
+        lines.append(f"{seg.label}  (updates {m.start}..{m.stop - 1}: {m.stop - m.start})")
         if m.settled:
             lines.append(f"  converged after {m.convergence} updates; period {m.period} updates; "
                          f"least legs in stance {m.min_stance} (whole segment {m.min_stance_all})")

@@ -41,9 +41,12 @@ FALL_TILT = math.radians(30)
 G = 9.81  #: m/s^2, as the MJCF's gravity
 
 
-def cycle(air: np.ndarray, legs: tuple[str, ...], longest: int = 12) -> tuple[int, list[tuple[str, ...]]] | None:
+def cycle(air: np.ndarray, legs: tuple[str, ...], reference: str | None = None,
+          longest: int = 12) -> tuple[int, list[tuple[str, ...]]] | None:
     """(period, legs in the air at each update of one period) of a (updates, legs) bool pattern,
-    the period being the smallest lag within 1 % of the best self-agreement; None if too short."""
+    the period being the smallest lag within 1 % of the best self-agreement; None if too short.
+    The updates start at the first with the `reference` leg in the air after one without it (the
+    onset order of analysis.gait), else at the first with a leg in the air after one with none."""
     if len(air) < 4:
         return None
     lags = range(1, min(longest, len(air) // 2) + 1)
@@ -52,7 +55,9 @@ def cycle(air: np.ndarray, legs: tuple[str, ...], longest: int = 12) -> tuple[in
     cycles = len(air) // period
     folded = air[len(air) - cycles * period:].reshape(cycles, period, len(legs)).mean(axis=0) > 0.5
     groups = [tuple(leg for leg, up in zip(legs, row) if up) for row in folded]
-    start = next((i for i, g in enumerate(groups) if g and not groups[i - 1]), 0) if any(groups) else 0
+    lifts = ([i for i, g in enumerate(groups) if reference in g and reference not in groups[i - 1]]
+             or [i for i, g in enumerate(groups) if g and not groups[i - 1]] or [0])
+    start = lifts[0]
     return period, groups[start:] + groups[:start]
 
 
@@ -132,7 +137,7 @@ def physics_reports(result: Result, segments: list[SegmentReport]) -> list[Physi
         steady = slice(len(physical) // 4, None)  # the last three quarters: past the transition
         out.append(PhysicsReport(
             seg.label, float(commanded.mean()) if commanded.size else float("nan"),
-            float(contact[rows].mean()), cycle(~commanded[steady], legs), cycle(~physical[steady], legs),
+            float(contact[rows].mean()), cycle(~commanded[steady], legs, sig.reference_leg), cycle(~physical[steady], legs, sig.reference_leg),
             float((physical == commanded).mean()) if physical.size else float("nan"),
             seg.mean_speed, slip, float(yaw[last] - yaw[rows[0]]), float(np.abs(col("roll")[rows]).max()),
             float(np.abs(col("pitch")[rows]).max()), float(t[fell[0]]) if len(fell) else None, *margin,

@@ -30,7 +30,8 @@ def _command(args: argparse.Namespace) -> int:
         print(f"obbcpg gait: {args.model}, preset {args.preset}: {error}", file=sys.stderr)
         return 1
     print(f"{net.name} ({args.model}), preset {args.preset}, {args.updates} updates, "
-          f"{'exact' if args.exact else 'float'} arithmetic; phases relative to {net.reference_leg}")
+          f"{'exact' if args.exact else 'float'} arithmetic (update 0 is the start state); phases and the swing "
+          f"groups' order from {net.reference_leg}")
     print(format_table(run.segments))
     out = output_file(args.out, "--out", "the PNG file") or Path("results") / f"gait_{net.name}_{args.preset}.png"
     print(f"gait diagram: {run_diagram(run, out)}")
