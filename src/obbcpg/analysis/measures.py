@@ -4,7 +4,9 @@ A co-simulation's cells are read off its segment reports -- `segments.SegmentRep
 `obbcpg run` prints, and for a physical body `physics.PhysicsReport` -- so a sweep row and
 the run's report of the same segment never disagree. A network base (no co-simulation) is
 measured by `network_gait`. The gait is named after the preset of the CPG's network whose
-swing-group cycle it repeats (`gait_names`), else "N-beat"; "deadlock" when a leg no longer
+swing-group cycle and duty factor it repeats (`gait_names`); "<preset> groups" when it repeats
+a preset's swing-group cycle at another duty factor (the tripod's two groups of three at 6/7 are
+no tripod, whose feet are down half the time); else "N-beat"; "deadlock" when a leg no longer
 alternates in the steady cycle (duty 0 or 1); "not periodic" when it has not settled.
 """
 
@@ -36,14 +38,14 @@ def network_gait(network: NetworkModel, r, potentials, updates: int) -> GaitMetr
     return gait_metrics(swing, stance, network.legs, reference=network.reference_leg)
 
 
-def gait_names(network: NetworkModel) -> dict[tuple, str]:
-    """Swing-group cycle (rotation-free) -> preset name, for naming the gaits a run settles into."""
+def gait_names(network: NetworkModel) -> dict[tuple, tuple[str, str]]:
+    """Swing-group cycle (rotation-free) -> (preset name, its duty text), for naming the gaits a run settles into."""
     names = {}
     for name in network.preset_names:
         preset = network.preset(name)
         r = network.reversibilities(preset.r_by_group)
         m = network_gait(network, r, preset.potentials, 2 * preset.orbit.transient + 4 * preset.orbit.period)
-        names.setdefault(_cycle(m.swing_groups), name)
+        names.setdefault(_cycle(m.swing_groups), (name, duty_text(m)))
     return names
 
 
@@ -58,16 +60,19 @@ def deadlocked(m: GaitMetrics) -> bool:
     return m.settled and any(d in (0, 1) for d in m.duty.values())
 
 
-def gait_name(m: GaitMetrics | None, names: dict[tuple, str]) -> str:
+def gait_name(m: GaitMetrics | None, names: dict[tuple, tuple[str, str]]) -> str:
     """The gait's name (module docstring)."""
     if m is None or not m.settled:
         return "not periodic"
     if deadlocked(m):
         return "deadlock"
-    return names.get(_cycle(m.swing_groups), f"{len(m.swing_groups)}-beat")
+    name, duty = names.get(_cycle(m.swing_groups), (None, None))
+    if name is None:
+        return f"{len(m.swing_groups)}-beat"
+    return name if duty == duty_text(m) else f"{name} groups"
 
 
-def cells(m: GaitMetrics | None, names: dict[tuple, str], silent: int | None,
+def cells(m: GaitMetrics | None, names: dict[tuple, tuple[str, str]], silent: int | None,
           report: SegmentReport | None = None, physics: PhysicsReport | None = None) -> list[Any]:
     """The MEASURES of one segment: its gait `m`, its silent (leg, update) pairs, and what its
     SegmentReport (runs with legs) and PhysicsReport (a physical body) say; blank: not measured."""
@@ -80,6 +85,6 @@ def cells(m: GaitMetrics | None, names: dict[tuple, str], silent: int | None,
             blank(physics and physics.cost_of_transport), blank(physics and physics.fell_at)]
 
 
-def segment_cells(report: SegmentReport, physics: PhysicsReport | None, names: dict[tuple, str]) -> list[Any]:
+def segment_cells(report: SegmentReport, physics: PhysicsReport | None, names: dict[tuple, tuple[str, str]]) -> list[Any]:
     """The MEASURES of a co-simulation's segment, all from its reports."""
     return cells(report.gait, names, report.silent, report, physics)

@@ -153,23 +153,32 @@ def cycle_text(found: tuple[int, list[tuple[str, ...]]] | None) -> str:
     return f"{period} upd: " + groups_text(groups)
 
 
+#: Columns the physics tables of `obbcpg run` keep within, for a hexapod's segments.
+TABLE_WIDTH = 100
+
+
 def format_physics(reports: list[PhysicsReport]) -> str:
-    """The physics table `obbcpg run` prints under the gait table."""
-    header = ["segment", "duty CPG", "duty contacts", "cycle of the commands", "cycle of the contacts",
-              "contact = command", "speed (m/s)", "slip (mm/s)",
-              "turn (rad)", "max roll (rad)", "max pitch (rad)", "fall", "min margin (mm)", "unstable (s)",
-              "cost of transport"]
-    rows = [header]
+    """The physics tables `obbcpg run` prints under the gait table, each within TABLE_WIDTH
+    columns for a hexapod (cycles of up to 6 updates): the duties and their agreement, the
+    cycles of the commands and of the contacts (a line each), the body's motion."""
+    duty = [["segment", "duty CPG", "duty contacts", "contact = command"]]
+    cycles = [["segment", "of the", "cycle: period, legs in the air at each update"]]
+    body = [["segment", "speed", "slip", "turn", "max roll", "max pitch", "fall", "min margin", "unstable", "cost of"],
+            ["", "(m/s)", "(mm/s)", "(rad)", "(rad)", "(rad)", "", "(mm)", "(s)", "transport"]]
     for r in reports:
-        rows.append([r.label, f"{r.cpg_duty:.3f}", f"{r.contact_duty:.3f}", cycle_text(r.cpg_cycle),
-                     cycle_text(r.contact_cycle), f"{100 * r.agreement:.1f} %",
-                     "-" if r.speed is None else f"{r.speed:.4f}", f"{1000 * r.slip:.2f}", f"{r.turn:+.2f}",
+        duty.append([r.label, f"{r.cpg_duty:.3f}", f"{r.contact_duty:.3f}", f"{100 * r.agreement:.1f} %"])
+        cycles += [[r.label, "commands", cycle_text(r.cpg_cycle)], ["", "contacts", cycle_text(r.contact_cycle)]]
+        body.append([r.label, "-" if r.speed is None else f"{r.speed:.4f}", f"{1000 * r.slip:.2f}", f"{r.turn:+.2f}",
                      f"{r.max_roll:.3f}", f"{r.max_pitch:.3f}", "none" if r.fell_at is None else f"at {r.fell_at:g} s",
                      f"{1000 * r.min_margin:.2f}", f"{r.unstable_time:g}",
                      "-" if r.cost_of_transport is None else f"{r.cost_of_transport:.2f}"])
-    widths = [max(len(row[i]) for row in rows) for i in range(len(header))]
-    lines = ["physics (docs/physics.md): duty of the CPG's commands and of the ground's contacts, contacts half-way "
-             "through each update against the commands, slip of feet in contact, heading change, tilt, falls, "
-             "cost of transport"]
-    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
-    return "\n".join(lines)
+    lines = ["physics (docs/physics.md): duty of the CPG's commands and of the ground's contacts, contacts",
+             "half-way through each update against the commands"]
+    lines += _aligned(duty) + [""] + _aligned(cycles)
+    lines += ["", "the body: slip of feet in contact, heading change, tilt, falls, stability, cost of transport"]
+    return "\n".join(lines + _aligned(body))
+
+
+def _aligned(rows: list[list[str]]) -> list[str]:
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    return ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]

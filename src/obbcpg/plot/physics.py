@@ -2,7 +2,7 @@
 
 Top row, one panel per segment (its last 3 s): per leg the CPG's command (thin bar: stance
 when the extensor fires) above the ground's contact (thick bar: foot down), so that a
-contact lost in stance or a late touchdown shows. Below, on the run's time axis: body
+contact lost in stance or a late touchdown shows, with a colour key. Below, on the run's time axis: body
 height, roll and pitch, the stability margin from the contact points, and the heading.
 """
 
@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
 from ..analysis.physics import plant_of
 from ..analysis.segments import SegmentReport, find_signals
@@ -49,6 +50,10 @@ def plot_physics(result: Result, path: str | Path, reports: list[SegmentReport])
             _bars(ax, t[keep], result.column(f"{sig.cpg}.extensor_{leg}")[keep] > 0.5, y + 0.62, 0.18)
             _bars(ax, t[keep], result.column(contact)[keep] > 0.5, y + 0.1, 0.45)
         ax.set_yticks([len(sig.legs) - 1 - n + 0.45 for n in range(len(sig.legs))], sig.legs)
+        ax.set_ylim(0, len(sig.legs) + 0.8)  # headroom for the colour key
+        ax.legend(handles=[Patch(color=STANCE_COLOUR, label="stance: extensor fires / foot down"),
+                           Patch(color=SWING_COLOUR, label="swing / foot up")],
+                  loc="upper center", ncol=2, fontsize=6.5, frameon=False, borderaxespad=0.1, handlelength=1.2)
         ax.set_xlim(t[keep][0], t[keep][-1])
         ax.set_title(f"{seg.label}: command (thin) over contact (thick)", fontsize=9)
         ax.set_xlabel("time (s)", fontsize=8)

@@ -1,8 +1,8 @@
 """The pictures of `obbcpg sweep`, from the rows of a results file ({column: text}).
 
 - gait_map: mean body speed (colour) over two swept axes, the gait named in each cell,
-  one panel per value of a third axis;
-- outcomes: per value of one axis, the share of runs reaching each gait or deadlocking,
+  one panel per value of a third axis, in the sweep file's order;
+- outcomes: per value of one axis (in the sweep file's order), the share of runs reaching each gait or deadlocking,
   and a histogram of the convergence times (updates);
 - physics_map: a physical body's mean speed (the gait named), cost of transport, least
   stability margin and falls over two swept axes, one panel each.
@@ -32,6 +32,12 @@ def _sorted_values(rows, column: str) -> list:
     return sorted({_value(row[column]) for row in rows}, key=lambda v: (isinstance(v, str), v))
 
 
+def _file_order(rows, column: str) -> list:
+    """A swept axis's values in the sweep file's order (the order of the runs' numbers)."""
+    ordered = sorted(rows, key=lambda row: int(row["run"]))
+    return list(dict.fromkeys(_value(row[column]) for row in ordered))
+
+
 def plot_sweep(rows: list[dict[str, str]], plot: dict, path: str | Path, title: str = "") -> Path:
     """Draw the [plot] of a sweep file (kind gait_map or outcomes) from its rows, as a PNG."""
     if plot["kind"] == "gait_map":
@@ -43,7 +49,7 @@ def plot_sweep(rows: list[dict[str, str]], plot: dict, path: str | Path, title: 
 
 def plot_gait_map(rows, x: str, y: str, panels: str | None, path, title: str = "") -> Path:
     """Mean speed (m/s, colour) over x and y, the gait (and duty factor) written in each cell."""
-    groups = _sorted_values(rows, panels) if panels else [None]
+    groups = _file_order(rows, panels) if panels else [None]
     xs, ys = _sorted_values(rows, x), _sorted_values(rows, y)
     speeds = [float(r["s0.mean_speed"]) for r in rows if r["status"] == "ok" and r["s0.mean_speed"]]
     top = max(speeds, default=1.0)
@@ -110,8 +116,11 @@ def plot_physics_map(rows, x: str, y: str, path, title: str = "") -> Path:
         ax.set_yticks(range(len(ys)), [str(v) for v in ys], fontsize=8)
         ax.set_xlabel(x, fontsize=8)
         ax.set_ylabel(y, fontsize=8)
+        if finite.size:
+            fig.colorbar(image, ax=ax)
+        else:  # nothing to scale: no colour bar, the panel says so
+            label = label.split(";")[0] + (": no run fell" if column == "s0.fell_at" else ": none measured")
         ax.set_title(label, fontsize=9)
-        fig.colorbar(image, ax=ax)
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
@@ -120,7 +129,7 @@ def plot_physics_map(rows, x: str, y: str, path, title: str = "") -> Path:
 
 def plot_outcomes(rows, by: str, path, title: str = "") -> Path:
     """Share of runs per outcome (gait reached, deadlock, ...) and convergence histograms, per value of `by`."""
-    values = _sorted_values(rows, by)
+    values = _file_order(rows, by)
     outcomes = Counter(r["s0.gait"] if r["status"] == "ok" else "failed" for r in rows)
     order = [name for name, _ in outcomes.most_common()]
     colours = dict(zip(order, matplotlib.colormaps["tab10"].colors * 3))

@@ -68,14 +68,14 @@ def _run_scenario(sweep: Sweep, values: dict[str, Any], names, fmus: dict[str, P
     return result_cells(result, names)
 
 
-def result_cells(result: Result, names: dict[tuple, str]) -> list[Any]:
+def result_cells(result: Result, names: dict[tuple, tuple[str, str]]) -> list[Any]:
     """A co-simulation's segment cells, from the segment reports `obbcpg run` prints."""
     reports = segment_reports(result)
     physics = {p.label: p for p in physics_reports(result, reports)}
     return [cell for report in reports for cell in segment_cells(report, physics.get(report.label), names)]
 
 
-def run_one(sweep: Sweep, number: int, values: dict[str, Any], names: dict[tuple, str],
+def run_one(sweep: Sweep, number: int, values: dict[str, Any], names: dict[tuple, tuple[str, str]],
             fmus: dict[str, Path] | None = None, pool: InstancePool | None = None) -> list[Any]:
     """The row of run `number` (values from `Sweep.runs`); `fmus` are local copies of the base's FMUs,
     `pool` the instances to reuse (none: this run extracts, loads and frees its own)."""
