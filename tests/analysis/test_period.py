@@ -115,3 +115,16 @@ def test_a_tail_of_equal_rows_inside_a_cycle_is_not_a_period():
     assert gait.steady_period(rows) == (0, 6)
     assert gait.steady_period(rows[:11]) is None and gait.steady_period(rows[:12]) == (0, 6)
     assert gait.steady_period(np.zeros((2, 3))) == (0, 1) and gait.steady_period(np.zeros((1, 3))) is None
+
+
+def test_a_steady_gait_after_a_glitch_is_not_outdone_by_a_lag_across_the_glitch():
+    # Contacts of a MuJoCo tripod (r 1/1, 0.2 s per update; physics_map sweep): alternating,
+    # chattering at updates 30..38, alternating again. Lag 20 matches updates 19..29 with
+    # 39..49 (11 rows), more than lag 2's 9 -- but those rows lie in lag 2's tail.
+    a, b = [1, 0, 1, 0, 1, 0], [0, 1, 0, 1, 0, 1]
+    glitch = ["000101", "101010", "010100", "100010", "010101", "100010", "010101", "101010", "010100"]
+    rows = np.array([b if k % 2 == 0 else a for k in range(30)] + [[int(c) for c in g] for g in glitch]
+                    + [a if k % 2 else b for k in range(39, 50)], dtype=bool)
+    assert gait.steady_period(rows) == (39, 2)
+    assert gait.steady_period(rows[:43]) == (39, 2)  # two periods after the glitch
+    assert gait.steady_period(rows[:42]) is None  # one row less

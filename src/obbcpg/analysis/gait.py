@@ -43,35 +43,39 @@ def _as_bool(values, name: str) -> np.ndarray:
 
 
 def steady_period(rows: np.ndarray) -> tuple[int, int] | None:
-    """(start, period) of the repetition of the rows' end that is verified longest; None if it
+    """(start, period) of the repetition of the rows' end that no other lag outdoes; None if it
     does not span two full periods.
 
     For a lag P, the tail is the longest run of last rows with rows[k] == rows[k - P]
-    inside it after its first P, and its verified part is the tail minus those first P rows
-    (every P has a tail of at least P rows trivially: nothing is compared there). Of every
-    lag 1..len(rows) - 1 the one with the longest verified part is the period, the longer
-    lag on a tie; it counts when its verified part holds one whole period (the tail two),
-    and its tail then starts at `start`. Why (docs/network.md, "Gait metrics"): if the
-    rows' last 2T rows repeat with the true period T, then T is verified over at least T
-    rows; a shorter lag P that is no multiple of T over at most T - 2 (two periods P and T
-    over T + P - 1 rows would make gcd(P, T) a period: Fine and Wilf); a multiple kT over
-    fewer rows than T. So a run of equal rows inside the cycle (every foot down, every
-    extensor firing) never passes for period 1, whatever row the segment ends on, while a
-    deadlock (the same row to the end) is period 1 with the longest verified part of all,
-    and a long convergence costs nothing as long as two periods follow it. With fewer than
-    two true periods at the end the answer is None unless a shorter repetition is verified
-    longer than the true cycle is (the data cannot tell it from a deadlock begun there)."""
+    inside it after its first P, and its verified part V_P is the tail minus those first P
+    rows (every P has a tail of at least P rows trivially: nothing is compared there). The
+    lags are scanned upwards; a lag Q replaces the lag P held when it is verified at least as
+    long (V_Q >= V_P), unless Q is a multiple of P whose verified rows lie in P's tail (then
+    P explains them: a steady gait after a glitch matches itself at lags across the glitch).
+    The lag held at the end is the period when it is verified over a whole period (V_P >= P:
+    two full periods), and its tail starts at `start`. Why (docs/network.md, "Gait metrics"):
+    if the last 2T rows repeat with the true period T, T is verified over at least T rows; a
+    shorter lag P that is no divisor of T over at most T - 2 (two periods P and T over
+    T + P - 1 rows would make gcd(P, T) a period: Fine and Wilf), a divisor's tail is at most
+    T - 1 rows, a multiple kT is verified over fewer rows than T is unless it reaches beyond
+    T's tail. So a run of equal rows inside the cycle (every foot down, every extensor firing)
+    never passes for period 1, whatever row the segment ends on, a deadlock (the same row to
+    the end) is period 1, and a long convergence costs nothing as long as two periods follow.
+    With fewer than two true periods at the end the answer is None unless a shorter repetition
+    outdoes the part of the true cycle seen (the rows cannot tell it from a deadlock begun there)."""
     n = len(rows)
     flat = rows.reshape(n, -1) if n else rows
-    best = (-1, 0, 0)  # (verified rows, lag, start)
+    held = (-1, 0, 0)  # (verified rows, lag, start)
     lag = 1
-    while lag < n and n - lag >= best[0]:  # a lag's verified part is at most n - lag rows
+    while lag < n and n - lag >= held[0]:  # a lag's verified part is at most n - lag rows
         differ = np.flatnonzero((flat[:-lag] != flat[lag:]).any(axis=1))
         start = int(differ[-1]) + 1 if len(differ) else 0
-        if n - lag - start >= best[0]:
-            best = (n - lag - start, lag, start)
+        verified, (best, period, _) = n - lag - start, held
+        explained = period and lag % period == 0 and verified <= best + period
+        if verified >= best and not explained:
+            held = (verified, lag, start)
         lag += 1
-    verified, period, start = best
+    verified, period, start = held
     return (start, period) if period and verified >= period else None
 
 
