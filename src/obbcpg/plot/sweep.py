@@ -68,7 +68,9 @@ def plot_gait_map(rows, x: str, y: str, panels: str | None, path, title: str = "
                 label = "failed"
             else:
                 grid[i, j] = float(r["s0.mean_speed"]) if r["s0.mean_speed"] else np.nan
-                label = r["s0.gait"] + (f"\n{r['s0.duty']}" if r["s0.duty"] and r["s0.gait"] != "deadlock" else "")
+                name = _gait_lines(r["s0.gait"])
+                label = name + (("\n" if name == r["s0.gait"] else " ") + r["s0.duty"]
+                                if r["s0.duty"] and r["s0.gait"] != "deadlock" else "")
             ax.text(j, i, label, ha="center", va="center", fontsize=6.5)
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", vmin=0.0, vmax=top, alpha=0.85)
         ax.set_xticks(range(len(xs)), [f"{v:g}" if not isinstance(v, str) else v for v in xs], fontsize=8)
@@ -82,6 +84,11 @@ def plot_gait_map(rows, x: str, y: str, panels: str | None, path, title: str = "
     if title:
         fig.suptitle(title, fontsize=10)
     return save_figure(fig, Path(path))
+
+
+def _gait_lines(name: str) -> str:
+    """A gait's name for a map's cell: "tripod groups" on two lines."""
+    return name.replace(" groups", "\ngroups")
 
 
 def _number(text: str) -> float:
@@ -107,7 +114,7 @@ def plot_physics_map(rows, x: str, y: str, path, title: str = "") -> Path:
             grid[i, j] = _number(r[column]) * scale
             text = ("never" if column == "s0.fell_at" else "") if np.isnan(grid[i, j]) else fmt.format(grid[i, j])
             if column == "s0.mean_speed":
-                text = f"{r['s0.gait']}\n{text}"
+                text = f"{_gait_lines(r['s0.gait'])}\n{text}"
             ax.text(j, i, text, ha="center", va="center", fontsize=6.5)
         finite = grid[np.isfinite(grid)]
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap=cmap, alpha=0.85,
