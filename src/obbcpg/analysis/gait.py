@@ -42,21 +42,41 @@ def _as_bool(values, name: str) -> np.ndarray:
     return array.astype(bool)
 
 
-def steady_period(rows: np.ndarray, cover: float = 0.0) -> tuple[int, int] | None:
-    """(start, period) of the shortest period P such that rows[k] == rows[k + P] for every
-    k >= start, at least two full periods follow `start` and they span at least the fraction
-    `cover` of the rows; None if there is none. (With cover 0 the last rows of a long
-    cycle can pass for a short period, e.g. three updates of stance in a row for P = 1.)"""
+def steady_period(rows: np.ndarray) -> tuple[int, int] | None:
+    """(start, period) of the repetition of the rows' end that no other lag outdoes; None if it
+    does not span two full periods.
+
+    For a lag P, the tail is the longest run of last rows with rows[k] == rows[k - P]
+    inside it after its first P, and its verified part V_P is the tail minus those first P
+    rows (every P has a tail of at least P rows trivially: nothing is compared there). The
+    lags are scanned upwards; a lag Q replaces the lag P held when it is verified at least as
+    long (V_Q >= V_P), unless Q is a multiple of P whose verified rows lie in P's tail (then
+    P explains them: a steady gait after a glitch matches itself at lags across the glitch).
+    The lag held at the end is the period when it is verified over a whole period (V_P >= P:
+    two full periods), and its tail starts at `start`. Why (docs/network.md, "Gait metrics"):
+    if the last 2T rows repeat with the true period T, T is verified over at least T rows; a
+    shorter lag P that is no divisor of T over at most T - 2 (two periods P and T over
+    T + P - 1 rows would make gcd(P, T) a period: Fine and Wilf), a divisor's tail is at most
+    T - 1 rows, a multiple kT is verified over fewer rows than T is unless it reaches beyond
+    T's tail. So a run of equal rows inside the cycle (every foot down, every extensor firing)
+    never passes for period 1, whatever row the segment ends on, a deadlock (the same row to
+    the end) is period 1, and a long convergence costs nothing as long as two periods follow.
+    With fewer than two true periods at the end the answer is None unless a shorter repetition
+    outdoes the part of the true cycle seen (the rows cannot tell it from a deadlock begun there)."""
     n = len(rows)
-    if n < 2:
-        return None  # no two periods in fewer than two rows (and no shape to reshape an empty trace to)
-    flat = rows.reshape(n, -1)
-    for p in range(1, n // 2 + 1):
-        differ = np.flatnonzero((flat[:-p] != flat[p:]).any(axis=1))
+    flat = rows.reshape(n, -1) if n else rows
+    held = (-1, 0, 0)  # (verified rows, lag, start)
+    lag = 1
+    while lag < n and n - lag >= held[0]:  # a lag's verified part is at most n - lag rows
+        differ = np.flatnonzero((flat[:-lag] != flat[lag:]).any(axis=1))
         start = int(differ[-1]) + 1 if len(differ) else 0
-        if n - start >= max(2 * p, cover * n):
-            return start, p
-    return None
+        verified, (best, period, _) = n - lag - start, held
+        explained = period and lag % period == 0 and verified <= best + period
+        if verified >= best and not explained:
+            held = (verified, lag, start)
+        lag += 1
+    verified, period, start = held
+    return (start, period) if period and verified >= period else None
 
 
 def silent_updates(swing: np.ndarray, stance: np.ndarray) -> np.ndarray:
@@ -81,7 +101,8 @@ class GaitMetrics:
     onsets: dict[str, tuple[int, ...]] | None  #: swing onsets in the first steady cycle, updates
     phase: dict[str, Fraction] | None  #: first swing onset relative to the reference leg's, in cycles
     phase_lag: np.ndarray | None  #: phi[a, b] = ((t_on_b - t_on_a) / T) mod 1, Fractions
-    swing_groups: tuple[tuple[str, ...], ...] | None  #: legs whose swings start together, in onset order
+    swing_groups: tuple[tuple[str, ...], ...] | None  #: legs whose swings start together, in onset order from
+    #: the reference leg's group (the first onset's when the reference leg does not swing)
     swing_counts: tuple[int, ...] | None  #: legs in swing at each update of one cycle
     min_stance: int | None  #: least number of legs in stance during the steady cycle
     min_stance_all: int  #: least number of legs in stance over the whole stretch
@@ -100,13 +121,12 @@ def gait_metrics(
     start: int = 0,
     stop: int | None = None,
     reference: str | None = None,
-    cover: float = 0.0,
 ) -> GaitMetrics:
     """Measure the gait in updates [start, stop) of a flexor (`swing`) / extensor (`stance`) trace.
 
     Latching uses the whole trace up to `stop`, so a stretch that starts mid-swing is read
-    right. `reference` is the leg whose swing onset is phase 0 (default: the first leg);
-    `cover` is the least share of the stretch the steady cycles must span (steady_period).
+    right. `reference` is the leg whose swing onset is phase 0 (default: the first leg).
+    The steady measures are those of the period `steady_period` finds in the stretch's rows.
     """
     swing, stance = _as_bool(swing, "swing"), _as_bool(stance, "stance")
     n_updates, n_legs = swing.shape
@@ -124,7 +144,7 @@ def gait_metrics(
     silent = {leg: int(n) for leg, n in zip(legs, silent_updates(sw, st))}
     cofiring = {leg: int(n) for leg, n in zip(legs, (sw & st).sum(axis=0))}
     min_stance_all = int((~latched).sum(axis=1).min())
-    found = steady_period(np.concatenate([sw, st], axis=1), cover)
+    found = steady_period(np.concatenate([sw, st], axis=1))
     empty = dict(convergence=None, period=None, duty=None, onsets=None, phase=None, phase_lag=None,
                  swing_groups=None, swing_counts=None, min_stance=None)
     if found is None:
@@ -150,6 +170,8 @@ def gait_metrics(
         for k in onsets[leg]:
             groups.setdefault(k, []).append(leg)
     swing_groups = tuple(tuple(groups[k]) for k in sorted(groups))
+    lead = next((i for i, g in enumerate(swing_groups) if reference in g), 0)
+    swing_groups = swing_groups[lead:] + swing_groups[:lead]
     return GaitMetrics(
         legs, start, stop,
         convergence=first, period=period, duty=duty, onsets=onsets, phase=phase, phase_lag=phase_lag,
@@ -206,11 +228,12 @@ def fraction_text(x: Fraction | None) -> str:
 
 
 def format_table(segments: Sequence[Segment]) -> str:
-    """A plain-text table: one block per segment, one row per leg, then the segment's summary."""
+    """A plain-text table: one block per segment, one row per leg, then the segment's summary.
+    A segment's updates are given first..last, both included, and counted."""
     lines = []
     for seg in segments:
         m = seg.metrics
-        lines.append(f"{seg.label}  (updates {m.start}..{m.stop - 1})")
+        lines.append(f"{seg.label}  (updates {m.start}..{m.stop - 1}: {m.stop - m.start})")
         if m.settled:
             lines.append(f"  converged after {m.convergence} updates; period {m.period} updates; "
                          f"least legs in stance {m.min_stance} (whole segment {m.min_stance_all})")

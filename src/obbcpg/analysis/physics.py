@@ -41,9 +41,12 @@ FALL_TILT = math.radians(30)
 G = 9.81  #: m/s^2, as the MJCF's gravity
 
 
-def cycle(air: np.ndarray, legs: tuple[str, ...], longest: int = 12) -> tuple[int, list[tuple[str, ...]]] | None:
+def cycle(air: np.ndarray, legs: tuple[str, ...], reference: str | None = None,
+          longest: int = 12) -> tuple[int, list[tuple[str, ...]]] | None:
     """(period, legs in the air at each update of one period) of a (updates, legs) bool pattern,
-    the period being the smallest lag within 1 % of the best self-agreement; None if too short."""
+    the period being the smallest lag within 1 % of the best self-agreement; None if too short.
+    The updates start at the first with the `reference` leg in the air after one without it (the
+    onset order of analysis.gait), else at the first with a leg in the air after one with none."""
     if len(air) < 4:
         return None
     lags = range(1, min(longest, len(air) // 2) + 1)
@@ -52,7 +55,9 @@ def cycle(air: np.ndarray, legs: tuple[str, ...], longest: int = 12) -> tuple[in
     cycles = len(air) // period
     folded = air[len(air) - cycles * period:].reshape(cycles, period, len(legs)).mean(axis=0) > 0.5
     groups = [tuple(leg for leg, up in zip(legs, row) if up) for row in folded]
-    start = next((i for i, g in enumerate(groups) if g and not groups[i - 1]), 0) if any(groups) else 0
+    lifts = ([i for i, g in enumerate(groups) if reference in g and reference not in groups[i - 1]]
+             or [i for i, g in enumerate(groups) if g and not groups[i - 1]] or [0])
+    start = lifts[0]
     return period, groups[start:] + groups[:start]
 
 
@@ -132,7 +137,7 @@ def physics_reports(result: Result, segments: list[SegmentReport]) -> list[Physi
         steady = slice(len(physical) // 4, None)  # the last three quarters: past the transition
         out.append(PhysicsReport(
             seg.label, float(commanded.mean()) if commanded.size else float("nan"),
-            float(contact[rows].mean()), cycle(~commanded[steady], legs), cycle(~physical[steady], legs),
+            float(contact[rows].mean()), cycle(~commanded[steady], legs, sig.reference_leg), cycle(~physical[steady], legs, sig.reference_leg),
             float((physical == commanded).mean()) if physical.size else float("nan"),
             seg.mean_speed, slip, float(yaw[last] - yaw[rows[0]]), float(np.abs(col("roll")[rows]).max()),
             float(np.abs(col("pitch")[rows]).max()), float(t[fell[0]]) if len(fell) else None, *margin,
@@ -148,23 +153,32 @@ def cycle_text(found: tuple[int, list[tuple[str, ...]]] | None) -> str:
     return f"{period} upd: " + groups_text(groups)
 
 
+#: Columns the physics tables of `obbcpg run` keep within, for a hexapod's segments.
+TABLE_WIDTH = 100
+
+
 def format_physics(reports: list[PhysicsReport]) -> str:
-    """The physics table `obbcpg run` prints under the gait table."""
-    header = ["segment", "duty CPG", "duty contacts", "cycle of the commands", "cycle of the contacts",
-              "contact = command", "speed (m/s)", "slip (mm/s)",
-              "turn (rad)", "max roll (rad)", "max pitch (rad)", "fall", "min margin (mm)", "unstable (s)",
-              "cost of transport"]
-    rows = [header]
+    """The physics tables `obbcpg run` prints under the gait table, each within TABLE_WIDTH
+    columns for a hexapod (cycles of up to 6 updates): the duties and their agreement, the
+    cycles of the commands and of the contacts (a line each), the body's motion."""
+    duty = [["segment", "duty CPG", "duty contacts", "contact = command"]]
+    cycles = [["segment", "of the", "cycle: period, legs in the air at each update"]]
+    body = [["segment", "speed", "slip", "turn", "max roll", "max pitch", "fall", "min margin", "unstable", "cost of"],
+            ["", "(m/s)", "(mm/s)", "(rad)", "(rad)", "(rad)", "", "(mm)", "(s)", "transport"]]
     for r in reports:
-        rows.append([r.label, f"{r.cpg_duty:.3f}", f"{r.contact_duty:.3f}", cycle_text(r.cpg_cycle),
-                     cycle_text(r.contact_cycle), f"{100 * r.agreement:.1f} %",
-                     "-" if r.speed is None else f"{r.speed:.4f}", f"{1000 * r.slip:.2f}", f"{r.turn:+.2f}",
+        duty.append([r.label, f"{r.cpg_duty:.3f}", f"{r.contact_duty:.3f}", f"{100 * r.agreement:.1f} %"])
+        cycles += [[r.label, "commands", cycle_text(r.cpg_cycle)], ["", "contacts", cycle_text(r.contact_cycle)]]
+        body.append([r.label, "-" if r.speed is None else f"{r.speed:.4f}", f"{1000 * r.slip:.2f}", f"{r.turn:+.2f}",
                      f"{r.max_roll:.3f}", f"{r.max_pitch:.3f}", "none" if r.fell_at is None else f"at {r.fell_at:g} s",
                      f"{1000 * r.min_margin:.2f}", f"{r.unstable_time:g}",
                      "-" if r.cost_of_transport is None else f"{r.cost_of_transport:.2f}"])
-    widths = [max(len(row[i]) for row in rows) for i in range(len(header))]
-    lines = ["physics (docs/physics.md): duty of the CPG's commands and of the ground's contacts, contacts half-way "
-             "through each update against the commands, slip of feet in contact, heading change, tilt, falls, "
-             "cost of transport"]
-    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
-    return "\n".join(lines)
+    lines = ["physics (docs/physics.md): duty of the CPG's commands and of the ground's contacts, contacts",
+             "half-way through each update against the commands"]
+    lines += _aligned(duty) + [""] + _aligned(cycles)
+    lines += ["", "the body: slip of feet in contact, heading change, tilt, falls, stability, cost of transport"]
+    return "\n".join(lines + _aligned(body))
+
+
+def _aligned(rows: list[list[str]]) -> list[str]:
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    return ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
