@@ -1,5 +1,6 @@
-"""A command whose extra is not installed says, in one line, which `pip install` gives it
-(exit 2, before any work); the core of the package needs none of them."""
+"""A command whose extra (or matplotlib, pillow: dependencies a user may have removed) is not
+installed says, in one line, which `pip install` gives it (exit 2, before any work); the
+core of the package needs none of the extras."""
 
 import sys
 
@@ -10,13 +11,13 @@ from obbcpg.cli import main
 from conftest import SCENARIOS
 
 MISSING = [
-    ("matplotlib", ["paper"], "obbcpg paper: matplotlib is not installed (for the figures): pip install 'obbcpg[plot]'"),
-    ("PIL", ["gait"], "obbcpg gait: pillow is not installed (for the gait diagram): pip install 'obbcpg[plot]'"),
-    ("matplotlib", ["walk"], "obbcpg walk: matplotlib is not installed (for the figure): pip install 'obbcpg[plot]'"),
+    ("matplotlib", ["paper"], "obbcpg paper: matplotlib is not installed (for the figures): pip install matplotlib"),
+    ("PIL", ["gait"], "obbcpg gait: pillow is not installed (for the gait diagram): pip install pillow"),
+    ("matplotlib", ["walk"], "obbcpg walk: matplotlib is not installed (for the figure): pip install matplotlib"),
     ("matplotlib", ["run", SCENARIOS / "paper_fig3.toml"],
-     "obbcpg run: matplotlib is not installed (for pictures): pip install 'obbcpg[plot]'; or give --no-plots"),
+     "obbcpg run: matplotlib is not installed (for pictures): pip install matplotlib; or give --no-plots"),
     ("matplotlib", ["animate", "x.csv"],
-     "obbcpg animate: matplotlib is not installed (for animations): pip install 'obbcpg[plot]'"),
+     "obbcpg animate: matplotlib is not installed (for animations): pip install matplotlib"),
     ("distributed", ["sweep", SCENARIOS / "sweeps" / "gait_map.toml"],
      "obbcpg sweep: dask[distributed] is not installed (for sweeps): pip install 'obbcpg[sweep]'"),
 ]

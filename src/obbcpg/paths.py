@@ -1,12 +1,12 @@
 """Where obbcpg's files are: the package's data, read through importlib.resources, and the
 user's folders the commands write to.
 
-The data -- `models/` (networks, leg parameters), `fmu_src/` (one folder per FMU) and
-`scenarios/` (scenarios, reference traces, sweeps) -- is the package's `data/` folder: in a
-checkout or an editable install it holds links to the folders at the top of the repository,
-in an installed wheel their copies. The paths of an `fmu.toml` (`network`, `data`) are
-relative to DATA. What the commands write goes into the current directory: BUILD
-(`./build`, or `--build-dir`) and RESULTS (`./results`, or `--out`).
+The data -- `models/` (networks, leg parameters), `fmu_src/` (one folder per FMU),
+`scenarios/` (scenarios, reference traces, sweeps) and `examples/` (the notebook) -- is the
+package's `data/` folder: in a checkout or an editable install it holds links to the folders
+at the top of the repository, in an installed wheel their copies. The paths of an
+`fmu.toml` (`network`, `data`) are relative to DATA. What the commands write goes into the
+current directory: BUILD (`./build`, or `--build-dir`) and RESULTS (`./results`, or `--out`).
 """
 
 import os
@@ -27,6 +27,7 @@ HEXAPOD = MODELS / "hexapod.toml"  #: the hexapod network
 LEG_PARAMS = MODELS / "legs.toml"  #: the leg model's parameters
 SCENARIOS = (DATA / "scenarios").resolve()  #: co-simulation scenarios and their reference traces
 FMU_SRC = (DATA / "fmu_src").resolve()  #: one folder per FMU
+EXAMPLES = (DATA / "examples").resolve()  #: the example notebooks (`obbcpg init` copies them)
 BUILD = Path("build")  #: the built FMUs: build/ of the current directory (`--build-dir`)
 RESULTS = Path("results")  #: what runs write: results/ of the current directory (`--out`)
 #: The environment variable that names the build folder (`--build-dir` sets it for the process).

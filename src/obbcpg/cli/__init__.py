@@ -45,7 +45,8 @@ def command(subparsers, name: str, description: str | None, run) -> argparse.Arg
     return parser
 
 
-#: Extra of the package -> the modules of it a command looks for before it starts.
+#: What a command looks for before it starts -> its modules: "plot" (matplotlib, pillow) are
+#: dependencies of obbcpg, "sweep" is the extra of that name.
 EXTRAS = {"plot": ("matplotlib", "PIL"), "sweep": ("distributed",)}
 
 
@@ -57,7 +58,8 @@ def require(extra: str, what: str, instead: str = "") -> None:
     missing = next((name for name in EXTRAS[extra] if importlib.util.find_spec(name) is None), None)
     if missing is not None:
         package = {"PIL": "pillow", "distributed": "dask[distributed]"}.get(missing, missing)
-        raise ValueError(f"{package} is not installed (for {what}): pip install 'obbcpg[{extra}]'{instead}")
+        install = package if extra == "plot" else f"'obbcpg[{extra}]'"
+        raise ValueError(f"{package} is not installed (for {what}): pip install {install}{instead}")
 
 
 def file_argument(parser: argparse.ArgumentParser, name: str, what: str) -> argparse.ArgumentParser:

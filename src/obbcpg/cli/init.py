@@ -1,17 +1,20 @@
 """`obbcpg init DIR`: a folder of your own to edit and run: the example scenarios (with their
-reference traces, the per-FMU sets and the sweeps), the model files and a README of what to
-try. The scenarios name their FMUs by model (`fmu = "HexapodCpg"`): run from DIR, they use
-DIR/build/, where `obbcpg build` puts the FMUs (and where a missing one is built at first use).
+reference traces, the per-FMU sets and the sweeps), the model files, the example notebook and
+a README of what to try. The scenarios name their FMUs by model (`fmu = "HexapodCpg"`): run
+from DIR, they use DIR/build/, where `obbcpg build` puts the FMUs (and where a missing one is
+built at first use). DIR must be new or empty, and neither be nor pass through a symbolic link;
+it appears whole or not at all.
 """
 
 from __future__ import annotations
 
 import argparse
+import secrets
 import shutil
 from importlib.metadata import version
 from pathlib import Path
 
-from ..paths import MODELS, SCENARIOS
+from ..paths import EXAMPLES, MODELS, SCENARIOS
 from . import command
 
 README = """\
@@ -40,6 +43,8 @@ to `build/`, what runs write to `results/` (`--build-dir` and `--out` say otherw
   references anew with `obbcpg refs --update scenarios/NAME.toml`.
 - `scenarios/fmus/`: each FMU alone, with inputs and references, to check another FMI tool.
 - `scenarios/sweeps/`: sweep files (`obbcpg sweep`).
+- `transitions.ipynb`: the hexapod through three gaits from Python (`obbcpg.run`,
+  `obbcpg.check`; docs/api.md of the package): open it here with Jupyter.
 - `models/`: the networks (`hexapod.toml`, `quadruped.toml`) and the leg parameters
   (`legs.toml`) as data, for `obbcpg gait --model` and `obbcpg walk --model`, `--legs`.
   The FMUs carry the package's copies.
@@ -49,15 +54,57 @@ to `build/`, what runs write to `results/` (`--build-dir` and `--out` say otherw
 
 
 def init_folder(folder: Path) -> list[Path]:
-    """Write the example folder into `folder` (new, or empty); the top-level entries written."""
-    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
-        raise ValueError(f"{folder}: {'not empty' if folder.is_dir() else 'not a folder'}; give a new folder")
-    folder.mkdir(parents=True, exist_ok=True)
+    """Write the example folder into `folder` (new, or empty); the top-level entries written.
+
+    `folder` is resolved first (`new/../scenarios` is scenarios/) and refused (ValueError,
+    one line) when it is a folder that is not empty, a file, under a file, or is or passes
+    through a symbolic link (dangling or not). Everything is written into a hidden sibling
+    that is then renamed into place, so a failure midway leaves nothing: neither a partial
+    folder nor the parent folders made for it.
+    """
+    target = _new_folder(folder)
+    made = [parent for parent in target.parents if not parent.exists()]  # the deepest first
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = target.parent / f".{target.name}.obbcpg-init-{secrets.token_hex(4)}"
+    try:
+        staging.mkdir()
+        _write_examples(staging)
+        staging.rename(target)  # replaces an empty folder; an OSError if it was filled meanwhile
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        for parent in made:
+            parent.rmdir()
+        raise
+    return [folder / name for name in sorted(p.name for p in target.iterdir())]
+
+
+def _new_folder(folder: Path) -> Path:
+    """`folder` resolved, after checking that init may write it (see init_folder)."""
+    for part in (*reversed(folder.parents), folder):
+        if part.is_symlink():
+            raise ValueError(f"{folder}: {_named(part, folder)}a symbolic link; give a folder reached without links")
+        if part.exists() and not part.is_dir():
+            raise ValueError(f"{folder}: {_named(part, folder)}not a folder; give a new folder")
+    target = folder.resolve()
+    if target.exists() and any(target.iterdir()):
+        raise ValueError(f"{folder}: not empty{'' if target == folder.absolute() else f' ({target})'}; "
+                         "give a new folder")
+    return target
+
+
+def _named(part: Path, folder: Path) -> str:
+    """'PART is ' when `part` is a folder on the way to `folder`, '' when it is `folder`."""
+    return "" if part == folder else f"{part} is "
+
+
+def _write_examples(folder: Path) -> None:
+    """Copy the scenarios, the models and the notebooks into the empty `folder`; write its README."""
     ignore = shutil.ignore_patterns("__pycache__")
     shutil.copytree(SCENARIOS, folder / "scenarios", ignore=ignore)
     shutil.copytree(MODELS, folder / "models", ignore=ignore)
+    for notebook in sorted(EXAMPLES.glob("*.ipynb")):
+        shutil.copyfile(notebook, folder / notebook.name)
     (folder / "README.md").write_text(README.format(version=version("obbcpg")))
-    return [folder / "README.md", folder / "scenarios", folder / "models"]
 
 
 def _command(args: argparse.Namespace) -> int:
