@@ -91,6 +91,17 @@ def output_folder(path: Path | None, option: str) -> Path | None:
     return path
 
 
+def shown(path: Path) -> str:
+    """`path` as a user knows it: a file of the package's models/ as "the package's
+    models/NAME" (not its site-packages path), any other as given."""
+    from ..paths import MODELS
+
+    try:
+        return f"the package's models/{Path(path).resolve().relative_to(MODELS)}"
+    except ValueError:
+        return str(path)
+
+
 def network_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add --model FILE, the network file a command runs (default: the hexapod's); returns the parser."""
     from ..paths import HEXAPOD
@@ -130,7 +141,9 @@ def main(argv: list[str] | None = None) -> int:
             importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
         else:
             sub.add_parser(name, help=help)
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # with the command's usage, not the top level's (exit 2)
+        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
     warnings.showwarning = _warning_line
     if getattr(args, "build_dir", None) is not None:  # for every layer, and for the processes it starts
         from ..paths import BUILD_DIR_VARIABLE

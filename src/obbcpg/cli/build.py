@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
+from ..core.files import FileError
 from ..fmi import build
 from ..fmi.catalog import discover
 from ..fmi.native import build as native
@@ -24,6 +26,16 @@ FLAVOURS = ("python", "native", "all")
 
 def _command(args: argparse.Namespace) -> int:
     dest = output_folder(build_folder(), "--build-dir")
+    try:
+        return _build(args, dest)
+    except OSError as error:  # the build folder could not be made: say so, naming it (exit 1)
+        if isinstance(error, FileError) or dest.is_dir():
+            raise
+        raise FileError("create the build folder", dest, error) from None
+
+
+def _build(args: argparse.Namespace, dest: Path) -> int:
+    """Build what `args` asks for into `dest`; the exit code."""
     known = discover()
     if not known:
         raise ValueError(f"{FMU_SRC}: no FMU sources (no folder with an fmu.toml); reinstall obbcpg")

@@ -16,7 +16,7 @@ from ..analysis.gait import format_table
 from ..analysis.gaitrun import run_gait
 from ..core.network import load
 from ..core.simulate import DeadlockError
-from . import command, network_option, output_file, require
+from . import command, network_option, output_file, require, shown
 
 
 def _command(args: argparse.Namespace) -> int:
@@ -29,7 +29,7 @@ def _command(args: argparse.Namespace) -> int:
     except DeadlockError as error:
         print(f"obbcpg gait: {args.model}, preset {args.preset}: {error}", file=sys.stderr)
         return 1
-    print(f"{net.name} ({args.model}), preset {args.preset}, {args.updates} updates, "
+    print(f"{net.name} ({shown(args.model)}), preset {args.preset}, {args.updates} updates, "
           f"{'exact' if args.exact else 'float'} arithmetic; phases relative to {net.reference_leg}")
     print(format_table(run.segments))
     out = output_file(args.out, "--out", "the PNG file") or Path("results") / f"gait_{net.name}_{args.preset}.png"

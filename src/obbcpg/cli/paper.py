@@ -12,6 +12,7 @@ from . import command, output_folder, require
 
 def run(args: argparse.Namespace) -> int:
     require("plot", "the figures")
+    out = output_folder(Path(args.out), "--out")
     from ..plot.obb import plot_obb, plot_state_space
 
     table = rows()
@@ -22,7 +23,6 @@ def run(args: argparse.Namespace) -> int:
     runs = fig2b_runs()
     print(format_fig2b(runs))
     print()
-    out = output_folder(Path(args.out), "--out")
     pictures = [
         plot_obb(fig2a_trace(), out / "fig2a_obb.png",
                  "OBB of Table 1: r = (3, 12), M(0) = (0.66, 0.34) -- cf. paper Fig. 2A"),

@@ -1,4 +1,17 @@
-"""`obbcpg refs --update SCENARIO ...` / `obbcpg refs --fmu-sets`: write reference traces."""
+"""`obbcpg refs --update SCENARIO ...` / `obbcpg refs --fmu-sets`: write reference traces.
+
+A scenario's reference traces are what `obbcpg check` compares a run with. They are made
+without any FMU or FMI tool: the CPG by its exact (rational) equations, the legs and the
+MuJoCo body by their own models stepped as the scenario's timing says (one communication
+step after another, the schedule in force from its time). A coupled scenario gets one
+reference for each way a fixed-step master may pass values between the FMUs (Gauss-Seidel,
+Jacobi with or without the initial exchange); a run matching any one passes.
+
+Write them after making or editing a scenario: `obbcpg refs --update scenarios/NAME.toml`
+writes NAME_ref.csv (and NAME_<semantics>_ref.csv), NAME_ref.opt and NAME_in.csv beside it.
+An FMU the scenario names by model that is not built yet is built first. docs/conformance.md
+tells how the references are made and how a run is judged.
+"""
 
 from __future__ import annotations
 
@@ -36,7 +49,7 @@ def _command(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    p = command(subparsers, "refs", reference.__doc__, _command)
+    p = command(subparsers, "refs", __doc__, _command)
     p.add_argument("scenarios", type=Path, nargs="*", metavar="SCENARIO", help="scenario file(s) (.toml)")
     p.add_argument("--update", action="store_true", help="write NAME_ref.csv (and NAME_<semantics>_ref.csv), NAME_ref.opt, NAME_in.csv beside each scenario")
     p.add_argument("--out", type=Path, metavar="DIR", help="write them into DIR instead")

@@ -15,7 +15,7 @@ from ..analysis.walking import walk
 from ..core.legs import load_leg_params
 from ..core.network import load
 from ..paths import LEG_PARAMS
-from . import command, network_option, output_file, require
+from . import command, network_option, output_file, require, shown
 
 
 def _command(args: argparse.Namespace) -> int:
@@ -25,7 +25,7 @@ def _command(args: argparse.Namespace) -> int:
     net = load(args.model)
     params = load_leg_params(args.legs)
     walks = [walk(gait, args.update_period, args.updates, params, net) for gait in args.gaits]
-    print(f"{net.name} ({args.model}) walking legs of {args.legs}: {args.updates} updates of "
+    print(f"{net.name} ({shown(args.model)}) walking legs of {shown(args.legs)}: {args.updates} updates of "
           f"{args.update_period:g} s; means over the second half")
     print(f"{'gait':<10} {'duty factor':>11} {'speed (m/s)':>12} {'min margin (mm)':>16} {'mean margin (mm)':>17} "
           f"{'unstable (s)':>12}")
@@ -42,7 +42,8 @@ def register(subparsers) -> None:
     p = network_option(command(subparsers, "walk", __doc__, _command))
     p.add_argument("gaits", nargs="*", default=["wave", "tetrapod", "tripod"], metavar="PRESET",
                    help="network presets to walk (default: wave tetrapod tripod)")
-    p.add_argument("--legs", type=Path, default=LEG_PARAMS, help="leg parameter file (default %(default)s)")
+    p.add_argument("--legs", type=Path, default=LEG_PARAMS,
+                   help="leg parameter file (default: the package's models/legs.toml)")
     p.add_argument("--update-period", type=float, default=0.1, help="seconds per CPG update (default %(default)s)")
     p.add_argument("--updates", type=int, default=120, help="CPG updates to run (default %(default)s)")
     p.add_argument("--out", type=Path, help="figure PNG (default results/walk_<model>.png)")
