@@ -136,8 +136,8 @@ class User:
         return done
 
     def pip(self, *args: str) -> subprocess.CompletedProcess:
-        done = subprocess.run([str(self.venv / "bin" / "python"), "-m", "pip", "--disable-pip-version-check", *args, "--no-cache-dir",
-                               "--no-index"], env={**self.env, "HOME": str(self.venv / "pip-home")},
+        done = subprocess.run([str(self.venv / "bin" / "python"), "-m", "pip", "--disable-pip-version-check", *args,
+                               "--no-cache-dir", "--no-index"], env={**self.env, "HOME": str(self.venv / "pip-home")},
                               capture_output=True, text=True)
         assert done.returncode == 0, (args, done.stdout[-2000:], done.stderr[-2000:])
         return done

@@ -23,7 +23,7 @@ from ..core.files import FileError
 #: of its name (`-` as `_`) defining `register(subparsers)`; only the command run is imported
 #: (with what it needs: numpy, fmpy, matplotlib, Dask), so `--help` and `--version` start fast.
 COMMANDS = {
-    "init": "write a folder of your own: example scenarios, model files, a README",
+    "init": "write a folder of your own: example scenarios, model files, the notebook, a README",
     "paper": "compare every number the paper states with the model",
     "gait": "run a legged CPG network through gait transitions; metrics and diagram",
     "build": "build the FMUs into build/ (Python flavour) and build/native/ (C)",
