@@ -86,3 +86,28 @@ def test_a_failure_midway_leaves_nothing_not_even_the_parent_folders(monkeypatch
     with pytest.raises(KeyError):
         init.init_folder(tmp_path / "empty")
     assert entries(tmp_path) == ["empty"] and entries(tmp_path / "empty") == []
+
+
+def test_an_empty_current_directory_is_filled_and_stays_itself(monkeypatch, tmp_path):
+    (tmp_path / "here").mkdir()
+    monkeypatch.chdir(tmp_path / "here")
+    inode = os.stat(".").st_ino
+    assert main(["init", "."]) == 0
+    assert os.stat(".").st_ino == inode and os.stat(tmp_path / "here").st_ino == inode
+    assert entries(tmp_path / "here") == ["README.md", "models", "scenarios", "transitions.ipynb"]
+    assert entries(tmp_path) == ["here"]
+
+
+def test_a_file_made_meanwhile_in_the_empty_folder_is_kept_and_nothing_else_is_left(monkeypatch, tmp_path):
+    (tmp_path / "empty").mkdir()
+    write = init._write_examples
+
+    def write_then_someone_else_writes(folder):
+        write(folder)
+        (tmp_path / "empty" / "transitions.ipynb").write_text("theirs")
+
+    monkeypatch.setattr(init, "_write_examples", write_then_someone_else_writes)
+    with pytest.raises(FileExistsError):
+        init.init_folder(tmp_path / "empty")
+    assert entries(tmp_path) == ["empty"] and entries(tmp_path / "empty") == ["transitions.ipynb"]
+    assert (tmp_path / "empty" / "transitions.ipynb").read_text() == "theirs"

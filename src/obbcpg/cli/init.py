@@ -9,6 +9,7 @@ it appears whole or not at all.
 from __future__ import annotations
 
 import argparse
+import errno
 import secrets
 import shutil
 from importlib.metadata import version
@@ -66,12 +67,21 @@ def init_folder(folder: Path) -> list[Path]:
     made = [parent for parent in target.parents if not parent.exists()]  # the deepest first
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = target.parent / f".{target.name}.obbcpg-init-{secrets.token_hex(4)}"
+    moved: list[Path] = []
     try:
         staging.mkdir()
         _write_examples(staging)
-        staging.rename(target)  # replaces an empty folder; an OSError if it was filled meanwhile
+        if not target.exists():
+            staging.rename(target)
+        else:  # an empty folder (perhaps the current directory) stays itself: fill it entry by entry
+            for entry in sorted(staging.iterdir()):
+                if (target / entry.name).exists():  # put there meanwhile: never replaced
+                    raise FileExistsError(errno.EEXIST, "made meanwhile by another", str(target / entry.name))
+                moved.append(entry.rename(target / entry.name))
+            staging.rmdir()
     except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+        for path in (staging, *moved):
+            _remove(path)
         for parent in made:
             parent.rmdir()
         raise
@@ -90,6 +100,14 @@ def _new_folder(folder: Path) -> Path:
         raise ValueError(f"{folder}: not empty{'' if target == folder.absolute() else f' ({target})'}; "
                          "give a new folder")
     return target
+
+
+def _remove(path: Path) -> None:
+    """Remove the file or folder `path` if it exists."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        path.unlink(missing_ok=True)
 
 
 def _named(part: Path, folder: Path) -> str:
