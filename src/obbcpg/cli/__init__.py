@@ -23,7 +23,7 @@ from ..core.files import FileError
 #: of its name (`-` as `_`) defining `register(subparsers)`; only the command run is imported
 #: (with what it needs: numpy, fmpy, matplotlib, Dask), so `--help` and `--version` start fast.
 COMMANDS = {
-    "init": "write a folder of your own: example scenarios, model files, a README",
+    "init": "write a folder of your own: example scenarios, model files, the notebook, a README",
     "paper": "compare every number the paper states with the model",
     "gait": "run a legged CPG network through gait transitions; metrics and diagram",
     "build": "build the FMUs into build/ (Python flavour) and build/native/ (C)",
@@ -45,7 +45,8 @@ def command(subparsers, name: str, description: str | None, run) -> argparse.Arg
     return parser
 
 
-#: Extra of the package -> the modules of it a command looks for before it starts.
+#: What a command looks for before it starts -> its modules: "plot" (matplotlib, pillow) are
+#: dependencies of obbcpg, "sweep" is the extra of that name.
 EXTRAS = {"plot": ("matplotlib", "PIL"), "sweep": ("distributed",)}
 
 
@@ -57,7 +58,8 @@ def require(extra: str, what: str, instead: str = "") -> None:
     missing = next((name for name in EXTRAS[extra] if importlib.util.find_spec(name) is None), None)
     if missing is not None:
         package = {"PIL": "pillow", "distributed": "dask[distributed]"}.get(missing, missing)
-        raise ValueError(f"{package} is not installed (for {what}): pip install 'obbcpg[{extra}]'{instead}")
+        install = package if extra == "plot" else f"'obbcpg[{extra}]'"
+        raise ValueError(f"{package} is not installed (for {what}): pip install {install}{instead}")
 
 
 class ProgressBar:
@@ -107,6 +109,17 @@ def output_folder(path: Path | None, option: str) -> Path | None:
     return path
 
 
+def shown(path: Path) -> str:
+    """`path` as a user knows it: a file of the package's models/ as "the package's
+    models/NAME" (not its site-packages path), any other as given."""
+    from ..paths import MODELS
+
+    try:
+        return f"the package's models/{Path(path).resolve().relative_to(MODELS)}"
+    except ValueError:
+        return str(path)
+
+
 def network_option(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add --model FILE, the network file a command runs (default: the hexapod's); returns the parser."""
     from ..paths import HEXAPOD
@@ -146,7 +159,9 @@ def main(argv: list[str] | None = None) -> int:
             importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
         else:
             sub.add_parser(name, help=help)
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # with the command's usage, not the top level's (exit 2)
+        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
     warnings.showwarning = _warning_line
     if getattr(args, "build_dir", None) is not None:  # for every layer, and for the processes it starts
         from ..paths import BUILD_DIR_VARIABLE
