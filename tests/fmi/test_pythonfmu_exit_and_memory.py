@@ -32,9 +32,11 @@ NUMPY_SITE = str(Path(numpy.__file__).parents[1])
 SCENARIO_OF = {"ObbCpg": "paper_fig2a", "HexapodCpg": "hexapod_wave", "QuadrupedCpg": "quadruped_walk_trot",
                "LegDynamics": "hexapod_wave"}
 #: Resident-memory growth allowed per instantiate/free cycle after warm-up. Measured with
-#: fmpy: 1.25-1.74 KiB (before the entry-module design: 5-16.7 KiB); what remains is kept by
-#: pythonfmu 0.7.0's PySlaveInstance constructor (docs/internals.md, "Memory per instance").
-KIB_PER_CYCLE = 2.0
+#: fmpy: 1.25-1.78 KiB, 1.99-2.15 KiB since the FMUs import the kind registry and the body
+#: protocol (before the entry-module design: 5-16.7 KiB); what remains is kept by pythonfmu
+#: 0.7.0's PySlaveInstance constructor and grows by about 0.2 KiB with each module the FMU
+#: imports (docs/internals.md, "Memory per instance").
+KIB_PER_CYCLE = 2.5
 
 
 @pytest.fixture(scope="module")
