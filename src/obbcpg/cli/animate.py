@@ -33,11 +33,11 @@ def _window(text: str) -> tuple[float, float]:
 
 def _command(args: argparse.Namespace) -> int:
     require("plot", "animations")
+    out = output_file(args.out, "--out", "the GIF file") or args.result.with_suffix(".gif")  # the options first
     table = read_table(args.result)
     scenario = args.scenario or scenario_folder() / f"{args.result.stem}.toml"
     if not scenario.is_file():
         raise ValueError(f"{args.result}: give --scenario (no {scenario} to take it from)")
-    out = output_file(args.out, "--out", "the GIF file") or args.result.with_suffix(".gif")
     gif = args.still is None or any(v is not None for v in (args.out, args.window, args.frame_step, args.fps))
     from ..plot.animate import FPS, animate
 
