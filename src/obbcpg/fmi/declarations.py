@@ -22,6 +22,20 @@ modelDescription.xml and generated C header come from the same list. A manifest 
     description = "flexor neuron of leg {leg}: 1.0 firing, 0.0 silent"
 
     [[variables]]
+    name = "r_flexor"
+    causality = "parameter"
+    type = "Integer"
+    start = "{first_r_flexor}"         # a word of the network: r of the first preset's group flexor
+    min = 1                            # Real or Integer parameters and inputs: the least and greatest
+                                       # value the model accepts (inclusive, as FMI's min and max;
+                                       # "> 0" is min = 5e-324, the least positive double)
+
+    [[variables]]
+    name = "gait"
+    type = "String"
+    choices = ["{presets}"]            # a String's allowed values; "{presets}": each preset of the network
+
+    [[variables]]
     each = "leg_parameter"             # one Real parameter per entry of leg_parameters
 
     [default_experiment]               # optional: the run a bare `fmpy simulate X.fmu` makes
@@ -40,7 +54,9 @@ with one entry per time (at most MAX_TABLE_ROWS):
 
 In names, descriptions and String starts, {leg} expands to each leg of the kind's legs (a
 network's in its file's order, the leg model's six for a body), {network} to the network
-file, {presets} to its presets and {first_preset} to the first. Value references are the declaration order from 0. Variability follows from causality,
+file, {presets} to its presets, {first_preset} to the first and {first_r_<group>} (an Integer
+start) to the first preset's r of that group. A String's `choices` end its description as
+" (one of: a, b)" (CHOICES), which is how an importer reads them. Value references are the declaration order from 0. Variability follows from causality,
 type and `check`: parameters are fixed, Real inputs continuous, other inputs discrete,
 outputs discrete unless `check = "continuous"`.
 """
@@ -48,6 +64,7 @@ outputs discrete unless `check = "continuous"`.
 from __future__ import annotations
 
 import math
+import re
 from functools import cached_property, lru_cache
 from dataclasses import dataclass
 from pathlib import Path
@@ -82,7 +99,12 @@ MAX_TABLE_ROWS = 100_000
 #: The types a signal table's outputs may have; the range of an FMI Integer.
 TABLE_TYPES = ("Real", "Integer", "Boolean")
 INT32 = (-2**31, 2**31 - 1)
-_KEYS = {"name", "causality", "type", "start", "unit", "check", "description", "each"}
+_KEYS = {"name", "causality", "type", "start", "unit", "check", "description", "each", "min", "max", "choices"}
+#: How a String's choices end its description (both flavours; cosim.model_description reads it back).
+CHOICES = " (one of: {})"
+_CHOICES_AT_END = re.compile(r" \(one of: ([^()]*)\)$")
+#: The least positive double: a min of "> 0" (FMI's min is inclusive).
+ABOVE_ZERO = math.ulp(0.0)
 
 
 @dataclass(frozen=True)
@@ -98,6 +120,14 @@ class Variable:
     description: str
     vr: int  #: value reference: position in the declaration
     check: str | None = None  #: outputs: how the checker compares it (one of CHECKS)
+    min: float | int | None = None  #: Real or Integer parameter or input: the least value accepted (inclusive)
+    max: float | int | None = None  #: ... the greatest value accepted (inclusive)
+    choices: tuple[str, ...] | None = None  #: String: the values accepted (also at the end of the description)
+
+    def limit_attributes(self) -> dict[str, str]:
+        """Its min and max as modelDescription attributes (a Real's as repr, exact)."""
+        return {key: repr(float(value)) if self.type == "Real" else str(value)
+                for key, value in (("min", self.min), ("max", self.max)) if value is not None}
 
 
 @dataclass(frozen=True)
@@ -226,11 +256,23 @@ def _signal_table(table: Any, variables: tuple[Variable, ...], where: str) -> Si
     return SignalTableData(tuple(checked), tuple(zip(*columns)) if columns else tuple(() for _ in checked))
 
 
-def generation_tool(flavour: str) -> str:
-    """modelDescription's generationTool: obbcpg with its version, and how the flavour is made."""
+#: ModelStructure's `dependencies` of every output: none. In co-simulation they name the inputs
+#: an output at a communication point depends on at that same point (direct feedthrough); an
+#: obbcpg FMU's outputs change only in doStep (an input set acts from the next step on), so
+#: they depend on no input directly (docs/fmus.md, "ModelStructure").
+NO_FEEDTHROUGH = ""
+
+
+def model_version() -> str:
+    """modelDescription's version: the obbcpg package's."""
     from importlib.metadata import version
 
-    return f"obbcpg {version('obbcpg')} ({flavour})"
+    return version("obbcpg")
+
+
+def generation_tool(flavour: str) -> str:
+    """modelDescription's generationTool: obbcpg with its version, and how the flavour is made."""
+    return f"obbcpg {model_version()} ({flavour})"
 
 
 def generation_time() -> str:
@@ -238,6 +280,36 @@ def generation_time() -> str:
     from datetime import datetime, timezone
 
     return datetime.now(timezone.utc).isoformat(timespec="seconds").replace("+00:00", "Z")
+
+
+def choices_of(description: str) -> tuple[str, ...] | None:
+    """The choices at the end of a String's description (CHOICES), None without them."""
+    found = _CHOICES_AT_END.search(description)
+    return tuple(found.group(1).split(", ")) if found else None
+
+
+def limit_text(low: float | int | None, high: float | int | None) -> str:
+    """What min and max allow, as a person writes it: ">= 1", "> 0", "in [0, 1]", "> 0 and < 1"."""
+    def bound(value, toward: float, inclusive: str, exclusive: str) -> str:
+        nearest = math.nextafter(value, toward) if isinstance(value, float) else value
+        if nearest != value and float(nearest).is_integer():  # the double next to a whole number
+            return f"{exclusive} {nearest:g}"
+        return f"{inclusive} {value!r}"
+    parts = [bound(low, -math.inf, ">=", ">")] if low is not None else []
+    parts += [bound(high, math.inf, "<=", "<")] if high is not None else []
+    if len(parts) == 2 and parts[0].startswith(">=") and parts[1].startswith("<="):
+        return f"in [{low!r}, {high!r}]"
+    return " and ".join(parts)
+
+
+def limit_refusal(value: Any, low: float | int | None, high: float | int | None,
+                  choices: tuple[str, ...] | None) -> str | None:
+    """Why `value` is outside the limits low..high (inclusive) or the choices, None when it is not."""
+    if choices is not None and value not in choices:
+        return f"must be one of {', '.join(choices)}"
+    if (low is not None and value < low) or (high is not None and value > high):
+        return f"must be {limit_text(low, high)}"
+    return None
 
 
 @lru_cache(maxsize=None)
@@ -272,20 +344,45 @@ def _leg_parameter_entries(path: Path) -> list[dict]:
     params = leg_model.load_leg_params(path)
     sources = leg_model.parameter_sources(path)
     return [{"name": name, "causality": "parameter", "type": "Real", "start": value,
-             "unit": leg_model.UNITS[name], "description": f"{leg_model.MEANINGS[name]}. Default: {sources[name]}"}
+             "unit": leg_model.UNITS[name], "description": f"{leg_model.MEANINGS[name]}. Default: {sources[name]}",
+             **_leg_parameter_limits(name)}
             for name, value in params.as_dict().items()]
 
 
+def _leg_parameter_limits(name: str) -> dict[str, float]:
+    """min and max of one leg parameter: the rules of core.legs.check_parameter (> 0 for the
+    physical ones, a length within MAX_LENGTH, the command threshold strictly inside 0..1)."""
+    limits = {}
+    if name in leg_model.LENGTHS:
+        limits = {"min": -leg_model.MAX_LENGTH, "max": leg_model.MAX_LENGTH}
+    if name in leg_model.POSITIVE:
+        limits["min"] = ABOVE_ZERO
+    if name == "command_threshold":
+        limits = {"min": ABOVE_ZERO, "max": math.nextafter(1.0, 0.0)}
+    return limits
+
+
 def _fill(entry: dict, words: dict[str, str], at: str) -> dict:
-    """The entry with the network's words put into its name, description and String start."""
+    """The entry with the network's words put into its name, description, start (a String's, or
+    an Integer's given as a word) and choices ("{presets}": each preset)."""
     out = dict(entry)
     for key in ("name", "description", "start"):
         if isinstance(out.get(key), str):
-            try:
-                out[key] = out[key].format(**words)
-            except (KeyError, IndexError, ValueError) as error:
-                raise _fail(at, f"{key} = {out[key]!r}: {{...}} names one of {', '.join(words)} ({error})") from None
+            out[key] = _format(out[key], key, words, at)
+    if out.get("type") == "Integer" and isinstance(out.get("start"), str) and out["start"].isdigit():
+        out["start"] = int(out["start"])
+    if isinstance(out.get("choices"), list):
+        out["choices"] = [choice for text in out["choices"] for choice in
+                          (words["presets"].split(", ") if text == "{presets}" and "presets" in words
+                           else [_format(text, "choices", words, at)] if isinstance(text, str) else [text])]
     return out
+
+
+def _format(text: str, key: str, words: dict[str, str], at: str) -> str:
+    try:
+        return text.format(**words)
+    except (KeyError, IndexError, ValueError) as error:
+        raise _fail(at, f"{key} = {text!r}: {{...}} names one of {', '.join(words)} ({error})") from None
 
 
 def _expand(entries: list, legs: tuple[str, ...] | None, words: dict[str, str], leg_parameters: Path | None,
@@ -332,9 +429,37 @@ def _variable(entry: dict, vr: int, where: str) -> Variable:
         raise _fail(at, "check is for outputs only")
     if check in ("held", "continuous", "contact") and kind != "Real":
         raise _fail(at, f"check = {check!r} needs a Real")
+    start = _typed(entry.get("start"), kind, at)
+    low, high, choices = _limits(entry, kind, causality, at)
+    refusal = limit_refusal(start, low, high, choices) if causality != "output" else None
+    if refusal:
+        raise _fail(at, f"start = {start!r} {refusal}")
+    description = str(entry.get("description", "")) + (CHOICES.format(", ".join(choices)) if choices else "")
     return Variable(name=name, type=kind, causality=causality, variability=_variability(causality, kind, check),
-                    start=_typed(entry.get("start"), kind, at), unit=unit,
-                    description=str(entry.get("description", "")), vr=vr, check=check)
+                    start=start, unit=unit, description=description, vr=vr, check=check, min=low, max=high,
+                    choices=choices)
+
+
+def _limits(entry: dict, kind: str, causality: str, at: str):
+    """(min, max, choices) of a variable's entry, each None when not given; ValueError for a
+    min or max not of its Real or Integer type, min > max, choices not Strings or on a non-String."""
+    if causality == "output" and any(key in entry for key in ("min", "max", "choices")):
+        raise _fail(at, "min, max and choices are for parameters and inputs (what the model accepts)")
+    low, high = (entry.get(key) for key in ("min", "max"))
+    for key, value in (("min", low), ("max", high)):
+        number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        if value is not None and not (kind == "Real" and number or kind == "Integer" and type(value) is int):
+            raise _fail(at, f"{key} = {value!r}: limits are for Reals and Integers, a finite number of its type")
+    low, high = (TYPES[kind](value) if value is not None else None for value in (low, high))
+    if low is not None and high is not None and low > high:
+        raise _fail(at, f"min = {low!r} is above max = {high!r}")
+    choices = entry.get("choices")
+    if choices is not None:
+        if kind != "String" or not isinstance(choices, list) or not choices \
+                or not all(isinstance(c, str) and c and ", " not in c and ")" not in c for c in choices):
+            raise _fail(at, f"choices = {choices!r}: a String's choices are a list of texts (no ', ' nor ')')")
+        choices = tuple(choices)
+    return low, high, choices
 
 
 def load_declaration(folder: str | Path, data_root: str | Path | None = None) -> FmuDeclaration:
@@ -368,7 +493,9 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     if network:
         net = network_file(str(root / network))
         legs = net.legs
-        words = {"network": network, "presets": ", ".join(net.preset_names), "first_preset": net.preset_names[0]}
+        first = net.preset(net.preset_names[0])
+        words = {"network": network, "presets": ", ".join(net.preset_names), "first_preset": net.preset_names[0],
+                 **{f"first_r_{group}": str(r) for group, r in first.r_by_group.items()}}
     entries = list(data.get("variables", []))
     shared = data.get("variables_from")
     if shared:

@@ -29,7 +29,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu import __version__ as pythonfmu_version
 from pythonfmu.enums import Fmi2Status
 
-from .declarations import UNITS, generation_time, generation_tool
+from .declarations import NO_FEEDTHROUGH, UNITS, generation_time, generation_tool, model_version
 from .slave import Slave
 
 _TYPES = {"Real": float, "Integer": int, "Boolean": bool, "String": str}  #: the Python type of each FMI type
@@ -61,13 +61,16 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
         self.log(message, Fmi2Status.error)
 
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:
-        """pythonfmu's modelDescription plus UnitDefinitions, each Real's unit, the default
-        experiment of the manifest and obbcpg as the generation tool (at build time only)."""
+        """pythonfmu's modelDescription plus UnitDefinitions, each Real's unit, each variable's
+        min and max, the outputs' dependencies (none: NO_FEEDTHROUGH), the default experiment
+        of the manifest, obbcpg's version as the model's and obbcpg as the generation tool (at
+        build time only)."""
         from pythonfmu.default_experiment import DefaultExperiment
 
         if self.declaration.default_experiment is not None:
             self.default_experiment = DefaultExperiment(*self.declaration.default_experiment)
         root = super().to_xml(model_options)
+        root.set("version", model_version())
         root.set("generationTool", generation_tool(f"Python flavour, pythonfmu {pythonfmu_version}"))
         root.set("generationDateAndTime", generation_time())
         used = self.declaration.units
@@ -79,11 +82,16 @@ class PythonFmu2Slave(Slave, Fmi2Slave):
                 if UNITS[unit]:
                     SubElement(element, "BaseUnit", {k: str(v) for k, v in UNITS[unit].items()})
             root.insert(position, definitions)
-        units = {v.name: v.unit for v in self.declaration.variables if v.unit}
+        declared = {v.name: v for v in self.declaration.variables}
         for variable in root.find("ModelVariables"):
-            unit = units.get(variable.get("name"))
-            if unit is not None:
-                variable.find("Real").set("unit", unit)
+            v = declared[variable.get("name")]
+            typed = variable.find(v.type)
+            if v.unit is not None:
+                typed.set("unit", v.unit)
+            for key, text in v.limit_attributes().items():
+                typed.set(key, text)
+        for unknown in root.find("ModelStructure").iterfind("Outputs/Unknown"):
+            unknown.set("dependencies", NO_FEEDTHROUGH)
         return root
 
     # -- FMI calls ----------------------------------------------------------------------

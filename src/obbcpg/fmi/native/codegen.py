@@ -26,7 +26,7 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 from ...core import legs as leg_model
 from ...core.network import load as load_network
-from ..declarations import UNITS, FmuDeclaration, generation_tool
+from ..declarations import NO_FEEDTHROUGH, UNITS, FmuDeclaration, generation_tool, model_version
 from ..kinds import CPG, resolve
 
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
@@ -319,7 +319,7 @@ def model_description_fmi2(declaration: FmuDeclaration, token: str, generated_at
     d = declaration
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": d.model_name, "guid": token, "description": d.description,
-        "author": "obbcpg", "license": "MIT", **_generation(generated_at),
+        "author": "obbcpg", "license": "MIT", "version": model_version(), **_generation(generated_at),
         "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
     SubElement(root, "CoSimulation", {
         "modelIdentifier": d.model_name, "canHandleVariableCommunicationStepSize": "true",
@@ -341,13 +341,13 @@ def model_description_fmi2(declaration: FmuDeclaration, token: str, generated_at
             typed["start"] = _start_text(var)
         if var.unit:
             typed["unit"] = var.unit
-        SubElement(element, var.type, typed)
+        SubElement(element, var.type, {**typed, **var.limit_attributes()})
     structure = SubElement(root, "ModelStructure")
     outputs = [i + 1 for i, v in enumerate(d.variables) if v.causality == "output"]
     if outputs:
         out = SubElement(structure, "Outputs")
         for index in outputs:
-            SubElement(out, "Unknown", index=str(index))
+            SubElement(out, "Unknown", index=str(index), dependencies=NO_FEEDTHROUGH)
         initial = SubElement(structure, "InitialUnknowns")
         for index in outputs:
             SubElement(initial, "Unknown", index=str(index))
@@ -359,7 +359,8 @@ def model_description_fmi3(declaration: FmuDeclaration, token: str, generated_at
     d = declaration
     root = Element("fmiModelDescription", {
         "fmiVersion": "3.0", "modelName": d.model_name, "instantiationToken": token, "description": d.description,
-        "author": "obbcpg", "license": "MIT", **_generation(generated_at), "variableNamingConvention": "flat"})
+        "author": "obbcpg", "license": "MIT", "version": model_version(), **_generation(generated_at),
+        "variableNamingConvention": "flat"})
     SubElement(root, "CoSimulation", {
         "modelIdentifier": d.model_name, "canHandleVariableCommunicationStepSize": "true",
         "canGetAndSetFMUState": "true", "canSerializeFMUState": "true", "providesDirectionalDerivatives": "false",
@@ -381,13 +382,14 @@ def model_description_fmi3(declaration: FmuDeclaration, token: str, generated_at
             attributes["unit"] = var.unit
         if var.causality != "output" and var.type != "String":
             attributes["start"] = _start_text(var)
+        attributes.update(var.limit_attributes())
         element = SubElement(variables, FMI3_TYPES[var.type], attributes)
         if var.causality != "output" and var.type == "String":
             SubElement(element, "Start", value=_start_text(var))
     structure = SubElement(root, "ModelStructure")
     outputs = [v.vr for v in d.variables if v.causality == "output"]
     for vr in outputs:
-        SubElement(structure, "Output", valueReference=str(vr))
+        SubElement(structure, "Output", valueReference=str(vr), dependencies=NO_FEEDTHROUGH)
     for vr in outputs:
         SubElement(structure, "InitialUnknown", valueReference=str(vr))
     indent(root)
