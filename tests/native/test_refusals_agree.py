@@ -166,3 +166,60 @@ def test_a_python_state_out_of_range_is_refused_and_nothing_changes(fmus, case):
         errors = [m for s, m in inst.log if s == 3]
         assert len(errors) == 1 and f"{name} 'inst': setFMUstate: not a state of this {name} FMU" in errors[0]
         inst.free()
+
+
+def _past(v, bound: str):
+    """The value one past a declared limit: the next double (a Real) or whole number (an Integer)."""
+    import math
+
+    limit = getattr(v, bound)
+    if v.type == "Integer":
+        return limit - 1 if bound == "min" else limit + 1
+    return math.nextafter(limit, -math.inf if bound == "min" else math.inf)
+
+
+def _limits():
+    """(FMU, variable, min or max) of every declared limit of fmu_src/."""
+    from obbcpg.fmi.catalog import discover
+
+    return [(name, v.name, bound) for name, d in discover().items() for v in d.variables
+            for bound in ("min", "max") if getattr(v, bound) is not None]
+
+
+def _refusals(results) -> list[str]:
+    """The refusal lines of `drive`'s results."""
+    return [line or "" for _, status, line in results if status]
+
+
+#: Declared limits at which initialisation is refused by a rule of a combination, not the
+#: limit's own: what the refusal says.
+COMBINATIONS = {
+    ("LegDynamics", "inertia", "min"): "protractor_torque / inertia * internal_step = inf",
+    ("LegDynamics", "activation_time_constant", "min"): "1 / activation_time_constant * internal_step = inf",
+    ("LegDynamics", "hip_x_front", "min"): "hip_x_hind < hip_x_middle < hip_x_front",
+    ("LegDynamics", "hip_x_middle", "min"): "hip_x_hind < hip_x_middle < hip_x_front",
+    ("LegDynamics", "hip_x_middle", "max"): "hip_x_hind < hip_x_middle < hip_x_front",
+    ("LegDynamics", "hip_x_hind", "max"): "hip_x_hind < hip_x_middle < hip_x_front",
+}
+
+
+@pytest.mark.parametrize("name,variable,bound", _limits(), ids=lambda x: str(x))
+def test_a_declared_limit_is_the_model_s_own_boundary_in_both_flavours(fmus, native, name, variable, bound):
+    """At its min or max a parameter is accepted at initialisation (but where a rule of a
+    combination refuses it: COMBINATIONS; a step may still need too many updates of a period
+    of 5e-324 s) and an input at a step; one past it is refused, in both flavours."""
+    from obbcpg.fmi.catalog import discover
+
+    d = discover()[name]
+    v = d.variable(variable)
+    step = d.default_experiment[2]
+    flavours = {"python": fmus[name]} | ({"native": native[(name, 2)].path} if (name, 2) in native else {})
+    for flavour, fmu in flavours.items():
+        at = _refusals(drive(fmu, {variable: getattr(v, bound)}, [(0.0, step)])[0])
+        refused_at = [line for line in at if "initialisation refused" in line or v.causality == "input"]
+        if (name, variable, bound) in COMBINATIONS:
+            assert refused_at and COMBINATIONS[name, variable, bound] in refused_at[0], (flavour, at)
+        else:
+            assert not refused_at, (flavour, at)
+        past = _refusals(drive(fmu, {variable: _past(v, bound)}, [(0.0, step)])[0])
+        assert past and variable.split("_")[-1] in past[0], (flavour, "one past the limit", past)

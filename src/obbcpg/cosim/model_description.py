@@ -1,5 +1,7 @@
 """What the runner reads of an FMU's modelDescription.xml (FMI 2.0 or 3.0, co-simulation):
-its identity and its variables, FMI 3 types named as FMI 2's (Float64 Real, Int32 Integer)."""
+its identity and its variables, FMI 3 types named as FMI 2's (Float64 Real, Int32 Integer),
+with their limits: a Real's or Integer's min and max, a String's choices at the end of its
+description (fmi.declarations.CHOICES, how obbcpg's FMUs write them)."""
 
 from __future__ import annotations
 
@@ -7,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..fmi.declarations import choices_of
 from .system import Variable
 
 #: FMI 3 value types as the runner names them (FMI 2 names).
@@ -55,7 +58,10 @@ def read_model_description(instance: str, fmu: Path, where: str) -> ModelDescrip
         if v.causality == "independent":  # FMI 3 time
             continue
         kind = _FMI3_TYPES.get(v.type, v.type)
+        limits = [_typed_start(kind, getattr(v, key, None)) if kind in ("Real", "Integer") else None
+                  for key in ("min", "max")]
+        choices = choices_of(v.description or "") if kind == "String" else None
         variables[v.name] = Variable(instance, v.name, kind, v.causality, v.variability,
-                                     v.valueReference, _typed_start(kind, v.start))
+                                     v.valueReference, _typed_start(kind, v.start), *limits, choices)
     token = md.guid if md.fmiVersion == "2.0" else md.instantiationToken
     return ModelDescription(token, md.coSimulation.modelIdentifier, md.modelName, variables, int(md.fmiVersion[0]))

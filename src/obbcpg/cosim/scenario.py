@@ -23,6 +23,7 @@ from typing import Any
 
 from ..core import transition
 from ..core.files import TomlReader, read_toml, suggest
+from ..fmi.declarations import limit_refusal
 from .coupling import ALGORITHMS
 from .locate import resolve_fmu
 from .model_description import read_model_description
@@ -67,6 +68,17 @@ def _on_grid(offset: float, step: float) -> int | None:
 
 
 def coerce(variable: Variable, value: Any, where: str) -> Any:
+    """A TOML value as the variable's FMI type within its declared limits (min, max, a String's
+    choices), or ValueError naming `where` and the value (and the limit)."""
+    typed = _of_type(variable, value, where)
+    refusal = limit_refusal(typed, variable.min, variable.max, variable.choices)
+    if refusal:
+        raise ValueError(f"{where} = {value!r}: {variable.path} {refusal} (the FMU's declared "
+                         f"{'choices' if variable.choices else 'limits'})")
+    return typed
+
+
+def _of_type(variable: Variable, value: Any, where: str) -> Any:
     """A TOML value as the variable's FMI type, or ValueError naming `where` and the value."""
     kind = variable.type
     if kind == "Real":

@@ -20,6 +20,9 @@ class Variable:
     variability: str
     value_reference: int
     start: Any  #: typed start value, or None
+    min: Any = None  #: Real or Integer: the least value the FMU accepts (its declared min), or None
+    max: Any = None  #: ... the greatest (its declared max), or None
+    choices: tuple[str, ...] | None = None  #: String: the values it accepts (fmi.declarations.CHOICES)
 
     @property
     def path(self) -> str:
