@@ -2,7 +2,7 @@
 FMU folder is a row of every table that lists FMUs (first column `FMU`) and no other name is;
 every FMU has a variables table (under a heading naming it), which lists its variables in
 declaration order with their causality, type, start and unit (`<leg>` standing for each leg,
-`<first preset>` for the network's first preset; an output's start may be left out); the
+`<first preset>` for the network's first preset, `<first preset's>` for its r of the group; an output's start may be left out); the
 default experiments are the manifests'."""
 
 import re
@@ -49,13 +49,16 @@ def _fmu(cell: str) -> str:
     return cell.strip("`").removesuffix(".fmu")
 
 
-def _start(cell: str, kind: str, name: str):
+def _start(cell: str, kind: str, name: str, variable: str = ""):
     """A start cell as a value of the variable's type (None for an empty cell)."""
     cell = cell.strip("`")
     if not cell:
         return None
     if cell == "<first preset>":
         return network_of(name).preset_names[0]
+    if cell == "<first preset's>":  # r_<group>: the first preset's reversibility of the group
+        network = network_of(name)
+        return network.preset(network.preset_names[0]).r_by_group[variable.removeprefix("r_")]
     return {"Real": float, "Integer": int, "Boolean": {"true": True, "false": False}.get, "String": str}[kind](cell)
 
 
@@ -69,7 +72,7 @@ def _documented(table: Table, declaration: FmuDeclaration) -> list[tuple]:
     for name, causality, kind, start, unit, _ in table.rows:
         for leg in (legs if "<leg>" in name else (None,)):
             expanded = name.strip("`").replace("<leg>", leg or "")
-            value = _start(start, kind, declaration.model_name)
+            value = _start(start, kind, declaration.model_name, expanded)
             if value is None and causality == "output" and expanded in declared:
                 value = declared[expanded].start
             rows.append((expanded, causality, kind, value, unit or None))

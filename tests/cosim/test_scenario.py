@@ -113,6 +113,20 @@ BAD = {
     "record pattern matching nothing": (('"obb.v_i"]', '"obb.x*"]'), r"record.variables\[3\] 'obb.x\*': matches no output"),
     "record interval not a multiple of the step": (("interval = 0.1", "interval = 0.015"),
                                                    r"record.interval = 0.015: must be a whole number of communication steps"),
+    "a String not among its choices": (('gait = "wave"', 'gait = "galop"'),
+                                       r"instances.cpg.parameters.gait = 'galop': cpg.gait must be one of wave, "
+                                       r"tetrapod, tripod, medium \(the FMU's declared choices\)"),
+    "an Integer below its min": (("dr_extensor = 0,", "dr_extensor = 0, r_flexor = 0,"),
+                                 r"instances.cpg.parameters.r_flexor = 0: cpg.r_flexor must be >= 1 "
+                                 r"\(the FMU's declared limits\)"),
+    "a Real not above 0": (("update_period = 0.1", "update_period = 0.0"),
+                           r"instances.cpg.parameters.update_period = 0.0: cpg.update_period must be > 0"),
+    "a scheduled reversibility below its min": (("cpg.s_flexor = true, cpg.dr_flexor = -2", "cpg.r_flexor = 0"),
+                                                r"schedule\[0\].set.cpg.r_flexor = 0: cpg.r_flexor must be >= 1"),
+    "a scheduled input above its max": (
+        ("[instances.obb]", '[instances.legs]\nfmu = "{build}/LegDynamics.fmu"\n'
+                            'parameters = {{ command_threshold = 0.5 }}\n[instances.obb]'),
+        r"schedule\[0\].set.legs.flexor_L1 = 1.5: legs.flexor_L1 must be in \[0.0, 1.0\]", "legs.flexor_L1 = 1.5"),
     "top-level key after a table": (('description = "hexapod CPG alone, one transition"\nconnections = []', ""),
                                     None),
 }
@@ -120,8 +134,10 @@ BAD = {
 
 @pytest.mark.parametrize("case", sorted(BAD))
 def test_bad_input_is_one_line_naming_file_entry_and_value(fmus, tmp_path, case):
-    (old, new), pattern = BAD[case]
-    if pattern is None:  # connections after the [record] table lands inside it
+    (old, new), pattern, *scheduled = BAD[case]
+    if scheduled:  # a second instance, and a schedule entry of it
+        text = GOOD.replace(old, new).replace("cpg.s_flexor = true, cpg.dr_flexor = -2", scheduled[0])
+    elif pattern is None:  # connections after the [record] table lands inside it
         text = GOOD.replace(old, "") + 'connections = ["cpg.flexor_L1 -> obb.dr_i"]\n'
         pattern = r"record.connections: unknown entry .*must come before the first \[table\] in TOML"
     else:
@@ -145,6 +161,27 @@ def test_cli_exits_2_before_any_fmu_is_loaded(fmus, tmp_path, capsys, monkeypatc
     assert err.startswith("obbcpg run: ") and "experiment.step = 0" in err and err.count("\n") == 1
     assert os.listdir(tmp) == []
     assert main(["export-ssp", str(path)]) == 2
+
+
+@pytest.mark.parametrize("flavour", ["python", "native-fmi2", "native-fmi3"])
+def test_a_value_outside_the_declared_limits_is_exit_2_and_one_line_before_any_fmu_loads(
+        fmus, native, tmp_path, capsys, monkeypatch, flavour):
+    """Each flavour's modelDescription declares the limits the reader checks: no FMU extracted,
+    no result written."""
+    monkeypatch.chdir(tmp_path)
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(tmp))
+    import tempfile
+    monkeypatch.setattr(tempfile, "tempdir", None)
+    folder = {"python": "{build}", "native-fmi2": "{build}/native/fmi2", "native-fmi3": "{build}/native/fmi3"}[flavour]
+    for old, new, said in (('gait = "wave"', 'gait = "galop"', "cpg.gait must be one of wave, tetrapod"),
+                           ("update_period = 0.1", "update_period = 0.1, r_flexor = 0", "cpg.r_flexor must be >= 1")):
+        path = write(tmp_path, GOOD.replace("{build}", folder).replace(old, new))
+        assert main(["run", str(path)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"obbcpg run: {path}: ") and said in err and err.count("\n") == 1, err
+        assert os.listdir(tmp) == [] and not (tmp_path / "results").exists()
 
 
 def test_unconnected_input_is_a_warning(fmus, tmp_path, capsys):
