@@ -27,7 +27,7 @@ import zipfile
 from pathlib import Path
 
 from .. import paths
-from .catalog import discover
+from .catalog import discover, folder_declaration
 from .declarations import MANIFEST, FmuDeclaration
 from .pythonfmu_fixes import REQUIREMENTS
 from .slave import DATA
@@ -142,9 +142,8 @@ def _sources(declaration: FmuDeclaration, modules: list[Path], repo: Path) -> li
     """(name, path) of everything an FMU is built from."""
     folder = declaration.folder
     files = [(f.name, f) for f in sorted(folder.iterdir()) if f.suffix in (".py", ".toml")]
-    shared = (folder / MANIFEST).read_text()
-    if "variables_from" in shared:
-        files += [(f.name, f) for f in sorted((folder.parent / "_shared").glob("*.toml"))]
+    if declaration.shared_file:
+        files += [(f.name, f) for f in sorted(declaration.shared_file.parent.glob("*.toml"))]
     return files + [(str(m), PACKAGE / m) for m in modules] + [(d, repo / d) for d in declaration.data]
 
 
@@ -180,8 +179,7 @@ def flat_manifest(declaration: FmuDeclaration) -> str:
     match = re.search(r'^variables_from\s*=\s*"([^"]+)"\s*$', text, re.MULTILINE)
     if not match:
         return text
-    shared = (declaration.folder / match.group(1)).read_text()
-    return text[:match.start()] + text[match.end():] + "\n" + shared
+    return text[:match.start()] + text[match.end():] + "\n" + declaration.shared_file.read_text()
 
 
 def stage_resources(declaration: FmuDeclaration, folder: Path, repo: Path = paths.DATA) -> list[Path]:
@@ -242,12 +240,19 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = paths.DATA, 
         return target, True
 
 
+def build_folder_fmu(folder: Path, dest: Path = paths.BUILD, force: bool = False) -> tuple[Path, bool]:
+    """Build a user's FMU folder (catalog.folder_declaration: its data files relative to the
+    folder's parent's parent); its path and whether it was built."""
+    return build_fmu(folder_declaration(folder), dest, Path(folder).resolve().parent.parent, force)
+
+
 def build(names: list[str] | None = None, dest: Path = paths.BUILD, force: bool = False) -> list[tuple[Path, bool]]:
     """Build the named FMUs (default: every folder of fmu_src/); (path, built) for each."""
     known = discover()
     for name in names or ():
         if name not in known:
-            raise ValueError(f"unknown FMU {name!r}; known: {', '.join(known)}")
+            raise ValueError(f"unknown FMU {name!r}; known: {', '.join(known)}, or the path of an FMU folder "
+                             f"of your own (fmu_src/{name})")
     chosen = [known[n] for n in names] if names else list(known.values())
     return [build_fmu(declaration, dest, force=force) for declaration in chosen]
 

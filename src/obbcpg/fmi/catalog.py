@@ -1,7 +1,8 @@
 """The project's FMUs: every folder of fmu_src/ that holds an fmu.toml is one.
 
 The builder, the checker, the reference generator and the run report find FMUs here,
-by model name, so that adding an FMU is adding a folder.
+by model name, so that adding an FMU is adding a folder. A user's FMU folder anywhere
+(`obbcpg build PATH/TO/FOLDER`) reads as one of them (`folder_declaration`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,20 @@ def discover(source: Path = FMU_SRC) -> dict[str, FmuDeclaration]:
             raise ValueError(f"{manifest}: model_name = {declaration.model_name!r} must be the folder's name")
         found[declaration.model_name] = declaration
     return found
+
+
+def folder_declaration(folder: Path) -> FmuDeclaration:
+    """The declaration of an FMU folder anywhere (fmu_src/<Name>/ of a user's folder): the files
+    it names relative to the folder's parent's parent (as in the package: fmu_src/<Name>/ -> .),
+    a `variables_from` not beside it the package's (`../_shared/network_cpg.toml`). ValueError
+    for a folder without fmu.toml or whose model_name is not the folder's name."""
+    folder = Path(folder)
+    if not (folder / MANIFEST).is_file():
+        raise ValueError(f"{folder}: no {MANIFEST} (an FMU folder holds its manifest, README \"A CPG of your own\")")
+    declaration = load_declaration(folder, folder.resolve().parent.parent, FMU_SRC / "_shared")
+    if declaration.model_name != folder.resolve().name:
+        raise ValueError(f"{folder / MANIFEST}: model_name = {declaration.model_name!r} must be the folder's name")
+    return declaration
 
 
 @lru_cache(maxsize=None)

@@ -146,6 +146,7 @@ class FmuDeclaration:
     table: "SignalTableData | None" = None  #: kind signal_table: its times and values
     default_experiment: tuple[float, float, float] | None = None  #: (start, stop, step) in s
     legs: tuple[str, ...] | None = None  #: what {leg} expanded to (its kind's legs), None without legs
+    shared_file: Path | None = None  #: the file its `variables_from` names, as found
 
     @property
     def kind_entry(self) -> Kind:
@@ -462,9 +463,11 @@ def _limits(entry: dict, kind: str, causality: str, at: str):
     return low, high, choices
 
 
-def load_declaration(folder: str | Path, data_root: str | Path | None = None) -> FmuDeclaration:
+def load_declaration(folder: str | Path, data_root: str | Path | None = None,
+                     shared: Path | None = None) -> FmuDeclaration:
     """Read `folder/fmu.toml`; the files it names are found under `data_root` (default: the
-    repository, two folders up: fmu_src/<Name>/ -> .). ValueError naming the file and entry."""
+    repository, two folders up: fmu_src/<Name>/ -> .), its `variables_from` beside the folder
+    or else, by file name, in `shared` (a folder). ValueError naming the file and entry."""
     folder = Path(folder)
     path = folder / MANIFEST
     root = Path(data_root) if data_root is not None else folder.resolve().parent.parent
@@ -497,11 +500,14 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
         words = {"network": network, "presets": ", ".join(net.preset_names), "first_preset": net.preset_names[0],
                  **{f"first_r_{group}": str(r) for group, r in first.r_by_group.items()}}
     entries = list(data.get("variables", []))
-    shared = data.get("variables_from")
-    if shared:
-        more = read_toml(folder / shared, "shared variables").get("variables", [])
+    shared_file = data.get("variables_from")
+    found = None
+    if shared_file:
+        beside = folder / shared_file
+        found = beside if beside.exists() or shared is None else shared / Path(shared_file).name
+        more = read_toml(found, "shared variables").get("variables", [])
         if not isinstance(more, list):
-            raise _fail(str(folder / shared), f"variables = {more!r}: give [[variables]] tables")
+            raise _fail(str(found), f"variables = {more!r}: give [[variables]] tables")
         entries = more + entries
     leg_parameters = data.get("leg_parameters")
     entries = _expand(entries, legs, words, root / leg_parameters if leg_parameters else None, where)
@@ -519,7 +525,8 @@ def load_declaration(folder: str | Path, data_root: str | Path | None = None) ->
     return FmuDeclaration(model_name=name, kind=kind, description=str(data.get("description", "")), folder=folder,
                           data=carried, network=network, leg_parameters=leg_parameters, variables=variables,
                           mjcf=mjcf, table=table,
-                          default_experiment=_default_experiment(data.get("default_experiment"), where), legs=legs)
+                          default_experiment=_default_experiment(data.get("default_experiment"), where), legs=legs,
+                          shared_file=found)
 
 
 def _check_kind_keys(data: dict, kind: Kind, where: str) -> None:

@@ -31,8 +31,9 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...paths import BUILD, DATA
-from ..declarations import FmuDeclaration, generation_time, load_declaration
+from ...paths import BUILD, DATA, FMU_SRC
+from ..catalog import folder_declaration
+from ..declarations import FmuDeclaration, generation_time
 from ..kinds import resolve
 from . import codegen
 
@@ -42,6 +43,7 @@ C_WRAPPERS = HERE / "wrappers"
 #: The model maths an FMU's model.c calls (knows nothing of FMI).
 C_MODELS = HERE / "models"
 NATIVE_BUILD = BUILD / "native"
+SHARED = FMU_SRC / "_shared"  #: the C every network CPG includes (fmu_src/_shared/), the package's
 VERSIONS = (2, 3)
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 #: Cross-compiled binaries (`cross`): zig target, file suffix, platform folder per FMI version.
@@ -125,6 +127,7 @@ class NativeBuild:
     version: int
     path: Path
     rebuilt: bool
+    no_cross: str | None = None  #: with `cross`, why it has no win64 or darwin binary (an engine's)
 
 
 def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
@@ -135,7 +138,7 @@ def _sources(declaration: FmuDeclaration, version: int) -> list[Path]:
 def _dependencies(declaration: FmuDeclaration, root: Path) -> list[Path]:
     """Every file whose content goes into the binary or the modelDescription."""
     files = [path for folder in (C_WRAPPERS, C_MODELS, declaration.folder) for path in sorted(folder.glob("*.[ch]"))]
-    files += sorted((root / "fmu_src" / "_shared").glob("*.[ch]")) + [declaration.folder / "fmu.toml"]
+    files += sorted(SHARED.glob("*.[ch]")) + [declaration.folder / "fmu.toml"]
     files += [root / name for name in declaration.data] + [Path(codegen.__file__), Path(__file__)]
     return files + [engine.library for engine in engines(declaration)]
 
@@ -177,7 +180,9 @@ def compile_command(declaration: FmuDeclaration, version: int, gen: Path, output
                     root: Path = DATA) -> list[str]:
     size = codegen.cpg_size(declaration, root)
     defines = [f"-DCPG_MAX_NEURONS={size[0]}", f"-DCPG_MAX_EDGES={size[1]}"] if size else []
-    includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_WRAPPERS}", f"-I{C_MODELS}", f"-I{fmi_headers()}"]
+    # SHARED: a folder of fmu_src/ anywhere includes "../_shared/network_cpg_model.c" (SHARED/../_shared)
+    includes = [f"-I{gen}", f"-I{declaration.folder}", f"-I{C_WRAPPERS}", f"-I{C_MODELS}", f"-I{fmi_headers()}",
+                f"-I{SHARED}"]
     libraries = ["-lm"]
     linked = engines(declaration)
     if linked:  # the wheel's library, found beside the binary at run time
@@ -220,7 +225,7 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
         wanted = f"CC = {os.environ['CC']!r} is not on PATH" if os.environ.get("CC") else \
             "no C compiler (cc, gcc or clang; or set CC)"
         raise NoCompiler(f"{wanted}: the native FMUs are not built")
-    declaration = load_declaration(folder)
+    declaration = folder_declaration(folder)
     name = declaration.model_name
     gen = out_root / "gen" / name
     generated = generate(declaration, gen, root)
@@ -231,8 +236,11 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
         digest.update(path.read_bytes())
     fingerprint = digest.hexdigest()
     stamp = out_root / f"fmi{version}" / f"{name}.fingerprint"
+    linked = engines(declaration)
+    no_cross = (f"{PLATFORM[version]} only: {', '.join(engine.library.name for engine in linked)} ships for linux "
+                f"only, so no win64 or darwin binary") if cross and linked else None
     if not force and fmu.exists() and stamp.exists() and stamp.read_text() == fingerprint:
-        return NativeBuild(name, version, fmu, False)
+        return NativeBuild(name, version, fmu, False, no_cross)
     library_folder = gen / f"fmi{version}"
     for command, binary, _ in binaries:
         if not command:  # a shipped library: a copy beside the binary, so that it runs as built too
@@ -256,7 +264,7 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
         partial.unlink(missing_ok=True)
         raise
     stamp.write_text(fingerprint)
-    return NativeBuild(name, version, fmu, True)
+    return NativeBuild(name, version, fmu, True, no_cross)
 
 
 def build_native(names: list[str] | None = None, force: bool = False, versions=VERSIONS,
@@ -275,7 +283,7 @@ def build_native(names: list[str] | None = None, force: bool = False, versions=V
     out = []
     for folder in folders:
         try:
-            engines(load_declaration(folder))
+            engines(folder_declaration(folder))
         except NoEngine as error:
             if skipped is None:
                 raise
