@@ -64,7 +64,55 @@ def test_an_unknown_fmu_name_is_bad_input(tmp_path):
                           capture_output=True, text=True)
     assert done.returncode == 2
     assert done.stderr.strip() == ("obbcpg build: unknown FMU 'Quadcopter'; known: HexapodCpg, LegDynamics, MujocoHexapod, "
-                                   "ObbCpg, QuadrupedCpg, SignalTable")
+                                   "ObbCpg, QuadrupedCpg, SignalTable, or the path of an FMU folder of your own "
+                                   "(fmu_src/Quadcopter)")
+
+
+def _readme_recipe(folder):
+    """The README's "Adding an FMU is adding a folder" in `folder` (an `obbcpg init` folder's
+    layout): its fmu.toml and script blocks in fmu_src/MyriapodCpg/, the quadruped as its network."""
+    from conftest import REPO
+    from test_docs import blocks
+
+    recipe = {b.text.splitlines()[0].lstrip("# "): b.text for b in blocks(REPO / "README.md")
+              if b.text.startswith(("# fmu.toml", "# MyriapodCpg.py"))}
+    assert set(recipe) == {"fmu.toml", "MyriapodCpg.py"}
+    own = folder / "fmu_src" / "MyriapodCpg"
+    own.mkdir(parents=True)
+    for name, text in recipe.items():
+        (own / name).write_text(text)
+    (folder / "models").mkdir()
+    shutil.copy(DATA / "models" / "quadruped.toml", folder / "models" / "myriapod.toml")
+    return own
+
+
+def test_the_readme_s_own_fmu_folder_builds_by_its_path_and_runs_its_default_experiment(tmp_path):
+    """`obbcpg build fmu_src/MyriapodCpg` from the folder (no checkout: the package's
+    _shared), both flavours where a compiler is; a bare fmpy simulate runs its first preset."""
+    from fmpy import simulate_fmu
+
+    own = _readme_recipe(tmp_path)
+    (own / "model.c").write_text('#include "../_shared/network_cpg_model.c"\n')
+    (own / "model_internal.h").write_text('#include "../_shared/network_cpg_internal.h"\n')
+    env = {k: v for k, v in os.environ.items() if k != "OBBCPG_BUILD_DIR"}  # ./build of the folder
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "fmu_src/MyriapodCpg"], cwd=tmp_path,
+                          capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr
+    built = [tmp_path / "build" / "MyriapodCpg.fmu"]
+    if fmubuild_native.compiler() is not None:
+        built += [tmp_path / "build" / "native" / f"fmi{v}" / "MyriapodCpg.fmu" for v in (2, 3)]
+    assert done.stdout.splitlines() == [f"built {p.relative_to(tmp_path)}" for p in built]
+    for fmu in built:
+        result = simulate_fmu(str(fmu))
+        assert len(result) == 201 and set(result["r_flexor_eff"]) == {3}  # the walk, 3/1
+
+
+def test_a_folder_that_is_no_fmu_folder_is_bad_input(tmp_path):
+    (tmp_path / "fmu_src" / "Nothing").mkdir(parents=True)
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "fmu_src/Nothing"], cwd=tmp_path,
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert done.stderr.startswith("obbcpg build: fmu_src/Nothing: no fmu.toml"), done.stderr
 
 
 def test_both_flavours_are_built_and_an_unchanged_native_fmu_is_not_rebuilt(tmp_path):
@@ -92,3 +140,22 @@ def test_without_a_c_compiler_the_python_flavour_still_builds(tmp_path):
                            "--flavour", "native"], capture_output=True, text=True, env=env)
     assert done.returncode == 1 and done.stdout == ""
     assert done.stderr == "obbcpg build: CC = 'no-such-cc' is not on PATH: the native FMUs are not built\n"
+
+
+def test_cross_says_in_one_line_which_fmu_gets_no_win64_or_darwin_binary(tmp_path):
+    """MujocoHexapod links the mujoco wheel's libmujoco, which is for linux only (no zig needed
+    to see it: nothing is cross-compiled for it)."""
+    if fmubuild_native.compiler() is None:
+        pytest.skip("no C compiler")
+    try:
+        library = fmubuild_native.mujoco_library().library.name
+    except fmubuild_native.NoEngine:
+        pytest.skip("no mujoco wheel")
+    done = subprocess.run([sys.executable, "-m", "obbcpg.cli", "build", "MujocoHexapod", "--flavour", "native",
+                           "--cross", "--build-dir", str(tmp_path)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [
+        f"built {tmp_path / 'native' / f'fmi{v}' / 'MujocoHexapod.fmu'} ({platform} only: {library} ships for "
+        f"linux only, so no win64 or darwin binary)" for v, platform in ((2, "linux64"), (3, "x86_64-linux"))]
+    with zipfile.ZipFile(tmp_path / "native" / "fmi2" / "MujocoHexapod.fmu") as archive:
+        assert {name.split("/")[1] for name in archive.namelist() if name.startswith("binaries/")} == {"linux64"}
