@@ -23,6 +23,8 @@ import re
 import struct
 import sys
 import tempfile
+import zipfile
+import zlib
 from pathlib import Path
 from typing import Any, Callable
 
@@ -70,23 +72,70 @@ def safe_name(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
 
 
-def extract_instance(scenario, name: str, folder: Path) -> None:
-    """Extract the FMU of instance `name` of `scenario` into `folder` and check that it would load
-    (check_extracted: ValueError naming the scenario's entry)."""
-    from fmpy import extract
+#: Most bytes an FMU may extract to: 1 GiB, some 20 times the largest shipped FMU
+#: (MujocoHexapod with its bundled MuJoCo, under 50 MB), far below a disk's free space.
+MAX_EXTRACTED_BYTES = 2**30
+#: Most members an FMU may have: the shipped ones have under 30; 10,000 still extract in
+#: well under a second.
+MAX_MEMBERS = 10_000
 
+
+class DamagedFmu(OSError):
+    """An FMU whose bytes are damaged (a bad deflate stream, a CRC mismatch) or whose binary
+    lacks the FMI functions: the file is unusable as it is (one line naming it)."""
+
+
+def check_archive(archive: zipfile.ZipFile, where: str) -> None:
+    """ValueError (one line naming `where`) when the central directory of `archive` lists more
+    than MAX_MEMBERS members or more than MAX_EXTRACTED_BYTES extracted: checked before
+    anything is extracted (zipfile never writes more of a member than its listed size)."""
+    members = archive.infolist()
+    size = sum(member.file_size for member in members)
+    if len(members) > MAX_MEMBERS or size > MAX_EXTRACTED_BYTES:
+        raise ValueError(f"{where}: {len(members):,} members extracting to {size:,} bytes; an FMU may have at most "
+                         f"{MAX_MEMBERS:,} members and {MAX_EXTRACTED_BYTES:,} bytes (1 GiB)")
+
+
+def extract_fmu(fmu: Path, folder: Path, where: str) -> None:
+    """Extract the FMU file `fmu` into `folder`, the one way FMUs are extracted: its size
+    bounded first (check_archive), every member name relative with forward slashes (else
+    ValueError), DamagedFmu naming `where` and the member whose data is damaged."""
+    member = None
+    try:
+        with zipfile.ZipFile(fmu) as archive:
+            check_archive(archive, where)
+            for member in archive.infolist():
+                name = member.filename
+                if "\\" in name or ":" in name or name.startswith("/"):
+                    raise ValueError(f"{where}: member {name!r}: an FMU's paths must be relative, with forward "
+                                     f"slashes")
+                archive.extract(member, folder)
+    except (zipfile.BadZipFile, zlib.error, EOFError) as error:
+        raise DamagedFmu(f"{where}: the FMU is damaged ({member.filename if member else 'its directory'}: "
+                         f"{error})") from None
+
+
+def extract_instance(scenario, name: str, folder: Path) -> None:
+    """Extract the FMU of instance `name` of `scenario` into `folder` (extract_fmu) and check that
+    it would load (check_extracted: ValueError naming the scenario's entry)."""
     inst = scenario.instances[name]
-    extract(str(inst.fmu), unzipdir=str(folder))
-    check_extracted(folder, inst.model_identifier, f"{scenario.path}: instances.{name}.fmu = {str(inst.fmu)!r}",
-                    inst.fmi_version)
+    where = f"{scenario.path}: instances.{name}.fmu = {str(inst.fmu)!r}"
+    extract_fmu(inst.fmu, folder, where)
+    check_extracted(folder, inst.model_identifier, where, inst.fmi_version)
 
 
 def adapter_for(inst, folder: Path, name: str, sink: LogSink | None = None) -> "Fmi2Adapter | Fmi3Adapter":
     """An adapter, not yet instantiated, of scenario instance `inst` named `name` on its FMU extracted
-    in `folder`; `sink` gets an FMI 3 instance's messages (FMI 2 logs through its callbacks)."""
-    if inst.fmi_version == 3:
-        return Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, sink)
-    return Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+    in `folder`; `sink` gets an FMI 3 instance's messages (FMI 2 logs through its callbacks).
+    DamagedFmu when the binary lacks a function of the standard."""
+    try:
+        if inst.fmi_version == 3:
+            return Fmi3Adapter(folder, inst.guid, inst.model_identifier, name, sink)
+        return Fmi2Adapter(folder, inst.guid, inst.model_identifier, name)
+    except AttributeError as error:  # fmpy looks up every FMI function as it loads the binary
+        binary = f"binaries/{PLATFORM[inst.fmi_version]}/{inst.model_identifier}{_SUFFIX}"
+        raise DamagedFmu(f"instances.{name}.fmu = {str(inst.fmu)!r}: {binary} is no FMI {inst.fmi_version} "
+                         f"binary (no function {str(error).rsplit(': ', 1)[-1]})") from None
 
 
 def check_extracted(folder: Path, model_identifier: str, where: str, fmi_version: int = 2) -> None:

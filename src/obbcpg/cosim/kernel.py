@@ -11,9 +11,11 @@ master keeps everything else (loading, the plan, the schedule, the records' colu
 run gives the same bits either way.
 
 `kernel.c` is compiled on first use with the system C compiler (as the native FMUs are)
-into the build folder's `kernel/` (`paths.build_folder()`), under the hash of its source
-and flags; without a compiler, or where the build folder cannot be written, the master
-keeps its Python loop. Python FMUs always run in the Python loop (an FMU's Python
+into `kernel/` of the user's private cache (`paths.private_cache`: never a folder another
+user could write, since what is there is loaded as code), under the hash of its source and
+flags; without a compiler, or where the cache cannot be written, the master keeps its
+Python loop. A cache folder or kernel file another user could have written is refused
+(`paths.NotPrivate`, one line). Python FMUs always run in the Python loop (an FMU's Python
 code must not run inside a C loop that Ctrl-C cannot reach).
 """
 
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import os
 import subprocess
 from functools import lru_cache
 from pathlib import Path
@@ -28,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.files import temporary_beside
-from ..paths import build_folder
+from ..paths import check_private, private_cache
 from .loop import CallRefused
 from .plan import Gather, Plan, Slave
 from .recorder import Result
@@ -67,12 +70,14 @@ class CPlan(ctypes.Structure):
 @lru_cache(maxsize=None)
 def library():
     """The compiled kernel's obb_steps (compiled now if needed), or None without a C compiler
-    or when the compiler fails; looked for once per process."""
+    or when the compiler fails; looked for once per process. NotPrivate for a cache another user
+    could write."""
     source = SOURCE.read_bytes()
     digest = hashlib.sha256(source + repr(FLAGS).encode()).hexdigest()[:16]
-    path = (build_folder() / "kernel" / f"obbcpg_kernel-{digest}.so").resolve()
-    if not path.is_file() and not _compile(path):
+    path = private_cache("kernel") / f"obbcpg_kernel-{digest}.so"
+    if not os.path.lexists(path) and not _compile(path):
         return None
+    check_private(path, folder=False)
     steps = ctypes.CDLL(str(path)).obb_steps
     steps.argtypes = (ctypes.POINTER(CPlan),)
     steps.restype = ctypes.c_int

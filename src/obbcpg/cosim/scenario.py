@@ -132,6 +132,9 @@ def load_scenario(source: str | Path | dict, fmus: str | None = None, *, base: s
         if base is not None:
             raise ValueError(f"base = {str(base)!r}: a scenario file's FMU paths are relative to its own folder")
         path = Path(source)
+        if not path.stem.strip("."):
+            raise ValueError(f"{path}: a scenario's name (its file name without .toml) must have a character other "
+                             f"than '.' (its results would be written to results/{path.stem})")
         reader, data, description = read_scenario_file(path)
     else:
         raise ValueError(f"scenario = {source!r}: give a scenario file (a path) or a dict of its tables")
@@ -200,6 +203,9 @@ def _read_instances(reader: TomlReader, table: Any, flavour: str, build_missing:
             md = read_model_description(name, fmu, f"{where}.fmu")
         except ValueError as error:
             raise reader.fail(str(error)) from None
+        except OSError as error:  # a path the system refuses (too long, ...): bad input, named by its entry
+            raise reader.fail(f"{where}.fmu: cannot use the path ({len(fmu_text)} characters): "
+                              f"{error.strerror or error}") from None
         model_name, variables = md.model_name, md.variables
         parameters = spec.get("parameters", {})
         if not isinstance(parameters, dict):

@@ -6,8 +6,9 @@ folder removed at the end, and without the dashboard unless asked for (its HTTP 
 then takes a free port: no warning that 8787 is taken). The sweep, the gait names and the
 bytes of the base's FMUs travel to each worker once, in a worker plugin that the
 scheduler hands to every worker that joins (also one restarted after a crash); a worker
-keeps the FMUs in its temporary folder under their SHA-256, so workers need the obbcpg
-package but not our files. Each worker keeps one InstancePool (cosim.pool) for the
+keeps the FMUs under their SHA-256 in a folder of its own in the user's private cache
+(`worker_fmus`), removed when it closes, so workers need the obbcpg package but not our
+files. Each worker keeps one InstancePool (cosim.pool) for the
 sweep: it extracts and loads each FMU once and reuses the instances from run to run. Runs go out in batches; each batch's rows are appended to the
 results table as soon as it finishes. A batch whose worker dies is rerun by Dask on
 another; a batch that cannot be run gives failed rows carrying the error.
@@ -29,7 +30,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
+from ..core.files import replace_atomically
 from ..cosim.pool import InstancePool
+from ..paths import private_cache
 from .runner import SEGMENT_FIELDS, TIME_FIELDS, names_for, run_batch, segment_labels
 from .spec import Sweep
 from .table import ResultsTable
@@ -72,6 +75,7 @@ def _plugin_class() -> type:
 
         def __init__(self, name: str, sweep: Sweep, names: dict, fmus: dict[str, tuple[str, bytes]]):
             self.name, self.sweep, self.names, self.fmus = name, sweep, names, fmus
+            self.folder: Path | None = None  #: this worker's copies of the FMUs (worker_fmus)
 
         def setup(self, worker=None) -> None:
             import fmpy.fmi2  # noqa: F401 -- what the first run would import, paid at start-up
@@ -80,22 +84,16 @@ def _plugin_class() -> type:
 
             kernel.library()  # found (or compiled) and loaded once, at start-up rather than in the first run
 
-            folder = Path(tempfile.gettempdir()) / "obbcpg-fmus"
-            folder.mkdir(exist_ok=True)
-            local = {}
-            for instance, (digest, data) in self.fmus.items():
-                path = folder / f"{digest}.fmu"
-                if not path.is_file():
-                    part = folder / f".{digest}.{os.getpid()}.part"
-                    part.write_bytes(data)
-                    os.replace(part, path)
-                local[instance] = path
+            self.folder = worker_fmus(self.fmus)
+            local = {instance: self.folder / f"{digest}.fmu" for instance, (digest, _) in self.fmus.items()}
             _CONTEXT[self.name] = (self.sweep, self.names, local, InstancePool())
 
         def teardown(self, worker=None) -> None:
             context = _CONTEXT.pop(self.name, None)
             if context is not None:
                 context[3].close()
+            if self.folder is not None:
+                shutil.rmtree(self.folder, ignore_errors=True)
 
     return SweepPlugin
 
@@ -110,6 +108,27 @@ def __getattr__(name: str):
 def _remote_batch(plugin: str, batch: list) -> list[list[Any]]:
     sweep, names, fmus, pool = _CONTEXT[plugin]
     return run_batch(sweep, batch, names, fmus, pool)
+
+
+def worker_fmus(fmus: dict[str, tuple[str, bytes]]) -> Path:
+    """A new folder of this worker's in the private cache (`paths.private_cache`, sub-folder
+    fmus/), holding each of `fmus` (instance -> (SHA-256, bytes)) as <SHA-256>.fmu, its bytes
+    checked against the name; the plugin's teardown removes it. Nothing in it is another
+    user's: the folder is made new (mkdtemp: 0700, a name no one had) in a folder only this
+    user can write."""
+    folder = Path(tempfile.mkdtemp(prefix=f"worker-{os.getpid()}-", dir=private_cache("fmus")))
+    try:
+        for digest, data in fmus.values():
+            if hashlib.sha256(data).hexdigest() != digest:
+                raise ValueError(f"a sweep's FMU of SHA-256 {digest} arrived with other bytes")
+            path = folder / f"{digest}.fmu"
+            if not path.exists():
+                with replace_atomically(path, "wb") as out:
+                    out.write(data)
+    except BaseException:
+        shutil.rmtree(folder, ignore_errors=True)
+        raise
+    return folder
 
 
 def fmu_payload(sweep: Sweep) -> dict[str, tuple[str, bytes]]:
@@ -197,6 +216,7 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
         return Outcome(0, len(runs), 0, 0, 0.0)
     names = names_for(sweep)
     payload = fmu_payload(sweep)
+    private_cache("fmus")  # a cache another user could write: refused here, before any worker starts
     digest = hashlib.sha256(repr((str(sweep.path), sorted((k, h) for k, (h, _) in payload.items()))).encode())
     plugin = f"obbcpg-sweep-{digest.hexdigest()[:16]}"
     import dask
