@@ -6,7 +6,7 @@ in the same build the native flavour under its native/ (`native_build`; skipped 
 C compiler). That folder is the session's build folder ($OBBCPG_BUILD_DIR, inherited by
 the commands the tests start), so a scenario's `fmu = "X"` names the session's FMU X.
 Beside it sits a copy of scenarios/ -- scenario files and reference traces -- that tests
-read (and may edit) as SCENARIOS. The whole folder is removed when the session ends.
+read (and may edit) as SCENARIOS, and the session's private cache ($OBBCPG_CACHE_DIR). The whole folder is removed when the session ends.
 """
 
 import os
@@ -19,13 +19,14 @@ from pathlib import Path
 
 import pytest
 
-from obbcpg.paths import BUILD_DIR_VARIABLE
+from obbcpg.paths import BUILD_DIR_VARIABLE, CACHE_DIR_VARIABLE
 from obbcpg.paths import SCENARIOS as COMMITTED_SCENARIOS
 
 REPO = Path(__file__).resolve().parents[1]  #: the checkout
 WORK = Path(tempfile.mkdtemp(prefix="obbcpg-tests-"))
 BUILT = WORK / "build"  #: the session's FMUs (native flavour: BUILT / "native" / "fmi2" | "fmi3")
 os.environ[BUILD_DIR_VARIABLE] = str(BUILT)
+os.environ[CACHE_DIR_VARIABLE] = str(WORK / "cache")  #: the session's private cache (the C kernel, sweep workers' FMUs)
 SCENARIOS = WORK / "scenarios"  #: copies of scenarios/
 shutil.copytree(COMMITTED_SCENARIOS, SCENARIOS)
 

@@ -226,7 +226,8 @@ def test_sweep_on_a_separately_started_scheduler_and_worker(grid, serial, tmp_pa
     worker_tmp = elsewhere / "tmp"
     worker_tmp.mkdir(parents=True)
     address_file = elsewhere / "scheduler.json"
-    env = dict(os.environ, TMPDIR=str(worker_tmp))
+    worker_cache = elsewhere / "cache"
+    env = dict(os.environ, TMPDIR=str(worker_tmp), OBBCPG_CACHE_DIR=str(worker_cache))
     common = dict(cwd=elsewhere, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                   start_new_session=True)
     scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
@@ -245,12 +246,14 @@ def test_sweep_on_a_separately_started_scheduler_and_worker(grid, serial, tmp_pa
         with Client(address, timeout=60) as client:
             client.wait_for_workers(1, timeout=60)
         path = tmp_path / "remote.csv"
-        outcome = execute(grid, table_for(grid, path), scheduler=address, batch=4)
+        digest = hashlib.sha256(grid.scenario.instances["cpg"].fmu.read_bytes()).hexdigest()
+        seen = []  # the FMU reached the worker as bytes, kept under its hash in the worker's private cache
+        outcome = execute(grid, table_for(grid, path), scheduler=address, batch=4,
+                          on_rows=lambda client, rows: seen.extend(worker_cache.glob(f"fmus/worker-*/{digest}.fmu")))
         assert outcome.computed == 20 and outcome.workers == 1
         assert comparable(path) == comparable(serial)
-        # The FMU reached the worker as bytes, kept under its hash in the worker's own temp folder.
-        digest = hashlib.sha256(grid.scenario.instances["cpg"].fmu.read_bytes()).hexdigest()
-        assert (worker_tmp / "obbcpg-fmus" / f"{digest}.fmu").is_file()
+        assert seen and not any((worker_cache / "fmus").iterdir())  # and removed when the sweep ended
+        assert not any(worker_tmp.glob("obbcpg-fmus*"))
     finally:
         for proc in (worker, scheduler):
             if proc is not None:

@@ -274,6 +274,11 @@ def execute(sweep: Sweep, table: ResultsTable, scheduler: str | None = None, wor
     finally:
         with _quiet_logs():  # tearing down after Ctrl-C makes distributed log tracebacks: noise here
             client.cancel(futures)
+            if cluster is None:  # a cluster of others' workers: each frees its pool and removes its FMUs now
+                try:
+                    client.unregister_worker_plugin(plugin)
+                except Exception:  # noqa: BLE001 -- a worker gone already has nothing left to remove
+                    pass
             client.close(timeout=TIMEOUT)
             if cluster is not None:
                 cluster.close(timeout=TIMEOUT)

@@ -20,6 +20,7 @@ from typing import Any
 from ..analysis.measures import MEASURES, cells, gait_names, network_gait, segment_cells
 from ..analysis.physics import physics_reports
 from ..analysis.segments import segment_reports
+from ..cosim.adapter import DamagedFmu
 from ..cosim.master import CoSimulationError, Master
 from ..cosim.pool import InstancePool
 from ..cosim.recorder import Result
@@ -86,7 +87,7 @@ def run_one(sweep: Sweep, number: int, values: dict[str, Any], names: dict[tuple
         cells = (_run_network(sweep, values, names) if sweep.network is not None
                  else _run_scenario(sweep, values, names, fmus, pool, times))
         status, error = "ok", ""
-    except (CoSimulationError, ValueError, ArithmeticError) as failure:
+    except (CoSimulationError, ValueError, ArithmeticError, DamagedFmu) as failure:
         cells, status, error = blank, "failed", " ".join(str(failure).split())
     times += [""] * (len(TIME_FIELDS) - 1 - len(times))  # set-up and stepping, blank when not reached
     return [number] + sweep.cells(values) + cells + [time.perf_counter() - t0, *times, status, error]
