@@ -297,3 +297,25 @@ def test_a_scenario_named_only_by_dots_is_refused_and_writes_nothing(fmus, tmp_p
         f"obbcpg run: {name}: a scenario's name (its file name without .toml) must have a character other than '.' "
         f"(its results would be written to results/{Path(name).stem})")
     assert sorted(os.listdir(tmp_path)) == [name]
+
+
+# -- MuJoCo's log file ---------------------------------------------------------------------------
+def test_mujocos_warnings_are_python_warnings_and_no_log_file_is_written(tmp_path, monkeypatch):
+    pytest.importorskip("mujoco")
+    from obbcpg.core.legs import COMMANDS
+    from obbcpg.core.mujoco_body import MujocoBody
+    from obbcpg.paths import MODELS
+
+    monkeypatch.chdir(tmp_path)
+    victim = tmp_path / "victim.txt"
+    victim.write_text("mine")
+    (tmp_path / "MUJOCO_LOG.TXT").symlink_to(victim)  # planted: MuJoCo's default would append through it
+    body = MujocoBody(MODELS / "mujoco_hexapod.xml")
+    body.data.qvel[:] = 1e300
+    with pytest.warns(RuntimeWarning, match=r"^MuJoCo: Nan, Inf or huge value in QVEL at DOF 0\. The simulation is "
+                                            r"unstable\."):
+        try:
+            body.step(0.0, 0.01, dict.fromkeys(COMMANDS, 0.5))
+        except (ValueError, ArithmeticError):
+            pass
+    assert victim.read_text() == "mine" and sorted(os.listdir(tmp_path)) == ["MUJOCO_LOG.TXT", "victim.txt"]

@@ -31,6 +31,7 @@ and end, all as JSON numbers.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -48,6 +49,15 @@ OUTPUTS = (tuple(f"contact_{leg}" for leg in LEGS) + tuple(f"angle_{leg}" for le
            + tuple(f"foot_{axis}_{leg}" for axis in "xyz" for leg in LEGS)
            + ("body_x", "body_y", "body_z", "body_position", "body_velocity", "roll", "pitch", "yaw", "stability_margin",
               "energy", "body_contact"))
+def _warn(message: str) -> None:
+    warnings.warn(f"MuJoCo: {' '.join(message.split())}", RuntimeWarning, stacklevel=2)
+
+
+#: MuJoCo's warnings become Python warnings (one line each through the CLI, once per kind): its
+#: default handler prints them and appends them to MUJOCO_LOG.TXT in the working folder (a link
+#: planted there would be followed).
+mujoco.set_mju_user_warning(_warn)
+
 #: The MuJoCo state an FMU state holds (get_state; the native flavour's C names it the same).
 STATE_SIGNATURE = "mjSTATE_INTEGRATION"
 _STATE = getattr(mujoco.mjtState, STATE_SIGNATURE)

@@ -30,8 +30,14 @@ void mujoco_body_unload(MujocoBody *b) {
     b->m = NULL;
 }
 
+/* MuJoCo's warnings: the step's own checks (the warning counters) turn those that matter into the
+ * step's message; MuJoCo's default would print each and append it to MUJOCO_LOG.TXT in the working
+ * folder (following a link planted there). */
+static void no_log_file(const char *message) { (void)message; }
+
 int mujoco_body_load(MujocoBody *b, const char *file, const char *mjcf, int length, int sig, int state_size,
                      char *msg, size_t size) {
+    mju_user_warning = no_log_file;
     memset(b, 0, sizeof *b);
     b->file = file;
     b->sig = sig;
