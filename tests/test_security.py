@@ -26,15 +26,9 @@ from conftest import BUILT, SCENARIOS
 FIG3 = (SCENARIOS / "paper_fig3.toml").read_text()
 NOBODY = 65534
 #: The hexapod CPG alone, two runs of a sweep over it.
-CPG = f"""
-description = "hexapod CPG alone"
-[experiment]
-stop = 1.0
-step = 0.1
-[instances.cpg]
-fmu = "{BUILT / 'HexapodCpg.fmu'}"
-parameters = {{ s_flexor = false, s_extensor = false, dr_flexor = 0, dr_extensor = 0 }}
-"""
+CPG = (f'description = "hexapod CPG alone"\n[experiment]\nstop = 1.0\nstep = 0.1\n[instances.cpg]\n'
+       f'fmu = "{BUILT / "HexapodCpg.fmu"}"\n'
+       'parameters = { s_flexor = false, s_extensor = false, dr_flexor = 0, dr_extensor = 0 }\n')
 SWEEP = 'description = "two runs"\nscenario = "cpg.toml"\n[grid]\n"cpg.r_flexor" = [1, 2]\n'
 
 
