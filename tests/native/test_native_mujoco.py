@@ -9,6 +9,7 @@ the scenarios through it are test_native_scenarios.py's.
 from __future__ import annotations
 
 import math
+import os
 import re
 import shutil
 import struct
@@ -229,8 +230,8 @@ def test_a_corrupt_or_foreign_state_is_refused_and_nothing_changes(api, native, 
 def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, version, tmp_path, monkeypatch):
     """A restored hip angular velocity of 1e9 rad/s (within mjMAXVAL, and no output shows it, so
     the state is taken): the step then asks an acceleration beyond mjMAXVAL, at which MuJoCo
-    would reset the body to its start and go on; the FMU refuses the step instead. (MuJoCo's warning goes to stdout and to
-    MUJOCO_LOG.TXT in the working directory: here a temporary one.)"""
+    would reset the body to its start and go on; the FMU refuses the step instead. (MuJoCo's warning writes no
+    MUJOCO_LOG.TXT in the working directory: issue 35.)"""
     monkeypatch.chdir(tmp_path)
     a = api(version)
     a.init()
@@ -249,7 +250,7 @@ def test_a_step_that_mujoco_would_restart_is_refused_with_the_state_kept(api, ve
     assert a.messages == [(2, "MujocoHexapod 'body': MuJoCo found a bad acceleration (not finite or beyond 1e+10) "
                               "in the step from t = 0.1 s; step from t = 0.1 s refused, state kept")], a.messages
     assert a.outputs() == before
-    assert "Nan, Inf or huge value in QACC" in (tmp_path / "MUJOCO_LOG.TXT").read_text()
+    assert not os.path.lexists(tmp_path / "MUJOCO_LOG.TXT")
     a.free_state(state)
 
 
