@@ -224,7 +224,8 @@ def test_a_failing_rerun_keeps_the_good_result_and_says_so(fmus, tmp_path, main)
     good = scenario(tmp_path, "rerun.toml", WAVE)
     assert main("run", good, "--out", out)[0] == 0
     kept = {p.name: p.read_bytes() for p in out.iterdir()}
-    scenario(tmp_path, "rerun.toml", WAVE.replace("r_flexor = 5", "r_flexor = 0"))
+    # within the declared limits, so loaded; refused by the FMU at initialisation (no periodic orbit)
+    scenario(tmp_path, "rerun.toml", WAVE.replace("r_extensor = 1", "r_extensor = 2147483647"))
     code, _, err = main("run", good, "--out", out)
     assert code == 1
     assert only_line(err).endswith(f"results up to t = 0 s written to {out / 'rerun_failed.csv'}; the earlier "
@@ -296,20 +297,20 @@ def test_a_failing_fmu_with_segments_shorter_than_an_update_exits_1_with_its_mes
 
 
 def test_the_row_of_a_refused_initialisation_shows_the_requested_values(fmus, tmp_path, main):
-    path = scenario(tmp_path, "refused.toml", WAVE.replace("r_flexor = 5", "r_flexor = 0")
-                    .replace("r_extensor = 1", "r_extensor = 7"))
+    path = scenario(tmp_path, "refused.toml", WAVE.replace("r_flexor = 5", "r_flexor = 3")
+                    .replace("r_extensor = 1", "r_extensor = 2147483647"))  # no periodic orbit: refused
     code, _, err = main("run", path, "--out", tmp_path / "out")
     assert code == 1 and "initialisation refused" in only_line(err)
     (row,) = csv.DictReader((tmp_path / "out" / "refused.csv").open())
-    assert (row["cpg.r_flexor_eff"], row["cpg.r_extensor_eff"]) == ("0", "7")
+    assert (row["cpg.r_flexor_eff"], row["cpg.r_extensor_eff"]) == ("3", "2147483647")
 
 
 def test_a_native_fmu_refusing_its_initialisation_is_one_line(native, tmp_path, main):
-    path = scenario(tmp_path, "refused.toml", WAVE.replace("r_flexor = 5", "r_flexor = 0"))
+    path = scenario(tmp_path, "refused.toml", WAVE.replace("r_extensor = 1", "r_extensor = 2147483647"))
     code, _, err = main("run", path, "--fmus", "native", "--out", tmp_path / "out")
     assert code == 1
     assert only_line(err) == (f"obbcpg run: {path}: cpg: exitInitializationMode returned error: HexapodCpg 'cpg': "
-                              "reversibility.flexor = 0: a reversibility must be >= 1; initialisation refused")
+                              "no periodic orbit within 100000 updates; initialisation refused")
 
 
 @pytest.mark.parametrize("command", ["run", "check", "export-ssp"])

@@ -229,7 +229,12 @@ def test_from_an_empty_folder_every_command_runs(user):
                                                       "small.toml", "transitions.ipynb"]
     assert tree(site / "obbcpg") == package  # the installed package is read, never written
     assert git_status() == checkout  # nor the checkout
-    assert sorted(str(p.relative_to(temp)) for p in temp.rglob("*") if "mpl" not in p.parts) == ["home"]
+    # outside the folder: only matplotlib's font cache and the user's private cache (the C kernel)
+    cache = temp / "home" / ".cache" / "obbcpg"
+    assert sorted(str(p.relative_to(temp)) for p in temp.rglob("*") if "mpl" not in p.parts
+                  and cache not in p.parents) == ["home", "home/.cache", "home/.cache/obbcpg"]
+    assert all(p.name.startswith("obbcpg_kernel-") for p in cache.rglob("*") if p.is_file())
+    assert cache.stat().st_mode & 0o777 == 0o700
 
 
 def test_the_plot_extra_still_installs_and_adds_nothing(user, wheel):

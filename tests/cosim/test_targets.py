@@ -79,7 +79,8 @@ def test_a_sweep_of_the_start_reversibility_moves_the_signal_not_the_target(fmus
 
 
 @pytest.mark.parametrize("schedule, message", [
-    (entry(1.0, "cpg.r_flexor = 0"), "schedule[0].set.cpg.r_flexor = 0: a reversibility in force must be at least 1"),
+    (entry(1.0, "cpg.r_flexor = 0"),
+     "schedule[0].set.cpg.r_flexor = 0: cpg.r_flexor must be >= 1 (the FMU's declared limits)"),
     (entry(1.0, "cpg.r_flexor = 2.5"), "schedule[0].set.cpg.r_flexor = 2.5: cpg.r_flexor is Integer, give a whole number"),
     (entry(1.0, "cpg.r_flexor = 3, cpg.dr_flexor = -1"),
      "schedule[0].set.cpg.dr_flexor: cpg.dr_flexor is set twice at t = 1.0 s (also by schedule[0].set.cpg.r_flexor)"),

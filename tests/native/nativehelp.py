@@ -35,7 +35,7 @@ def harness_command(folder: Path, gen: Path, output: Path, cc: str, root: Path |
     from obbcpg.fmi.native import build
 
     root = root or build.DATA
-    declaration = build.load_declaration(folder)
+    declaration = load_declaration(folder)
     command = build.compile_command(declaration, 2, gen, output, [cc], root)
     sources = {str(p) for v in build.VERSIONS for p in build._sources(declaration, v)}
     flags = [c for c in command if c.startswith(("-D", "-I", "-std", "-ffp-contract"))]

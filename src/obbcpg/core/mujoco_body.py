@@ -30,6 +30,7 @@ and end, all as JSON numbers.
 
 from __future__ import annotations
 
+import ctypes
 import math
 import warnings
 from dataclasses import dataclass
@@ -49,14 +50,27 @@ OUTPUTS = (tuple(f"contact_{leg}" for leg in LEGS) + tuple(f"angle_{leg}" for le
            + tuple(f"foot_{axis}_{leg}" for axis in "xyz" for leg in LEGS)
            + ("body_x", "body_y", "body_z", "body_position", "body_velocity", "roll", "pitch", "yaw", "stability_margin",
               "energy", "body_contact"))
-def _warn(message: str) -> None:
-    warnings.warn(f"MuJoCo: {' '.join(message.split())}", RuntimeWarning, stacklevel=2)
+#: MuJoCo's warnings, noted by a C callback while it steps and issued as Python warnings after
+#: the step (one line each through the CLI, once per kind). Its default handler prints them and
+#: appends them to MUJOCO_LOG.TXT in the working folder (a link planted there would be followed).
+#: The callback is a ctypes one, which takes the GIL (the bindings release it around mj_step)
+#: and never raises into MuJoCo's C frames.
+_NOTED: list[str] = []
 
 
-#: MuJoCo's warnings become Python warnings (one line each through the CLI, once per kind): its
-#: default handler prints them and appends them to MUJOCO_LOG.TXT in the working folder (a link
-#: planted there would be followed).
-mujoco.set_mju_user_warning(_warn)
+@ctypes.CFUNCTYPE(None, ctypes.c_char_p)
+def _note(message: bytes) -> None:
+    _NOTED.append(message.decode("utf-8", "replace"))
+
+
+def _issue_noted() -> None:
+    """Each warning MuJoCo noted since the last call, as a RuntimeWarning of the caller's caller."""
+    while _NOTED:
+        warnings.warn(f"MuJoCo: {' '.join(_NOTED.pop(0).split())}", RuntimeWarning, stacklevel=3)
+
+
+_LIBRARY = ctypes.CDLL(next(Path(mujoco.__file__).parent.glob("libmujoco.so*")))  # the bindings' own library
+ctypes.c_void_p.in_dll(_LIBRARY, "mju_user_warning").value = ctypes.cast(_note, ctypes.c_void_p).value
 
 #: The MuJoCo state an FMU state holds (get_state; the native flavour's C names it the same).
 STATE_SIGNATURE = "mjSTATE_INTEGRATION"
@@ -170,6 +184,7 @@ class MujocoBody:
             # summed left to right in actuator order (a C model gets the same bits)
             energy += dt * sum(map(abs, (d.actuator_force * d.actuator_velocity).tolist()))
         mujoco.mj_fwdPosition(m, d)
+        _issue_noted()
         self.energy = energy
         self.steps += n
         (x0, y0), (x1, y1) = self._xy, d.subtree_com[self._torso][:2].tolist()

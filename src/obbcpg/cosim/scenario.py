@@ -67,11 +67,12 @@ def _on_grid(offset: float, step: float) -> int | None:
     return n if abs(n * step - offset) <= GRID_TOLERANCE * max(abs(offset), step) else None
 
 
-def coerce(variable: Variable, value: Any, where: str) -> Any:
+def coerce(variable: Variable, value: Any, where: str, limits: bool = True) -> Any:
     """A TOML value as the variable's FMI type within its declared limits (min, max, a String's
-    choices), or ValueError naming `where` and the value (and the limit)."""
+    choices; not checked with `limits` false), or ValueError naming `where` and the value (and
+    the limit)."""
     typed = _of_type(variable, value, where)
-    refusal = limit_refusal(typed, variable.min, variable.max, variable.choices)
+    refusal = limit_refusal(typed, variable.min, variable.max, variable.choices) if limits else None
     if refusal:
         raise ValueError(f"{where} = {value!r}: {variable.path} {refusal} (the FMU's declared "
                          f"{'choices' if variable.choices else 'limits'})")

@@ -184,7 +184,7 @@ def _check_scenario_value(reader: TomlReader, scenario: Scenario, name: str, val
     if v.causality not in ("parameter", "input") or v.variability == "constant":
         raise reader.fail(f"{where}: {v.path} is {v.causality}; only parameters and inputs take start values")
     try:
-        value = coerce(v, value, where)
+        value = coerce(v, value, where, limits=False)  # a run outside the limits is a failed row of its own
     except ValueError as error:
         raise reader.fail(str(error)) from None
     net = network_of(inst.model_name) if variable == "gait" else None
