@@ -21,7 +21,22 @@ BAD_PHYSICS_OPTIONS = [
     ({"solver_iterations": 0}, "solver_iterations = 0: must be an integer >= 1"),
     ({"solver_tolerance": -1e-9}, "solver_tolerance = -1e-09: must be a finite number >= 0"),
     ({"friction": 0.0}, "friction = 0.0: must be a finite number > 0"),
+    # past MuJoCo's limits (docs/physics.md): the least outside each
+    ({"physics_step": 0.0010000000000000002}, "physics_step = 0.0010000000000000002: at most 0.001 s (half the "
+                                               "contacts' time constant; MuJoCo is unstable past it)"),
+    ({"physics_step": 0.5}, "physics_step = 0.5: at most 0.001 s (half the contacts' time constant; MuJoCo is "
+                            "unstable past it)"),
+    ({"solver_iterations": 100001}, "solver_iterations = 100001: at most 100000 (the work one step may do)"),
+    ({"solver_iterations": 2**31 - 1}, "solver_iterations = 2147483647: at most 100000 (the work one step may do)"),
+    ({"friction": 9.999999999999999e-06}, "friction = 9.999999999999999e-06: must lie in [1e-05, 5.0] (MuJoCo is "
+                                          "unstable outside)"),
+    ({"friction": 5.000000000000001}, "friction = 5.000000000000001: must lie in [1e-05, 5.0] (MuJoCo is unstable "
+                                      "outside)"),
+    ({"friction": 1e300}, "friction = 1e+300: must lie in [1e-05, 5.0] (MuJoCo is unstable outside)"),
 ]
+#: The limits themselves, which start (and step h = 0.001 s, the most work at 100000 iterations).
+EDGE_PHYSICS_OPTIONS = [{"physics_step": 0.001, "solver_iterations": 100000, "solver_tolerance": 0.0, "friction": 5.0},
+                        {"physics_step": 0.001, "solver_iterations": 1, "solver_tolerance": 0.0, "friction": 1e-5}]
 
 
 class Instance:

@@ -127,7 +127,7 @@ ModelStatus model_step(ModelState *s, ModelWorkspace *w, double t, double h, cha
     const double dt = o.step;
     const double model_time = s->start_time + (double)s->model.motion.steps * dt;
     long long n;
-    if (mujoco_whole_steps(h, dt, MODEL_MAX_WORK_PER_STEP, &n, msg, MODEL_MESSAGE_MAX)) return MODEL_DISCARD;
+    if (mujoco_whole_steps(h, dt, o.iterations, MODEL_MAX_WORK_PER_STEP, &n, msg, MODEL_MESSAGE_MAX)) return MODEL_DISCARD;
     if (!(fabs(t - model_time) <= MUJOCO_STEP_TOLERANCE * fmax(fabs(t), h))) {
         snprintf(msg, MODEL_MESSAGE_MAX, "t = %s s: the model is at t = %s s (restore a state to go back)",
                  numfmt_repr(at, t), numfmt_repr(now, model_time));

@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from fmuhelp import BAD_PHYSICS_OPTIONS
+from fmuhelp import BAD_PHYSICS_OPTIONS, EDGE_PHYSICS_OPTIONS
 from obbcpg.core import stability
 from obbcpg.core.legs import COMMANDS, LEGS, load_leg_params
 from obbcpg.core.mujoco_body import OUTPUTS, MujocoBody, PhysicsOptions
@@ -131,6 +131,27 @@ def test_a_step_that_is_not_a_whole_number_of_physics_steps_is_refused():
 def test_bad_physics_options_are_refused_naming_them(options, message):
     with pytest.raises(ValueError, match=re.escape(message)):
         PhysicsOptions(**options)
+
+
+@pytest.mark.parametrize("options", EDGE_PHYSICS_OPTIONS)
+def test_the_limits_themselves_start_and_step(options):
+    body = MujocoBody(MJCF, PhysicsOptions(**options))
+    body.step(0.0, 0.001, STANCE)
+    assert math.isfinite(body.outputs()["body_z"])
+
+
+def test_a_step_of_more_physics_steps_x_solver_iterations_than_the_bound_is_refused_before_it_starts():
+    body = MujocoBody(MJCF)  # 100 iterations: 1000 physics steps of 0.5 ms at most
+    with pytest.raises(ValueError, match=re.escape(
+            "communication step h = 0.5005 s needs 100100 physics steps x solver iterations (physics_step = 0.0005 s, "
+            "solver_iterations = 100); at most 100000 per step")):
+        body.step(0.0, 0.5005, STANCE)
+    assert body.steps == 0
+    fine = MujocoBody(MJCF, PhysicsOptions(physics_step=1e-7))  # was 3-5 s per 10 ms step
+    with pytest.raises(ValueError, match="needs 1e[+]07 physics steps x solver iterations"):
+        fine.step(0.0, 0.01, STANCE)
+    body.step(0.0, 0.5, STANCE)  # 1000 x 100: the bound itself
+    assert body.steps == 1000
 
 
 def test_the_options_reach_mujoco_and_friction_changes_the_walk():

@@ -21,7 +21,7 @@ import pytest
 
 from obbcpg.fmi.native import build as native_build_module
 
-from fmuhelp import BAD_PHYSICS_OPTIONS  # noqa: E402
+from fmuhelp import BAD_PHYSICS_OPTIONS, EDGE_PHYSICS_OPTIONS  # noqa: E402
 from nativehelp import run_host, valgrind  # noqa: E402
 from test_native_behaviour import Api, status_of  # noqa: E402
 
@@ -262,10 +262,11 @@ def test_bad_parameter_refuses_initialisation_with_one_line(api, version, parame
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_the_smallest_valid_parameters_start(api, version):
+@pytest.mark.parametrize("parameters", EDGE_PHYSICS_OPTIONS)
+def test_the_limits_themselves_start(api, version, parameters):
     a = api(version)
-    a.init(physics_step=0.01, solver_iterations=1, solver_tolerance=0.0, friction=5e-324)
-    a.step(0.0, 0.01)
+    a.init(**parameters)
+    a.step(0.0, 0.001)
     assert a.messages == [] and math.isfinite(a.get("body_z"))
 
 
@@ -278,6 +279,8 @@ def test_the_smallest_valid_parameters_start(api, version):
                        "(within a relative 1e-09)"),
     ({}, 0.1, 50.0005, "communication step h = 50.0005 s needs 100001 physics steps of physics_step = 0.0005 s; "
                        "at most 100000 per step"),
+    ({}, 0.1, 0.5005, "communication step h = 0.5005 s needs 100100 physics steps x solver iterations "
+                      "(physics_step = 0.0005 s, solver_iterations = 100); at most 100000 per step"),
     ({}, 0.1, -H, "communicationStepSize = -0.01: must be finite and > 0"),  # the wrapper's checks, as every FMU's
     ({}, 0.2, H, "currentCommunicationPoint = 0.2 s: the instance is at t = 0.09999999999999999 s"),  # 10 x 0.01
 ])

@@ -41,6 +41,7 @@ import numpy as np
 from . import stability
 from .legs import LEGS, STEP_TOLERANCE, command_values, whole_steps
 from .params import as_number
+from .timing import MAX_WORK_PER_STEP, too_much_work
 
 #: Output names in the order `outputs()` gives them (the manifest's order).
 OUTPUTS = (tuple(f"contact_{leg}" for leg in LEGS) + tuple(f"angle_{leg}" for leg in LEGS)
@@ -51,6 +52,14 @@ OUTPUTS = (tuple(f"contact_{leg}" for leg in LEGS) + tuple(f"angle_{leg}" for le
 #: The MuJoCo state an FMU state holds (get_state; the native flavour's C names it the same).
 STATE_SIGNATURE = "mjSTATE_INTEGRATION"
 _STATE = getattr(mujoco.mjtState, STATE_SIGNATURE)
+#: Longest physics step (s): half the contacts' 2 ms time constant (the MJCF's solref). MuJoCo's
+#: docs ask for a time constant of at least two time steps and clamp it to that (refsafe), so a
+#: longer step makes softer contacts than the model says, and unstable ones (docs/physics.md).
+MAX_PHYSICS_STEP = 0.001
+#: Friction range: MuJoCo's own least (mjMINMU, it clamps below) to the most at which the
+#: pyramidal friction cone still holds the body up (measured: at 10 it sinks 5 mm into the
+#: floor, at 30 half a metre, at 1e300 the state is NaN; docs/physics.md).
+MIN_FRICTION, MAX_FRICTION = mujoco.mjMINMU, 5.0
 
 
 def state_size(mjcf: str | Path) -> int:
@@ -77,15 +86,24 @@ class PhysicsOptions:
         step = as_number(self.physics_step, "physics_step = {value!r}: must be a number of seconds > 0")
         if not (math.isfinite(step) and step > 0):
             raise ValueError(f"physics_step = {self.physics_step!r}: must be a finite number of seconds > 0")
+        if step > MAX_PHYSICS_STEP:
+            raise ValueError(f"physics_step = {self.physics_step!r}: at most {MAX_PHYSICS_STEP!r} s (half the "
+                             f"contacts' time constant; MuJoCo is unstable past it)")
         if isinstance(self.solver_iterations, bool) or not isinstance(self.solver_iterations, int) \
                 or self.solver_iterations < 1:
             raise ValueError(f"solver_iterations = {self.solver_iterations!r}: must be an integer >= 1")
+        if self.solver_iterations > MAX_WORK_PER_STEP:
+            raise ValueError(f"solver_iterations = {self.solver_iterations!r}: at most {MAX_WORK_PER_STEP} "
+                             f"(the work one step may do)")
         tolerance = as_number(self.solver_tolerance, "solver_tolerance = {value!r}: must be a number >= 0")
         if not (math.isfinite(tolerance) and tolerance >= 0):
             raise ValueError(f"solver_tolerance = {self.solver_tolerance!r}: must be a finite number >= 0")
         friction = as_number(self.friction, "friction = {value!r}: must be a number > 0")
         if not (math.isfinite(friction) and friction > 0):
             raise ValueError(f"friction = {self.friction!r}: must be a finite number > 0")
+        if not MIN_FRICTION <= friction <= MAX_FRICTION:
+            raise ValueError(f"friction = {self.friction!r}: must lie in [{MIN_FRICTION!r}, {MAX_FRICTION!r}] "
+                             f"(MuJoCo is unstable outside)")
 
 
 class MujocoBody:
@@ -145,6 +163,11 @@ class MujocoBody:
         """Advance from t to t + h (s) with the commands held; refuses bad input before changing anything.
         `t` must be the model time (after a set_state, the time of that state)."""
         n = whole_steps(h, self.model.opt.timestep, "physics_step")
+        iterations = self.options.solver_iterations
+        if n * iterations > MAX_WORK_PER_STEP:
+            raise too_much_work(f"communication step h = {h!r} s", float(n * iterations),
+                                f"physics steps x solver iterations (physics_step = {self.model.opt.timestep!r} s, "
+                                f"solver_iterations = {iterations})")
         at = t if type(t) is float else as_number(t, "t = {value!r}: must be a number of seconds")
         if not abs(at - self.time) <= STEP_TOLERANCE * max(abs(at), h):
             raise ValueError(f"t = {t} s: the model is at t = {self.time} s (restore a state to go back)")

@@ -21,7 +21,7 @@ from typing import Any
 
 from ..core import transition
 from ..core.params import check_update_period
-from ..core.timing import MAX_WORK_PER_STEP, TIME_TOLERANCE, last_update_within
+from ..core.timing import MAX_WORK_PER_STEP, TIME_TOLERANCE, last_update_within, too_much_work
 from .declarations import FmuDeclaration, load_declaration
 
 #: Inside a built FMU: where the manifest and the data files are, under resources/.
@@ -147,12 +147,6 @@ def check_step(t: float, h: float, now: float) -> None:
         raise ValueError(f"communicationStepSize = {h!r}: must be finite and > 0")
     if not abs(t - now) <= TIME_TOLERANCE * max(abs(now), h):
         raise ValueError(f"currentCommunicationPoint = {t!r} s: the instance is at t = {now!r} s")
-
-
-def too_much_work(step: str, needed: float, what: str) -> ValueError:
-    """The refusal of a step that needs more than MAX_WORK_PER_STEP updates or internal steps:
-    "<step> needs <needed> <what>; at most 100000 per step" (`needed` a float, inf past counting)."""
-    return ValueError(f"{step} needs {needed:g} {what}; at most {MAX_WORK_PER_STEP} per step")
 
 
 class CpgSlave(Slave):

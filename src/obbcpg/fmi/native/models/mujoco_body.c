@@ -134,15 +134,25 @@ static void reading(const MujocoBody *b, const bool down[MUJOCO_LEGS], const dou
 }
 
 int mujoco_check_options(const MujocoOptions *o, char *msg, size_t size) {
-    char text[NUMFMT_SIZE];
+    char text[NUMFMT_SIZE], limit[NUMFMT_SIZE], least[NUMFMT_SIZE];
     if (!(isfinite(o->step) && o->step > 0.0))
         return fail(msg, size, "physics_step = %s: must be a finite number of seconds > 0", numfmt_repr(text, o->step));
+    if (o->step > MUJOCO_MAX_PHYSICS_STEP)
+        return fail(msg, size, "physics_step = %s: at most %s s (half the contacts' time constant; MuJoCo is "
+                    "unstable past it)", numfmt_repr(text, o->step), numfmt_repr(limit, MUJOCO_MAX_PHYSICS_STEP));
     if (o->iterations < 1)
         return fail(msg, size, "solver_iterations = %d: must be an integer >= 1", o->iterations);
+    if (o->iterations > MUJOCO_MAX_WORK)
+        return fail(msg, size, "solver_iterations = %d: at most %d (the work one step may do)", o->iterations,
+                    MUJOCO_MAX_WORK);
     if (!(isfinite(o->tolerance) && o->tolerance >= 0.0))
         return fail(msg, size, "solver_tolerance = %s: must be a finite number >= 0", numfmt_repr(text, o->tolerance));
     if (!(isfinite(o->friction) && o->friction > 0.0))
         return fail(msg, size, "friction = %s: must be a finite number > 0", numfmt_repr(text, o->friction));
+    if (!(mjMINMU <= o->friction && o->friction <= MUJOCO_MAX_FRICTION))
+        return fail(msg, size, "friction = %s: must lie in [%s, %s] (MuJoCo is unstable outside)",
+                    numfmt_repr(text, o->friction), numfmt_repr(least, mjMINMU),
+                    numfmt_repr(limit, MUJOCO_MAX_FRICTION));
     return 0;
 }
 
@@ -188,7 +198,7 @@ static bool finite_all(const double *x, int n) {
     return true;
 }
 
-int mujoco_whole_steps(double h, double dt, int max_steps, long long *n, char *msg, size_t size) {
+int mujoco_whole_steps(double h, double dt, int iterations, int max_steps, long long *n, char *msg, size_t size) {
     char text[NUMFMT_SIZE], step[NUMFMT_SIZE], tolerance[NUMFMT_SIZE];
     if (!isfinite(h) || h <= 0)
         return fail(msg, size, "communication step h = %s s: must be finite and > 0", numfmt_repr(text, h));
@@ -200,6 +210,10 @@ int mujoco_whole_steps(double h, double dt, int max_steps, long long *n, char *m
     if (steps < 1 || fabs(steps * dt - h) > MUJOCO_STEP_TOLERANCE * h)
         return fail(msg, size, "communication step h = %s s: not a multiple of physics_step = %s s (within a relative %s)",
                     numfmt_repr(text, h), numfmt_repr(step, dt), numfmt_repr(tolerance, MUJOCO_STEP_TOLERANCE));
+    if (steps * iterations > MUJOCO_MAX_WORK)
+        return fail(msg, size, "communication step h = %s s needs %g physics steps x solver iterations "
+                    "(physics_step = %s s, solver_iterations = %d); at most %d per step", numfmt_repr(text, h),
+                    steps * iterations, numfmt_repr(step, dt), iterations, MUJOCO_MAX_WORK);
     *n = (long long)steps;
     return 0;
 }

@@ -21,6 +21,12 @@
 /* A communication step is a whole number of physics steps within this relative tolerance
  * (core.legs.STEP_TOLERANCE); also the tolerance on t being the model's time. */
 #define MUJOCO_STEP_TOLERANCE 1e-9
+/* core.mujoco_body's limits: the longest physics step (s, half the contacts' time constant),
+ * the friction range (MuJoCo's mjMINMU to the most that holds the body up) and the most work
+ * (physics steps x solver iterations) of one step (core.timing.MAX_WORK_PER_STEP). */
+#define MUJOCO_MAX_PHYSICS_STEP 0.001
+#define MUJOCO_MAX_FRICTION 5.0
+#define MUJOCO_MAX_WORK 100000
 /* The muscles of one leg, in the MJCF's actuator order per leg. */
 enum { MUJOCO_PROTRACT, MUJOCO_RETRACT, MUJOCO_LIFT, MUJOCO_DEPRESS, MUJOCO_MUSCLES };
 
@@ -78,8 +84,8 @@ void mujoco_body_unload(MujocoBody *b);
 int mujoco_check_options(const MujocoOptions *o, char *msg, size_t size);
 
 /* core.legs.whole_steps: round(h / dt), refused unless h is a positive multiple of dt of at
- * most max_steps physics steps. */
-int mujoco_whole_steps(double h, double dt, int max_steps, long long *n, char *msg, size_t size);
+ * most max_steps physics steps whose work (steps x iterations) is at most MUJOCO_MAX_WORK. */
+int mujoco_whole_steps(double h, double dt, int iterations, int max_steps, long long *n, char *msg, size_t size);
 
 /* The body at its start (MujocoBody.reset): physics, motion and reading from the MJCF. */
 int mujoco_body_start(MujocoBody *b, const MujocoOptions *o, double *physics, MujocoMotion *motion,
