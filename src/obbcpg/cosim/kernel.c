@@ -88,7 +88,7 @@ static int set_values(obb_op *op) {
     if (op->has_last && memcmp(op->buffer, op->last, bytes) == 0)
         return 0;  /* an input keeps its value until set: set only a change */
     int status = call_values(op, 1);
-    if (status <= 1) {
+    if (status == 0 || status == 1) {
         memcpy(op->last, op->buffer, bytes);
         op->has_last = 1;
     }
@@ -107,7 +107,8 @@ static void record(obb_plan *plan, long long row) {
     plan->rows = row + 1;
 }
 
-/* Steps plan->n0 .. n1-1. Returns 0, or the status (> 1) of the refused call (plan->failed, plan->at). */
+/* Steps plan->n0 .. n1-1. Returns 0, or the status of the refused call (plan->failed, plan->at): any but
+ * OK (0) and Warning (1), also one outside the standard's set (a negative one among them). */
 int obb_steps(obb_plan *plan) {
     bool event, terminate, early;
     double last_time;
@@ -128,7 +129,7 @@ int obb_steps(obb_plan *plan) {
             } else {
                 status = call_values(op, 0);
             }
-            if (status > 1) {
+            if (status != 0 && status != 1) { /* discard, error, fatal, or no FMI status at all */
                 plan->failed = i;
                 plan->at = n;
                 return status;

@@ -15,7 +15,8 @@ from .recorder import Result
 
 
 class CallRefused(Exception):
-    """An FMI call returned discard, error or fatal (the master turns it into CoSimulationError);
+    """An FMI call returned discard, error, fatal or a status outside the standard's set (the
+    master turns it into CoSimulationError);
     `point`: the communication point of the step it refused, None before the first step."""
 
     def __init__(self, instance: str, function: str, status: int, point: int | None = None):
@@ -24,8 +25,8 @@ class CallRefused(Exception):
 
 
 def check(status: int, instance: str, fn) -> None:
-    """CallRefused when `status` (of FMI function `fn` of `instance`) is discard or worse."""
-    if status > 1:
+    """CallRefused when `status` (of FMI function `fn` of `instance`) is neither OK (0) nor Warning (1)."""
+    if not 0 <= status <= 1:
         raise CallRefused(instance, getattr(fn, "__name__", "FMI call"), status)
 
 
@@ -67,16 +68,16 @@ class PythonLoop:
                         values = bytes(put.buffer)
                         if values != put.last:  # an input keeps its value until set: set only a change
                             status = put.fn(*put.args)
-                            if status > 1:
+                            if not 0 <= status <= 1:
                                 raise CallRefused(put.instance, put.fn.__name__, status)
                             put.last = values
                     for slave in slaves:
                         status = slave.do_step(t, h)
-                        if status > 1:
+                        if not 0 <= status <= 1:
                             raise CallRefused(slave.name, slave.step_name, status)
                         for get in slave.gets:
                             status = get.fn(*get.args)
-                            if status > 1:
+                            if not 0 <= status <= 1:
                                 raise CallRefused(get.instance, get.fn.__name__, status)
                 if (n + 1) % every == 0:
                     record((n + 1) // every)

@@ -145,13 +145,16 @@ class Master:
 
     def close(self) -> None:
         """Terminate and free every instance (or give them back to the pool after a run that
-        ended well), then remove the extracted FMUs. Never raises."""
+        ended well; an instance that returned fatal is left alone, its library loaded), then
+        remove the extracted FMUs. Never raises."""
         slaves = list(self.slaves.values())
         if self.pool is not None and self.done and all(x.state == "running" for x in slaves):
             for slave in slaves:
                 self.pool.give(self.scenario.instances[slave.name], slave.name, slave.adapter)
             slaves = []
         for slave in reversed(slaves):
+            if slave.state == "fatal":
+                continue  # FMI: after fatal no function of the FMU may be called, not even FreeInstance
             if slave.state in ("running", "initialising"):
                 try:
                     slave.adapter.terminate()
@@ -241,8 +244,8 @@ class Master:
     def _failure(self, refused: CallRefused) -> CoSimulationError:
         s = self.scenario
         slave = self.slaves.get(refused.instance)
-        if slave is not None and refused.status >= 3:
-            slave.state = "error" if refused.status == 3 else "fatal"
+        if slave is not None and refused.status != 2:  # after a discard the instance goes on
+            slave.state = "fatal" if refused.status == 4 else "error"  # a status outside the set: an error
         own = [m for inst, status, m in self.messages
                if inst == refused.instance and status in ("discard", "error", "fatal")]
         where = "" if refused.point is None else f" in the step from t = {s.time(refused.point):g} s"

@@ -68,7 +68,7 @@ class InstancePool:
         """Take back the instance of a run that ended well: terminate and reset it (freed if either
         is refused)."""
         try:
-            ok = adapter.terminate() <= 1 and adapter.reset() <= 1
+            ok = adapter.terminate() in (0, 1) and adapter.reset() in (0, 1)
         except Exception:  # noqa: BLE001 -- an instance that cannot be reset is not kept
             ok = False
         if ok:
