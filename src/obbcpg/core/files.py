@@ -16,6 +16,7 @@ from __future__ import annotations
 import difflib
 import errno as _errno
 import os
+import re
 import secrets
 import tomllib
 from collections.abc import Collection, Iterable
@@ -27,6 +28,9 @@ from typing import Any
 MAX_TOML_BYTES = 4 * 2**20
 #: Deepest nesting of tables and arrays in a TOML file (the shipped files need at most 5).
 MAX_TOML_DEPTH = 16
+#: Control characters a text entry (a description, a label) may not hold: C0 but tab, DEL, C1.
+#: They would reach a terminal raw (ESC sequences) and an SSD ill-formed (XML 1.0 has no U+0000-U+001F).
+_CONTROL = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f]")
 
 
 def _depth(value: Any) -> int:
@@ -108,13 +112,21 @@ class TomlReader:
                 toml_hint = self.top_hint if key in self.top_keys and where else ""
                 raise self.fail(f"{where + '.' if where else ''}{key}: unknown entry{hint}{toml_hint}")
 
+    def text(self, value: Any, where: str) -> str:
+        """`value`, the entry `where`, checked to be a text of one line without control characters
+        (a tab aside): ValueError naming the entry and the first such character."""
+        if not isinstance(value, str):
+            raise self.fail(f"{where} = {value!r}: must be a text")
+        bad = _CONTROL.search(value)
+        if bad:
+            raise self.fail(f"{where}: character {bad.start() + 1} is the control character U+{ord(bad.group()):04X}; "
+                            f"a text is one line of printable characters (a tab aside)")
+        return value
+
     def description(self, data: dict, allowed: Collection[str]) -> str:
         """The `description` text of a file's top-level table, whose keys must be among `allowed`."""
         self.check_keys(data, allowed, "")
-        description = data.get("description", "")
-        if not isinstance(description, str):
-            raise self.fail(f"description = {description!r}: must be a text")
-        return description
+        return self.text(data.get("description", ""), "description")
 
 
 @contextmanager

@@ -12,6 +12,8 @@ dr_X that never is. The co-simulation layer calls these on its instances and var
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 from dataclasses import replace
 from typing import Any, Protocol
@@ -110,13 +112,15 @@ def check_in_force(changes, instances: dict[str, _Instance], connected: dict[str
             s, dr = pair
             s_changes = [(c.point, x) for c in changes for v, x in c.values if v == s]
             dr_changes = [(c, x) for c in changes for v, x in c.values if v == dr]
+            s_points = [p for p, _ in s_changes]
+            trues = list(itertools.accumulate((bool(x) for _, x in s_changes), initial=0))  # true s_X so far
             for k, (change, value) in enumerate(dr_changes):
                 following = dr_changes[k + 1][0] if k + 1 < len(dr_changes) else None
                 end = math.inf if following is None else following.point
-                held = [x for p, x in s_changes if p <= change.point]
-                s_in_force = held[-1] if held else instance.start_value(s)
-                if value == 0 or s_in_force or any(x for p, x in s_changes if change.point < p < end):
-                    continue
+                held = bisect.bisect_right(s_points, change.point)  # the s_X changes at or before the change
+                s_in_force = s_changes[held - 1][1] if held else instance.start_value(s)
+                if value == 0 or s_in_force or trues[bisect.bisect_left(s_points, end)] > trues[held]:
+                    continue  # (the last: an s_X = true after the change, before dr_X changes again)
                 until = "the end of the run" if following is None else f"t = {following.time!r} s"
                 raise ValueError(f"{seen[change.point, dr.path]} = {value!r}: never in force: {s.path} is false from "
                                  f"t = {change.time!r} s to {until} (in force: {r.name} + {s.name} * {dr.name}, "

@@ -40,6 +40,9 @@ INTEGER_RANGE = (-2**31, 2**31 - 1)
 #: the record takes (one double per recorded column and row, times and store copies included).
 MAX_STEPS = 10**9
 MAX_RECORD_BYTES = 2 * 2**30
+#: Most values of the schedule as a table, (changes + 1) x scheduled inputs: the table every
+#: reader of it makes (schedule.InputSchedule: 8 MB of references), checked while reading.
+MAX_SCHEDULE_VALUES = 10**6
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _FILE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
@@ -311,6 +314,7 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
     connected = {c.target.path: c.entry for c in connections}
     changes: list[Change] = []
     seen: dict[tuple[int, str], str] = {}  #: (point, input) -> the entry that sets it
+    scheduled: set[str] = set()  #: the inputs set so far
     for i, entry in enumerate(entries):
         where = f"schedule[{i}]"
         if not isinstance(entry, dict):
@@ -330,9 +334,7 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
         table = entry.get("set")
         if not isinstance(table, dict) or not table:
             raise reader.fail(f"{where}.set = {table!r}: give the inputs to change, e.g. set = {{ cpg.s_j = true }}")
-        label = entry.get("label", "")
-        if not isinstance(label, str):
-            raise reader.fail(f"{where}.label = {label!r}: must be a text")
+        label = reader.text(entry.get("label", ""), f"{where}.label")
         values, targets = [], []
         for name, value in _flatten(table):
             item = f"{where}.set.{name}"
@@ -359,6 +361,11 @@ def _read_schedule(reader, entries, instances, connections, start, stop, step) -
                                       f"{seen[point, variable.path]})")
                 seen[point, variable.path] = item
                 values.append((variable, typed))
+                scheduled.add(variable.path)
+        if (len(entries) + 1) * len(scheduled) > MAX_SCHEDULE_VALUES:
+            raise reader.fail(f"schedule: {len(entries)} changes of {len(scheduled)} inputs (by {where}) make a table of "
+                              f"{(len(entries) + 1) * len(scheduled)} values; at most {MAX_SCHEDULE_VALUES} (fewer "
+                              f"changes or fewer scheduled inputs)")
         changes.append(Change(time, point, tuple(values), label, tuple(targets)))
     changes.sort(key=lambda c: c.point)
     try:

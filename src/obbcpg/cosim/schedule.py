@@ -8,40 +8,38 @@ point n is in force for the step that starts at t_n and every step after it.
 
 from __future__ import annotations
 
+import bisect
 from typing import Any
 
 from .system import Scenario, Variable
 
 
 class InputSchedule:
-    """The scheduled inputs of `scenario`, in the order they first appear in its schedule."""
+    """The scheduled inputs of `scenario`, in the order they first appear in its schedule
+    (made in time linear in the table's size, which the scenario bounds: MAX_SCHEDULE_VALUES)."""
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
-        variables: list[Variable] = []
+        column: dict[Variable, int] = {}  #: each variable's index in `variables`
         for change in scenario.schedule:
             for v, _ in change.values:
-                if v not in variables:
-                    variables.append(v)
-        self.variables: tuple[Variable, ...] = tuple(variables)
-        current = [scenario.instances[v.instance].start_value(v) for v in variables]
+                column.setdefault(v, len(column))
+        self.variables: tuple[Variable, ...] = tuple(column)
+        current = [scenario.instances[v.instance].start_value(v) for v in self.variables]
         #: (time s, communication point, the values of `variables` in force from then on)
         self.rows: list[tuple[float, int, tuple[Any, ...]]] = [(scenario.start, 0, tuple(current))]
         for change in scenario.schedule:
             for v, value in change.values:
-                current[variables.index(v)] = value
+                current[column[v]] = value
             self.rows.append((change.time, change.point, tuple(current)))
+        self._points = [point for _, point, _ in self.rows]
 
     def __bool__(self) -> bool:
         return bool(self.variables)
 
     def at(self, point: int) -> dict[str, Any]:
         """`instance.variable` -> value in force for the step that starts at communication point `point`."""
-        values = self.rows[0][2]
-        for _, start, row in self.rows:
-            if start > point:
-                break
-            values = row
+        values = self.rows[max(bisect.bisect_right(self._points, point) - 1, 0)][2]
         return {v.path: value for v, value in zip(self.variables, values)}
 
     def inputs_of(self, instance: str, point: int) -> dict[str, Any]:
