@@ -8,17 +8,22 @@ line. `TomlReader` checks the entries of a file kind whose errors name the entry
 (scenario, sweep), with `suggest`'s "did you mean". `FileError` is an OSError whose text
 says what was being done to which file; code that writes wraps its OS errors in one with
 `naming`. `replace_atomically` and `temporary_beside` write a file under a temporary name
-beside it and rename it when complete, so a reader never sees half a file.
+beside it and rename it when complete, so a reader never sees half a file. `hold_lock`
+and `holding` make one process at a time the writer of something (a sweep's results
+file, a build folder): an exclusive flock on a lock file that names its holder's pid.
 """
 
 from __future__ import annotations
 
 import difflib
 import errno as _errno
+import fcntl
 import os
 import re
 import secrets
+import time
 import tomllib
+import zipfile
 from collections.abc import Collection, Iterable
 from contextlib import contextmanager
 from pathlib import Path
@@ -197,3 +202,92 @@ def naming(operation: str, path: str | Path):
         raise
     except OSError as error:
         raise FileError(operation, path, error) from None
+
+
+#: The width of the pid in a lock file (padded, written in one call).
+PID_WIDTH = 20
+
+
+class Locked(OSError):
+    """Another process holds a lock file; `holder`: the pid it names (or "unknown")."""
+
+    def __init__(self, path: Path, holder: str):
+        super().__init__(f"{path}: held by process {holder}")
+        self.path, self.holder = path, holder
+
+
+def _holder(fd: int) -> str:
+    """The pid a lock file names; its holder writes it just after locking, so an empty file is
+    read again for up to a second (then "unknown")."""
+    for _ in range(100):
+        text = os.pread(fd, PID_WIDTH + 1, 0).decode(errors="replace").strip()
+        if text:
+            return text
+        time.sleep(0.01)
+    return "unknown"
+
+
+def hold_lock(lock: Path, wait: bool = False) -> int:
+    """The descriptor of the lock file `lock`, opened (created) and locked exclusively, our pid
+    written in it; with `wait` until its holder lets go, else Locked at once. The system
+    releases the lock when its holder dies (a lock file left behind blocks no one).
+    Released by `let_go`."""
+    while True:
+        with naming("open the lock file", lock):
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX if wait else fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            raise Locked(lock, holder) from None
+        except OSError as error:
+            os.close(fd)
+            raise FileError("lock", lock, error) from None
+        try:
+            same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            os.pwrite(fd, f"{os.getpid():<{PID_WIDTH}}\n".encode(), 0)  # one write: never seen empty
+            os.ftruncate(fd, PID_WIDTH + 1)
+            return fd
+        os.close(fd)  # the holder removed the file between our open and our lock: take the new one
+
+
+def let_go(lock: Path, fd: int) -> None:
+    """Release a lock from `hold_lock`: remove the lock file, close it."""
+    try:
+        os.unlink(lock)
+    except FileNotFoundError:
+        pass
+    os.close(fd)
+
+
+#: The lock file of a folder one process at a time writes (`holding`).
+FOLDER_LOCK = ".obbcpg.lock"
+
+
+@contextmanager
+def holding(folder: Path):
+    """The block run as the one writer of `folder` (created if need be): holding its lock file
+    FOLDER_LOCK, waiting for another holder to let go first."""
+    with naming("create the folder", folder):
+        folder.mkdir(parents=True, exist_ok=True)
+    lock = folder / FOLDER_LOCK
+    fd = hold_lock(lock, wait=True)
+    try:
+        yield
+    finally:
+        let_go(lock, fd)
+
+
+def check_zip(path: Path) -> None:
+    """ValueError unless `path` is a whole zip archive, every member's CRC right."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()
+    except (OSError, zipfile.BadZipFile, EOFError) as error:
+        raise ValueError(f"{path}: not a whole zip archive ({error})") from None
+    if bad is not None:
+        raise ValueError(f"{path}: member {bad} is damaged")

@@ -27,6 +27,7 @@ import zipfile
 from pathlib import Path
 
 from .. import paths
+from ..core.files import check_zip, holding
 from .catalog import discover
 from .declarations import MANIFEST, FmuDeclaration
 from .pythonfmu_fixes import REQUIREMENTS
@@ -236,6 +237,7 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = paths.DATA, 
                 canGetAndSetFMUstate=True, canSerializeFMUstate=True,
             ))
             built.chmod(0o644)
+            check_zip(built)  # whole before it replaces the last one
             os.replace(built, target)
         finally:
             shutil.rmtree(partial, ignore_errors=True)
@@ -249,7 +251,8 @@ def build(names: list[str] | None = None, dest: Path = paths.BUILD, force: bool 
         if name not in known:
             raise ValueError(f"unknown FMU {name!r}; known: {', '.join(known)}")
     chosen = [known[n] for n in names] if names else list(known.values())
-    return [build_fmu(declaration, dest, force=force) for declaration in chosen]
+    with holding(dest):  # one builder per build folder: a second waits, then finds the FMUs up to date
+        return [build_fmu(declaration, dest, force=force) for declaration in chosen]
 
 
 def build_apart(name: str, dest: Path) -> None:

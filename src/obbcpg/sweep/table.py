@@ -15,34 +15,17 @@ lock when its holder dies, so a lock file left by a killed sweep does not block 
 from __future__ import annotations
 
 import csv
-import fcntl
 import io
 import os
 import signal
-import time
 from pathlib import Path
 from typing import Any, Iterator, Sequence
 
-from ..core.files import FileError, naming
+from ..core.files import Locked, hold_lock, let_go, naming
 
 
 def _text(value: Any) -> str:
     return repr(value) if isinstance(value, float) else str(value)
-
-
-#: The width of the pid in a lock file (padded, written in one call).
-PID_WIDTH = 20
-
-
-def _holder(fd: int) -> str:
-    """The pid a lock file names; its holder writes it just after locking, so an empty file is
-    read again for up to a second (then "unknown")."""
-    for _ in range(100):
-        text = os.pread(fd, PID_WIDTH + 1, 0).decode(errors="replace").strip()
-        if text:
-            return text
-        time.sleep(0.01)
-    return "unknown"
 
 
 class TableInUse(OSError):
@@ -79,39 +62,18 @@ class ResultsTable:
             raise
 
     def _acquire(self) -> int:
-        """Open and lock the lock file (retrying if its holder removed it meanwhile); write our pid in it."""
+        """Lock the lock file (core.files.hold_lock); TableInUse naming its holder."""
         lock = lock_path(self.path)
-        while True:
-            with naming("open the lock file", lock):
-                fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                holder = _holder(fd)
-                os.close(fd)
-                raise TableInUse(f"{self.path}: another sweep is writing it (process {holder}, lock {lock}); "
-                                 f"wait for it to end or give another --out") from None
-            except OSError as error:
-                os.close(fd)
-                raise FileError("lock", lock, error) from None
-            try:
-                same = os.stat(lock).st_ino == os.fstat(fd).st_ino
-            except FileNotFoundError:
-                same = False
-            if same:
-                os.pwrite(fd, f"{os.getpid():<{PID_WIDTH}}\n".encode(), 0)  # one write: never seen empty
-                os.ftruncate(fd, PID_WIDTH + 1)
-                return fd
-            os.close(fd)  # the holder removed the file between our open and our lock: take the new one
+        try:
+            return hold_lock(lock)
+        except Locked as held:
+            raise TableInUse(f"{self.path}: another sweep is writing it (process {held.holder}, lock {lock}); "
+                             f"wait for it to end or give another --out") from None
 
     def close(self) -> None:
         """Release the lock (and remove the lock file); the table takes no more rows."""
         if self._lock is not None:
-            try:
-                os.unlink(lock_path(self.path))
-            except FileNotFoundError:
-                pass
-            os.close(self._lock)
+            let_go(lock_path(self.path), self._lock)
             self._lock = None
 
     def __enter__(self) -> ResultsTable:

@@ -31,6 +31,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from ...core.files import check_zip, holding, replace_atomically
 from ...paths import BUILD, DATA
 from ..declarations import FmuDeclaration, generation_time, load_declaration
 from ..kinds import resolve
@@ -211,15 +212,21 @@ def _commands(declaration: FmuDeclaration, version: int, gen: Path, cc: str, cro
     return out
 
 
-def build_one(folder: Path, version: int, force: bool = False, out_root: Path = NATIVE_BUILD,
-              root: Path = DATA, cross: bool = False) -> NativeBuild:
-    """Build one native FMU for FMI `version` (2 or 3), with `cross` its win64 and darwin
-    binaries too; NoCompiler if there is no compiler (or no zig for `cross`)."""
+def _needed_compiler() -> str:
+    """The C compiler (`compiler`); NoCompiler saying why there is none."""
     cc = compiler()
     if cc is None:
         wanted = f"CC = {os.environ['CC']!r} is not on PATH" if os.environ.get("CC") else \
             "no C compiler (cc, gcc or clang; or set CC)"
         raise NoCompiler(f"{wanted}: the native FMUs are not built")
+    return cc
+
+
+def build_one(folder: Path, version: int, force: bool = False, out_root: Path = NATIVE_BUILD,
+              root: Path = DATA, cross: bool = False) -> NativeBuild:
+    """Build one native FMU for FMI `version` (2 or 3), with `cross` its win64 and darwin
+    binaries too; NoCompiler if there is no compiler (or no zig for `cross`)."""
+    cc = _needed_compiler()
     declaration = load_declaration(folder)
     name = declaration.model_name
     gen = out_root / "gen" / name
@@ -251,11 +258,13 @@ def build_one(folder: Path, version: int, force: bool = False, out_root: Path = 
                 declaration, _dependencies(declaration, root)), generation_time()))
             for _, binary, where in binaries:
                 archive.write(binary, where)
+        check_zip(partial)  # whole before it replaces the last one
         partial.replace(fmu)
     except BaseException:
         partial.unlink(missing_ok=True)
         raise
-    stamp.write_text(fingerprint)
+    with replace_atomically(stamp) as out:  # after the FMU: a stamp never vouches for another one
+        out.write(fingerprint)
     return NativeBuild(name, version, fmu, True)
 
 
@@ -273,15 +282,18 @@ def build_native(names: list[str] | None = None, force: bool = False, versions=V
             raise ValueError(f"no native FMU {unknown[0]!r} (native: {', '.join(known)})")
         folders = [known[n] for n in names]
     out = []
-    for folder in folders:
-        try:
-            engines(load_declaration(folder))
-        except NoEngine as error:
-            if skipped is None:
-                raise
-            if str(error) not in skipped:
-                skipped.append(str(error))
-            continue
-        out += [build_one(folder, version, force, out_root, root, cross) for version in versions]
+    if folders:
+        _needed_compiler()  # before the build folder is made
+    with holding(out_root):  # one builder per build folder: a second waits, then finds the FMUs up to date
+        for folder in folders:
+            try:
+                engines(load_declaration(folder))
+            except NoEngine as error:
+                if skipped is None:
+                    raise
+                if str(error) not in skipped:
+                    skipped.append(str(error))
+                continue
+            out += [build_one(folder, version, force, out_root, root, cross) for version in versions]
     return out
 
