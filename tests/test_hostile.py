@@ -213,8 +213,7 @@ def test_sigterm_stops_a_run_like_ctrl_c(fmus, tmp_path):
         assert os.listdir(tmpdir) == []
         if err.splitlines() != ["obbcpg run: interrupted"]:  # else: before the first step, no rows to write
             break
-    assert re.fullmatch(r"obbcpg run: interrupted; rows up to t = [\d.]+ s in .*long.csv", err.splitlines()[0])
-    assert err.splitlines()[1:] == ["obbcpg run: interrupted"]
+    assert re.fullmatch(r"obbcpg run: interrupted; rows up to t = [\d.]+ s in .*long.csv", only_line(err))
     rows = list(csv.reader((tmp_path / "out" / "long.csv").open()))
     assert len(rows) > 2 and all(len(row) == len(rows[0]) for row in rows)
 

@@ -319,3 +319,4 @@ potentials = {{ uniform = [0.0, 1.0] }}
     runs = [row["run"] for row in read_rows(out)]
     assert 0 < len(runs) < 20000 and len(set(runs)) == len(runs)
     assert f"interrupted; {len(runs)} of 20000 rows kept in {out}" in stderr
+    assert stderr.count("interrupted") == 1  # one line, not that and "obbcpg sweep: interrupted"

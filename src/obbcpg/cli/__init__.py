@@ -168,8 +168,8 @@ def main(argv: list[str] | None = None) -> int:
     except RuntimeError as error:  # a build that failed (a C compiler, pythonfmu's builder): not the input
         print(f"obbcpg {args.command}: {error}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"obbcpg {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as interrupt:  # its text, if any, says what was kept: still one line
+        print(f"obbcpg {args.command}: {interrupt.args[0] if interrupt.args else 'interrupted'}", file=sys.stderr)
         return 130
     finally:
         if previous is not None:

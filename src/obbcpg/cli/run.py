@@ -37,7 +37,7 @@ def _stem(out: Path, name: str, failed: bool) -> tuple[str, str]:
 
 def _run(master: Master, out: Path, bar: ProgressBar | None) -> tuple[Result, CoSimulationError | None]:
     """(the result, the failure or None) of the run of an entered master. On Ctrl-C the rows so
-    far are written (when there are any) and the KeyboardInterrupt goes on."""
+    far are written (when there are any) and a KeyboardInterrupt saying where goes on."""
     try:
         return master.run(), None
     except CoSimulationError as error:
@@ -48,7 +48,7 @@ def _run(master: Master, out: Path, bar: ProgressBar | None) -> tuple[Result, Co
             result.error = "interrupted"
             stem, kept = _stem(out, name, True)
             path = result.write_csv(out / f"{stem}.csv")
-            print(f"obbcpg run: interrupted; rows up to t = {result.times()[-1]:g} s in {path}{kept}", file=sys.stderr)
+            raise KeyboardInterrupt(f"interrupted; rows up to t = {result.times()[-1]:g} s in {path}{kept}") from None
         raise
     finally:
         if bar:

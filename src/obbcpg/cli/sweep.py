@@ -65,9 +65,8 @@ def _command(args: argparse.Namespace) -> int:
             outcome = execute(sweep, table, scheduler=args.scheduler, workers=args.workers, batch=args.batch,
                               progress=bar, dashboard=args.dashboard)
         except KeyboardInterrupt:
-            print(f"obbcpg sweep: interrupted; {len(table.done)} of {sweep.count} rows kept in {out} "
-                  f"(run the same command to resume)", file=sys.stderr)
-            raise
+            raise KeyboardInterrupt(f"interrupted; {len(table.done)} of {sweep.count} rows kept in {out} "
+                                    f"(run the same command to resume)") from None
         finally:
             if bar:
                 bar.end()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .interrupts import Deferred
 from .plan import Plan
 from .recorder import Result
 
@@ -31,11 +32,15 @@ def check(status: int, instance: str, fn) -> None:
 
 
 class PythonLoop:
-    """Communication steps in Python, recording into `result` every `every` points."""
+    """Communication steps in Python, recording into `result` every `every` points; with
+    `interrupts` (an entered interrupts.Deferred) a noted Ctrl-C or SIGTERM is raised before
+    the next step (a step's work is bounded: core.timing.MAX_WORK_PER_STEP)."""
 
-    def __init__(self, plan: Plan, result: Result, start: float, h: float, every: int):
+    def __init__(self, plan: Plan, result: Result, start: float, h: float, every: int,
+                 interrupts: Deferred | None = None):
         self.plan, self.result = plan, result
         self.start, self.h, self.every = start, h, every
+        self.interrupts = interrupts if interrupts is not None else Deferred()
         rows = result.values.shape[0]
         self.copies = [np.zeros((rows, len(recorded.store))) for recorded in plan.recorded]
 
@@ -55,11 +60,13 @@ class PythonLoop:
         """Communication steps n0 .. n1-1 (no sets if `skip_sets`: the first step without an
         initial exchange), recording after each step that ends on a recorded point."""
         start, h, every = self.start, self.h, self.every
-        take, record = np.take, self.record
+        take, record, interrupts = np.take, self.record, self.interrupts
         phases = [(() if skip_sets else phase.sets, phase.slaves) for phase in self.plan.phases]
         n = n0
         try:
             for n in range(n0, n1):
+                if interrupts.noted:
+                    raise KeyboardInterrupt
                 t = start + n * h
                 for sets, slaves in phases:
                     for put in sets:

@@ -17,13 +17,15 @@ instance and removes the extracted FMUs.
 
 from __future__ import annotations
 
+import heapq
 import shutil
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Callable, Iterator
 
 import numpy as np
 
 from . import kernel as _kernel
+from . import memory
 from .adapter import adapter_for, extract_instance, extraction_folder
 from .callbacks import LogSink, MessageLog, fmi2_callbacks, print_log, status_name
 from .coupling import coupling_of
@@ -170,10 +172,15 @@ class Master:
 
     # -- running -------------------------------------------------------------------------
     def run(self) -> Result:
-        """Run from start to stop. Raises CoSimulationError (with the partial Result) when an FMU fails."""
+        """Run from start to stop. Raises CoSimulationError (with the partial Result) when an FMU fails,
+        ValueError before the first step when the record does not fit in the memory available."""
         s = self.scenario
         plan = make_plan(s, self.slaves, self.coupling)
         names = tuple(v.path for v in s.record)
+        copied = sum(len(recorded.store) for recorded in plan.recorded)  # per row, by the Python loop
+        memory.check(8 * s.rows * (2 + len(names) + copied), f"{s.path}: the record, {s.rows} rows of {len(names)} "
+                     f"variables (and {copied} values copied per row)", "record fewer variables or a longer "
+                     "record.interval")
         # s.time(r * record_every) for every row: start + point * step, the same two roundings
         times = s.start + (np.arange(s.rows, dtype=np.int64) * s.record_every).astype(np.float64) * s.step
         self.result = Result(s, names, tuple(v.type for v in s.record), times, np.zeros((s.rows, len(names))),
@@ -181,8 +188,6 @@ class Master:
         self.stepper = stepper = self._stepper(plan)
         every = s.record_every
         check_every = INTERRUPT_CHECK_STEPS if isinstance(stepper, PythonLoop) else KERNEL_CHECK_STEPS
-        boundaries = sorted(set(plan.changes) | set(self._progress_points()) | set(range(check_every, s.steps,
-                                                                                          check_every)) | {s.steps})
         n = 0
         try:
             with self.interrupts:
@@ -194,7 +199,7 @@ class Master:
                     # No exchange at the start: the first step runs on the inputs' start values.
                     stepper.steps(0, 1, True)
                     n = 1
-                for end in boundaries:
+                for end in self._boundaries(plan, check_every):
                     self.interrupts.check()
                     if end > n:
                         stepper.steps(n, end, False)
@@ -212,6 +217,17 @@ class Master:
         finally:
             stepper.fill()
         return self.result
+
+    def _boundaries(self, plan: Plan, check_every: int) -> Iterator[int]:
+        """The points the stepping stops at, in order and each once: the schedule's changes, the
+        progress points, an interrupt check every `check_every` steps, the end -- made as they
+        come (a run of 1e9 steps holds no list of them)."""
+        s, last = self.scenario, None
+        for end in heapq.merge(sorted(plan.changes), self._progress_points(), range(check_every, s.steps, check_every),
+                               (s.steps,)):
+            if end != last:
+                yield end
+                last = end
 
     def _progress_points(self) -> list[int]:
         if self.progress is None:
@@ -238,7 +254,7 @@ class Master:
                 raise ValueError(f"{s.path}: the C kernel cannot step this run (it needs native FMUs "
                                  f"and a C compiler)")
         if steps is None:
-            return PythonLoop(plan, self.result, s.start, s.step, s.record_every)
+            return PythonLoop(plan, self.result, s.start, s.step, s.record_every, self.interrupts)
         return _kernel.Stepper(steps, plan, self.result, s.start, s.step, s.record_every)
 
     def _failure(self, refused: CallRefused) -> CoSimulationError:

@@ -23,6 +23,7 @@ from typing import Any
 
 from ..core import transition
 from ..core.files import TomlReader, read_toml, suggest
+from . import memory
 from .coupling import ALGORITHMS
 from .locate import resolve_fmu
 from .model_description import read_model_description
@@ -440,6 +441,11 @@ def _check_size(reader: TomlReader, steps: int, every: int, record) -> None:
     if need > MAX_RECORD_BYTES:
         raise reader.fail(f"record: {rows} rows of {len(record)} variables need {need / 2**30:.1f} GiB; at most "
                           f"{MAX_RECORD_BYTES / 2**30:g} GiB (record fewer variables or a longer record.interval)")
+    try:
+        memory.check(need, f"record: {rows} rows of {len(record)} variables", "record fewer variables or a longer "
+                     "record.interval")
+    except ValueError as error:
+        raise reader.fail(str(error)) from None
 
 
 def _warn_undriven(label: str, instances, connections, schedule) -> None:

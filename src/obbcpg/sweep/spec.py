@@ -25,6 +25,7 @@ import numpy as np
 from ..core.files import TomlReader, read_toml, suggest
 from ..core.network import NetworkModel, load
 from ..core.transition import with_targets
+from ..cosim import memory
 from ..cosim.scenario import TOP_HINT, TOP_KEYS, coerce, load_scenario
 from ..cosim.system import Scenario
 from ..fmi.catalog import network_of
@@ -149,6 +150,12 @@ def load_sweep(path: str | Path, fmus: str | None = None, build_missing: bool = 
     _check_count(reader, grid, draws if random else 0)
     sweep = Sweep(path, path.stem, description, scenario, network, updates, base, grid, random, draws, seed,
                   _read_plot(reader, data.get("plot", {}), [a.name for a in grid + random]))
+    columns = len(sweep.parameter_columns()) + 1  # and the run number
+    try:  # the run list and the runs' expected cells (ResultsTable) hold a value per run and column
+        memory.check(8 * sweep.count * columns, f"{sweep.count} runs x {columns} columns", "fewer runs or fewer "
+                     "swept values")
+    except ValueError as error:
+        raise reader.fail(str(error)) from None
     return sweep
 
 
