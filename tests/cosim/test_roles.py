@@ -48,7 +48,7 @@ def test_a_message_log_keeps_every_message_and_survives_a_failing_sink():
     fmi3_logger(log, "cpg")(None, 9, None, None)
     assert seen[0] == ("cpg", "discard", "logStatusDiscard", "h = 0 refused")
     assert log.messages == [("cpg", "discard", "h = 0 refused"), ("cpg", "9", "")]
-    assert status_name(4) == "fatal" and status_name(-1) == "-1 (not an FMI status)"
+    assert status_name(4) == "fatal" and status_name(-1) == "-1"
     fmi3_logger(None, "cpg")(None, 0, b"", b"nobody listens")  # no sink: nothing happens
 
 

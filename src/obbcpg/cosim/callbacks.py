@@ -20,8 +20,8 @@ LogSink = Callable[[str, str, str, str], None]
 
 
 def status_name(status: int) -> str:
-    """The FMI name of status code `status` (its number, said to be none, for an unknown code)."""
-    return STATUS[status] if 0 <= status < len(STATUS) else f"{status} (not an FMI status)"
+    """The FMI name of status code `status` (its number for an unknown code)."""
+    return STATUS[status] if 0 <= status < len(STATUS) else str(status)
 
 
 def print_log(instance: str, status: str, category: str, message: str) -> None:

@@ -27,7 +27,7 @@ import numpy as np
 from . import kernel as _kernel
 from . import memory
 from .adapter import adapter_for, extract_instance, extraction_folder
-from .callbacks import LogSink, MessageLog, fmi2_callbacks, print_log, status_name
+from .callbacks import STATUS, LogSink, MessageLog, fmi2_callbacks, print_log, status_name
 from .coupling import coupling_of
 from .interrupts import Deferred, SigtermAsInterrupt
 from .loop import CallRefused, PythonLoop, check
@@ -265,7 +265,8 @@ class Master:
         own = [m for inst, status, m in self.messages
                if inst == refused.instance and status in ("discard", "error", "fatal")]
         where = "" if refused.point is None else f" in the step from t = {s.time(refused.point):g} s"
-        message = (f"{refused.instance}: {refused.function}{where} returned {status_name(refused.status)}"
+        unknown = "" if 0 <= refused.status < len(STATUS) else " (not an FMI status)"
+        message = (f"{refused.instance}: {refused.function}{where} returned {status_name(refused.status)}{unknown}"
                    + (f": {own[-1]}" if own else " (the FMU logged no message)"))
         result = self.result
         if result is None:
