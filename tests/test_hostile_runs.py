@@ -86,13 +86,18 @@ def test_a_billion_steps_hold_no_list_per_step_and_sigterm_prints_one_line(fmus,
     assert os.listdir(tmpdir) == []
 
 
-def test_sigterm_during_the_heaviest_mujoco_steps_stops_within_seconds(fmus, tmp_path):
+@pytest.mark.parametrize("flavour", ["python", "native"])
+def test_sigterm_during_the_heaviest_mujoco_steps_stops_within_seconds(fmus, native_build, tmp_path, flavour):
+    """The Python loop looks at a noted signal before every step; the C kernel returns every
+    MAX_CALL_SECONDS (it stepped 500 steps per call: minutes of these)."""
+    if flavour == "native" and not (native_build / "fmi2" / "MujocoHexapod.fmu").exists():
+        pytest.skip("MujocoHexapod was not built natively: no mujoco wheel")
     text = (SCENARIOS / "mujoco_wave.toml").read_text().replace(
         'fmu = "MujocoHexapod"',
         'fmu = "MujocoHexapod"\nparameters = { physics_step = 0.0001, solver_iterations = 1000, solver_tolerance = 0.0 }')
     path = scenario(tmp_path, "heavy.toml", text)  # 100 x 1000 = 1e5 work per step: the bound, ~0.5 s a step
     tmpdir = tmp_path / "tmp"
-    proc = obbcpg(["run", path, "--out", tmp_path / "out", "--no-plots"], tmp_path, wait=False)
+    proc = obbcpg(["run", path, "--out", tmp_path / "out", "--no-plots", "--fmus", flavour], tmp_path, wait=False)
     _when_stepping(proc, tmpdir, 3.0)
     sent = time.monotonic()
     proc.send_signal(signal.SIGTERM)  # was: only SIGKILL stopped it, its folders left

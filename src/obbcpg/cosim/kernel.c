@@ -11,6 +11,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <string.h>
+#include <time.h>
 
 enum { OP_SET = 0, OP_STEP = 1, OP_GET = 2 };
 /* Value kinds: double, int (FMI 2 Integer and Boolean, FMI 3 Int32), FMI 3 Boolean held as int. */
@@ -57,6 +58,8 @@ typedef struct {
     long long rows;                /* rows recorded so far (updated at each record) */
     long long at;                  /* the step of a refused call */
     int failed;                    /* the operation refused, or -1 */
+    double max_seconds;            /* > 0: return after the step that ends past this much CPU time */
+    long long reached;             /* the step the call stopped before (n1, or earlier past max_seconds) */
 } obb_plan;
 
 static size_t size_of(int kind) { return kind == KIND_REAL ? sizeof(double) : sizeof(int); }
@@ -112,6 +115,7 @@ static void record(obb_plan *plan, long long row) {
 int obb_steps(obb_plan *plan) {
     bool event, terminate, early;
     double last_time;
+    const clock_t began = clock();
     plan->failed = -1;
     for (long long n = plan->n0; n < plan->n1; n++) {
         double t = plan->start + (double)n * plan->h;
@@ -137,6 +141,12 @@ int obb_steps(obb_plan *plan) {
         }
         if ((n + 1) % plan->every == 0)
             record(plan, (n + 1) / plan->every);
+        if (plan->max_seconds > 0 && n + 1 < plan->n1 &&
+            (double)(clock() - began) > plan->max_seconds * CLOCKS_PER_SEC) {
+            plan->reached = n + 1; /* a Ctrl-C noted meanwhile is seen before the next call */
+            return 0;
+        }
     }
+    plan->reached = plan->n1;
     return 0;
 }

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..core.files import temporary_beside
 from ..paths import build_folder
+from .interrupts import Deferred
 from .loop import CallRefused
 from .plan import Gather, Plan, Slave
 from .recorder import Result
@@ -39,6 +40,9 @@ FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off")
 MAX_BOOLS = 256
 OP_SET, OP_STEP, OP_GET = 0, 1, 2
 KIND_REAL, KIND_INT, KIND_BOOL = 0, 1, 2
+#: CPU seconds after which one kernel call returns (at a step's end), so that a noted Ctrl-C
+#: or SIGTERM stops a run of heavy steps within about that long.
+MAX_CALL_SECONDS = 0.25
 
 
 class Op(ctypes.Structure):
@@ -61,7 +65,7 @@ class CPlan(ctypes.Structure):
                 ("n_records", ctypes.c_int), ("start", ctypes.c_double), ("h", ctypes.c_double),
                 ("every", ctypes.c_longlong), ("n0", ctypes.c_longlong), ("n1", ctypes.c_longlong),
                 ("skip_sets", ctypes.c_int), ("rows", ctypes.c_longlong), ("at", ctypes.c_longlong),
-                ("failed", ctypes.c_int)]
+                ("failed", ctypes.c_int), ("max_seconds", ctypes.c_double), ("reached", ctypes.c_longlong)]
 
 
 @lru_cache(maxsize=None)
@@ -111,8 +115,10 @@ class Stepper:
     The operations point at the plan's own buffers and value-reference arrays (`plan.Plan`),
     the records at `result.values`, which the kernel fills row by row."""
 
-    def __init__(self, steps_fn, plan: Plan, result: Result, start: float, h: float, every: int):
+    def __init__(self, steps_fn, plan: Plan, result: Result, start: float, h: float, every: int,
+                 interrupts: Deferred | None = None):
         self.fn = steps_fn
+        self.interrupts = interrupts if interrupts is not None else Deferred()
         self.plan, self.result = plan, result
         self.keep: list = []  # every buffer the plan points at, alive as long as the plan
         self.names: list[tuple[str, str]] = []  # (instance, FMI function) per operation
@@ -145,7 +151,7 @@ class Stepper:
                                rows=values.ctypes.data, width=values.shape[1]))
         self.records = (Record * max(1, len(recs)))(*recs)
         self.c_plan = CPlan(ops=self.ops, n_ops=len(ops), records=self.records, n_records=len(recs), start=start,
-                            h=h, every=every)
+                            h=h, every=every, max_seconds=MAX_CALL_SECONDS)
         self.ref = ctypes.byref(self.c_plan)
 
     def _values(self, op: int, fn, args, buffer, gather: Gather | None) -> Op:
@@ -176,15 +182,21 @@ class Stepper:
         """Nothing: the kernel's records are in the result's columns already."""
 
     def steps(self, n0: int, n1: int, skip_sets: bool) -> None:
-        """Steps n0 .. n1-1 (no sets if `skip_sets`), recording into the result; CallRefused
-        for a refused call."""
+        """Steps n0 .. n1-1 (no sets if `skip_sets`), recording into the result, in calls of at most
+        about MAX_CALL_SECONDS; CallRefused for a refused call, KeyboardInterrupt for a Ctrl-C or
+        SIGTERM noted by `interrupts` between two calls."""
         plan = self.c_plan
-        plan.n0, plan.n1, plan.skip_sets, plan.rows = n0, n1, int(skip_sets), self.result.rows
-        status = self.fn(self.ref)
-        self.result.rows = plan.rows
-        if status:
-            instance, function = self.names[plan.failed]
-            raise CallRefused(instance, function, status, plan.at)
+        plan.skip_sets = int(skip_sets)
+        while n0 < n1:
+            plan.n0, plan.n1, plan.rows = n0, n1, self.result.rows
+            status = self.fn(self.ref)
+            self.result.rows = plan.rows
+            if status:
+                instance, function = self.names[plan.failed]
+                raise CallRefused(instance, function, status, plan.at)
+            n0 = plan.reached
+            if n0 < n1 and self.interrupts.noted:
+                raise KeyboardInterrupt
 
 
 def eligible(slaves: list[Slave]) -> bool:

@@ -255,7 +255,7 @@ class Master:
                                  f"and a C compiler)")
         if steps is None:
             return PythonLoop(plan, self.result, s.start, s.step, s.record_every, self.interrupts)
-        return _kernel.Stepper(steps, plan, self.result, s.start, s.step, s.record_every)
+        return _kernel.Stepper(steps, plan, self.result, s.start, s.step, s.record_every, self.interrupts)
 
     def _failure(self, refused: CallRefused) -> CoSimulationError:
         s = self.scenario
