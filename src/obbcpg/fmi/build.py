@@ -27,6 +27,7 @@ import zipfile
 from pathlib import Path
 
 from .. import paths
+from ..core.files import check_zip, holding
 from .catalog import discover, folder_declaration
 from .declarations import MANIFEST, FmuDeclaration
 from .pythonfmu_fixes import REQUIREMENTS
@@ -234,6 +235,7 @@ def build_fmu(declaration: FmuDeclaration, dest: Path, repo: Path = paths.DATA, 
                 canGetAndSetFMUstate=True, canSerializeFMUstate=True,
             ))
             built.chmod(0o644)
+            check_zip(built)  # whole before it replaces the last one
             os.replace(built, target)
         finally:
             shutil.rmtree(partial, ignore_errors=True)
@@ -254,7 +256,8 @@ def build(names: list[str] | None = None, dest: Path = paths.BUILD, force: bool 
             raise ValueError(f"unknown FMU {name!r}; known: {', '.join(known)}, or the path of an FMU folder "
                              f"of your own (fmu_src/{name})")
     chosen = [known[n] for n in names] if names else list(known.values())
-    return [build_fmu(declaration, dest, force=force) for declaration in chosen]
+    with holding(dest):  # one builder per build folder: a second waits, then finds the FMUs up to date
+        return [build_fmu(declaration, dest, force=force) for declaration in chosen]
 
 
 def build_apart(name: str, dest: Path) -> None:
