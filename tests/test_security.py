@@ -313,3 +313,36 @@ def test_mujocos_warnings_are_python_warnings_and_no_log_file_is_written(tmp_pat
         except (ValueError, ArithmeticError):
             pass
     assert victim.read_text() == "mine" and sorted(os.listdir(tmp_path)) == ["MUJOCO_LOG.TXT", "victim.txt"]
+
+
+WARN_AFTER_UNLOAD = """
+import sys, warnings
+import fmpy
+from obbcpg.core.legs import COMMANDS
+from obbcpg.core.mujoco_body import MujocoBody
+from obbcpg.paths import MODELS
+
+fmpy.simulate_fmu(sys.argv[1], stop_time=0.02, output_interval=0.01)  # loads, frees and unloads the binary
+body = MujocoBody(MODELS / "mujoco_hexapod.xml")
+body.data.qvel[:] = 1e300
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    try:
+        body.step(0.0, 0.01, dict.fromkeys(COMMANDS, 0.5))
+    except (ValueError, ArithmeticError):
+        pass
+print(sum(str(w.message).startswith("MuJoCo: ") for w in caught))
+"""
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_native_mujoco_fmu_gives_back_the_warning_handler_when_unloaded(native, tmp_path, version):
+    """MuJoCo's warning handler is one for the process: the native FMU's, pointing into its binary,
+    must be gone when the binary is unloaded, or the host's next MuJoCo warning calls into nothing."""
+    if ("MujocoHexapod", version) not in native:
+        pytest.skip("MujocoHexapod was not built (no mujoco engine)")
+    done = subprocess.run([sys.executable, "-c", WARN_AFTER_UNLOAD, str(native["MujocoHexapod", version].path)],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert done.returncode == 0, done.stderr  # a dangling handler: -11 (SIGSEGV)
+    assert int(done.stdout.split()[-1]) >= 1  # the warning reached Python's handler again
+    assert os.listdir(tmp_path) == []  # and no MUJOCO_LOG.TXT

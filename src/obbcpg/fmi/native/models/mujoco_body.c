@@ -23,22 +23,37 @@ static int find(const mjModel *m, int type, const char *prefix, const char *leg,
     return id;
 }
 
+/* MuJoCo's warnings: the step's own checks (the warning counters) turn those that matter into the
+ * step's message; MuJoCo's default would print each and append it to MUJOCO_LOG.TXT in the working
+ * folder (following a link planted there). The handler is one for the whole process (the library is
+ * shared with the host's other users of MuJoCo): it is ours while a body of this binary is loaded,
+ * and the one found before is given back when the last is unloaded, so that no pointer into this
+ * binary outlives it (a host that unloads the FMU and warns later would call into nothing). */
+static void no_log_file(const char *message) { (void)message; }
+static void (*warning_before)(const char *) = NULL;
+static int bodies_quiet = 0;
+
+static void hold_warnings(MujocoBody *b) {
+    if (bodies_quiet++ == 0) {
+        warning_before = mju_user_warning;
+        mju_user_warning = no_log_file;
+    }
+    b->quiet = true;
+}
+
 void mujoco_body_unload(MujocoBody *b) {
     if (b->d) mj_deleteData(b->d);
     if (b->m) mj_deleteModel(b->m);
     b->d = NULL;
     b->m = NULL;
+    if (b->quiet && --bodies_quiet == 0 && mju_user_warning == no_log_file) mju_user_warning = warning_before;
+    b->quiet = false;
 }
-
-/* MuJoCo's warnings: the step's own checks (the warning counters) turn those that matter into the
- * step's message; MuJoCo's default would print each and append it to MUJOCO_LOG.TXT in the working
- * folder (following a link planted there). */
-static void no_log_file(const char *message) { (void)message; }
 
 int mujoco_body_load(MujocoBody *b, const char *file, const char *mjcf, int length, int sig, int state_size,
                      char *msg, size_t size) {
-    mju_user_warning = no_log_file;
     memset(b, 0, sizeof *b);
+    hold_warnings(b);
     b->file = file;
     b->sig = sig;
     b->state_size = state_size;
