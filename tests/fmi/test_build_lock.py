@@ -56,18 +56,36 @@ with holding(Path({str(tmp_path)!r})):
     assert holder.wait() == 0 and entered >= released
 
 
-def test_a_damaged_product_never_replaces_the_last_fmu(tmp_path, monkeypatch):
-    target = tmp_path / "ObbCpg.fmu"
-    fmubuild.build(["ObbCpg"], tmp_path)
-    before = target.read_bytes()
-    real = zipfile.ZipFile.write
+DAMAGED_REBUILD = """
+import sys, zipfile
+from pathlib import Path
+from obbcpg.fmi import build
 
-    def damage(self, filename, arcname=None, *args, **kwargs):  # pythonfmu's zip cut short at its last member
-        real(self, filename, arcname, *args, **kwargs)
-        self.fp.seek(-8, 1)
-        self.fp.write(b"\0" * 8)
-    monkeypatch.setattr(zipfile.ZipFile, "write", damage)
-    with pytest.raises(ValueError, match="damaged|not a whole zip archive"):
-        fmubuild.build(["ObbCpg"], tmp_path, force=True)
-    assert target.read_bytes() == before
+dest = Path(sys.argv[1])
+build.build(["ObbCpg"], dest)
+before = (dest / "ObbCpg.fmu").read_bytes()
+real = zipfile.ZipFile.write
+
+def damage(self, filename, arcname=None, *args, **kwargs):  # pythonfmu's zip cut short at its last member
+    real(self, filename, arcname, *args, **kwargs)
+    self.fp.seek(-8, 1)
+    self.fp.write(b"\\0" * 8)
+
+zipfile.ZipFile.write = damage
+try:
+    build.build(["ObbCpg"], dest, force=True)
+except ValueError as error:
+    print("refused:", error)
+print("kept" if (dest / "ObbCpg.fmu").read_bytes() == before else "replaced")
+"""
+
+
+def test_a_damaged_product_never_replaces_the_last_fmu(tmp_path):
+    # In a fresh interpreter: pythonfmu's builder must not meet an FMU already run in this process.
+    done = subprocess.run([sys.executable, "-c", DAMAGED_REBUILD, str(tmp_path)], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    refused, kept = done.stdout.splitlines()[-2:]
+    assert refused.startswith("refused:") and ("damaged" in refused or "not a whole zip archive" in refused)
+    assert kept == "kept"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ObbCpg.fmu"]  # no partial, no lock left

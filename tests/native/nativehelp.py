@@ -32,6 +32,7 @@ SANITIZER_ENV = {"ASAN_OPTIONS": "detect_leaks=1:detect_stack_use_after_return=1
 def harness_command(folder: Path, gen: Path, output: Path, cc: str, root: Path | None = None) -> list[str]:
     """The gcc command that builds tests/native/harness/ with one native FMU's sources (its
     `gen` folder: generated headers; both FMI wrappers) under the sanitizers into `output`."""
+    from obbcpg.fmi.declarations import load_declaration
     from obbcpg.fmi.native import build
 
     root = root or build.DATA

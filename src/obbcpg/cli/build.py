@@ -49,7 +49,7 @@ def _command(args: argparse.Namespace) -> int:
     try:
         return _build(args, dest)
     except OSError as error:  # the build folder could not be made: say so, naming it (exit 1)
-        if isinstance(error, FileError) or dest.is_dir():
+        if dest.is_dir() or (isinstance(error, FileError) and error.filename != str(dest)):
             raise
         raise FileError("create the build folder", dest, error) from None
 

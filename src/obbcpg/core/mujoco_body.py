@@ -51,17 +51,27 @@ OUTPUTS = (tuple(f"contact_{leg}" for leg in LEGS) + tuple(f"angle_{leg}" for le
            + tuple(f"foot_{axis}_{leg}" for axis in "xyz" for leg in LEGS)
            + ("body_x", "body_y", "body_z", "body_position", "body_velocity", "roll", "pitch", "yaw", "stability_margin",
               "energy", "body_contact"))
-#: MuJoCo's warnings, noted by a C callback while it steps and issued as Python warnings after
-#: the step (one line each through the CLI, once per kind). Its default handler prints them and
-#: appends them to MUJOCO_LOG.TXT in the working folder (a link planted there would be followed).
-#: The callback is a ctypes one, which takes the GIL (the bindings release it around mj_step)
-#: and never raises into MuJoCo's C frames.
-_NOTED: list[str] = []
 
 
-@ctypes.CFUNCTYPE(None, ctypes.c_char_p)
-def _note(message: bytes) -> None:
-    _NOTED.append(message.decode("utf-8", "replace"))
+def _noted_warnings() -> list[str]:
+    """The list MuJoCo's warnings are noted in while it steps, issued as Python warnings after the
+    step (one line each through the CLI, once per kind). MuJoCo's default handler prints them and
+    appends them to MUJOCO_LOG.TXT in the working folder (a link planted there would be followed).
+    The handler is one for the process: a ctypes callback (it takes the GIL, which the bindings
+    release around mj_step, and raises nothing into MuJoCo's C frames), made once and kept on the
+    `mujoco` module itself, so that every copy of this module (an FMU carries its own) shares it
+    and none can free it while MuJoCo still points at it."""
+    shared = getattr(mujoco, "_obbcpg_warnings", None)
+    if shared is None:
+        noted: list[str] = []
+        handler = ctypes.CFUNCTYPE(None, ctypes.c_char_p)(lambda m: noted.append(m.decode("utf-8", "replace")))
+        library = ctypes.CDLL(next(Path(mujoco.__file__).parent.glob("libmujoco.so*")))  # the bindings' own
+        ctypes.c_void_p.in_dll(library, "mju_user_warning").value = ctypes.cast(handler, ctypes.c_void_p).value
+        shared = mujoco._obbcpg_warnings = (noted, handler, library)
+    return shared[0]
+
+
+_NOTED = _noted_warnings()
 
 
 def _issue_noted() -> None:
@@ -69,9 +79,6 @@ def _issue_noted() -> None:
     while _NOTED:
         warnings.warn(f"MuJoCo: {' '.join(_NOTED.pop(0).split())}", RuntimeWarning, stacklevel=3)
 
-
-_LIBRARY = ctypes.CDLL(next(Path(mujoco.__file__).parent.glob("libmujoco.so*")))  # the bindings' own library
-ctypes.c_void_p.in_dll(_LIBRARY, "mju_user_warning").value = ctypes.cast(_note, ctypes.c_void_p).value
 
 #: The MuJoCo state an FMU state holds (get_state; the native flavour's C names it the same).
 STATE_SIGNATURE = "mjSTATE_INTEGRATION"
