@@ -26,34 +26,21 @@ static int find(const mjModel *m, int type, const char *prefix, const char *leg,
 /* MuJoCo's warnings: the step's own checks (the warning counters) turn those that matter into the
  * step's message; MuJoCo's default would print each and append it to MUJOCO_LOG.TXT in the working
  * folder (following a link planted there). The handler is one for the whole process (the library is
- * shared with the host's other users of MuJoCo): it is ours while a body of this binary is loaded,
- * and the one found before is given back when the last is unloaded, so that no pointer into this
- * binary outlives it (a host that unloads the FMU and warns later would call into nothing). */
+ * shared with the host's other users of MuJoCo), so it is ours only inside the calls below (the
+ * public functions at the end), and the one found before is back when they return: no pointer into
+ * this binary outlives the call, whether or not the host frees its instances before unloading it. */
 static void no_log_file(const char *message) { (void)message; }
-static void (*warning_before)(const char *) = NULL;
-static int bodies_quiet = 0;
 
-static void hold_warnings(MujocoBody *b) {
-    if (bodies_quiet++ == 0) {
-        warning_before = mju_user_warning;
-        mju_user_warning = no_log_file;
-    }
-    b->quiet = true;
-}
-
-void mujoco_body_unload(MujocoBody *b) {
+static void unload(MujocoBody *b) {
     if (b->d) mj_deleteData(b->d);
     if (b->m) mj_deleteModel(b->m);
     b->d = NULL;
     b->m = NULL;
-    if (b->quiet && --bodies_quiet == 0 && mju_user_warning == no_log_file) mju_user_warning = warning_before;
-    b->quiet = false;
 }
 
-int mujoco_body_load(MujocoBody *b, const char *file, const char *mjcf, int length, int sig, int state_size,
+static int load_body(MujocoBody *b, const char *file, const char *mjcf, int length, int sig, int state_size,
                      char *msg, size_t size) {
     memset(b, 0, sizeof *b);
-    hold_warnings(b);
     b->file = file;
     b->sig = sig;
     b->state_size = state_size;
@@ -68,7 +55,7 @@ int mujoco_body_load(MujocoBody *b, const char *file, const char *mjcf, int leng
     if (mj_stateSize(m, sig) != state_size || m->nu != MUJOCO_LEGS * MUJOCO_MUSCLES) {
         fail(msg, size, "%s gives %d state values and %d actuators, not %d and %d", file, (int)mj_stateSize(m, sig),
              (int)m->nu, state_size, MUJOCO_LEGS * MUJOCO_MUSCLES);
-        mujoco_body_unload(b);
+        unload(b);
         return -1;
     }
     b->option = m->opt;
@@ -88,7 +75,7 @@ int mujoco_body_load(MujocoBody *b, const char *file, const char *mjcf, int leng
          (b->torso_geom = find(m, mjOBJ_GEOM, "torso", NULL, file, msg, size)) >= 0 &&
          (b->floor_geom = find(m, mjOBJ_GEOM, "floor", NULL, file, msg, size)) >= 0;
     if (ok && !(b->d = mj_makeData(m))) { fail(msg, size, "out of memory"); ok = 0; }
-    if (!ok) { mujoco_body_unload(b); return -1; }
+    if (!ok) { unload(b); return -1; }
     return 0;
 }
 
@@ -199,7 +186,7 @@ static int finish(const MujocoBody *b, MujocoReading *r, char *msg, size_t size)
     return 0;
 }
 
-int mujoco_body_start(MujocoBody *b, const MujocoOptions *o, double *physics, MujocoMotion *motion,
+static int start_body(MujocoBody *b, const MujocoOptions *o, double *physics, MujocoMotion *motion,
                       MujocoReading *r, char *msg, size_t size) {
     apply_options(b, o);
     mj_resetData(b->m, b->d);
@@ -239,7 +226,7 @@ int mujoco_whole_steps(double h, double dt, int iterations, int max_steps, long 
     return 0;
 }
 
-int mujoco_body_step(MujocoBody *b, const MujocoOptions *o, const double flexor[MUJOCO_LEGS],
+static int step_body(MujocoBody *b, const MujocoOptions *o, const double flexor[MUJOCO_LEGS],
                      const double extensor[MUJOCO_LEGS], long long n, double t, double h, const double *physics,
                      const MujocoMotion *motion, double *next_physics, MujocoMotion *next_motion, MujocoReading *r,
                      char *msg, size_t size) {
@@ -312,7 +299,7 @@ int mujoco_body_check(const MujocoBody *b, const double *physics, const MujocoMo
     return 0;
 }
 
-int mujoco_body_check_contacts(MujocoBody *b, const MujocoOptions *o, const double *physics, char *msg, size_t size) {
+static int check_contacts(MujocoBody *b, const MujocoOptions *o, const double *physics, char *msg, size_t size) {
     bool down[MUJOCO_LEGS], body;
     double points[MUJOCO_LEGS][2];
     int n_points;
@@ -322,8 +309,51 @@ int mujoco_body_check_contacts(MujocoBody *b, const MujocoOptions *o, const doub
     return 0;
 }
 
-void mujoco_body_read(MujocoBody *b, const MujocoOptions *o, const double *physics, MujocoReading *r) {
+static void read_body(MujocoBody *b, const MujocoOptions *o, const double *physics, MujocoReading *r) {
     char msg[64];
     load(b, o, physics);
     finish(b, r, msg, sizeof msg);
+}
+
+/* The public calls: each with MuJoCo's warning handler ours for its duration only (above). */
+#define QUIETLY(call)                                                  \
+    void (*const before)(const char *) = mju_user_warning;             \
+    mju_user_warning = no_log_file;                                    \
+    call;                                                              \
+    mju_user_warning = before
+
+void mujoco_body_unload(MujocoBody *b) { QUIETLY(unload(b)); }
+
+int mujoco_body_load(MujocoBody *b, const char *file, const char *mjcf, int length, int sig, int state_size,
+                     char *msg, size_t size) {
+    int result;
+    QUIETLY(result = load_body(b, file, mjcf, length, sig, state_size, msg, size));
+    return result;
+}
+
+int mujoco_body_start(MujocoBody *b, const MujocoOptions *o, double *physics, MujocoMotion *motion,
+                      MujocoReading *r, char *msg, size_t size) {
+    int result;
+    QUIETLY(result = start_body(b, o, physics, motion, r, msg, size));
+    return result;
+}
+
+int mujoco_body_step(MujocoBody *b, const MujocoOptions *o, const double flexor[MUJOCO_LEGS],
+                     const double extensor[MUJOCO_LEGS], long long n, double t, double h, const double *physics,
+                     const MujocoMotion *motion, double *next_physics, MujocoMotion *next_motion, MujocoReading *r,
+                     char *msg, size_t size) {
+    int result;
+    QUIETLY(result = step_body(b, o, flexor, extensor, n, t, h, physics, motion, next_physics, next_motion, r, msg,
+                               size));
+    return result;
+}
+
+int mujoco_body_check_contacts(MujocoBody *b, const MujocoOptions *o, const double *physics, char *msg, size_t size) {
+    int result;
+    QUIETLY(result = check_contacts(b, o, physics, msg, size));
+    return result;
+}
+
+void mujoco_body_read(MujocoBody *b, const MujocoOptions *o, const double *physics, MujocoReading *r) {
+    QUIETLY(read_body(b, o, physics, r));
 }

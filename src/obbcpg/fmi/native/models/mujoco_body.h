@@ -41,7 +41,6 @@ typedef struct {
     int quat_qpos;                /* qpos address of the body's orientation (w, x, y, z) */
     int foot_geom[MUJOCO_LEGS];
     int torso_body, torso_geom, floor_geom;
-    bool quiet;                   /* it holds MuJoCo's warning handler (mujoco_body.c) */
 } MujocoBody;
 
 /* PhysicsOptions: the parameters of the physics. */
