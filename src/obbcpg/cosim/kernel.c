@@ -6,8 +6,10 @@
  * value stores into the result's rows after each step that ends on a recorded point. Every FMI function
  * is the binary's own, called through its address; the arithmetic (t = start + n h, the
  * int-to-double copy of a record) is the Python loop's, so the traces are the same bits.
- * Needs only the C standard library (no FMI header: the FMI types are spelled out).
+ * Needs only the C standard library and POSIX's clock_gettime (no FMI header: the FMI types are
+ * spelled out).
  */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include <stdbool.h>
 #include <stddef.h>
 #include <string.h>
@@ -58,7 +60,7 @@ typedef struct {
     long long rows;                /* rows recorded so far (updated at each record) */
     long long at;                  /* the step of a refused call */
     int failed;                    /* the operation refused, or -1 */
-    double max_seconds;            /* > 0: return after the step that ends past this much CPU time */
+    double max_seconds;            /* > 0: return after the step that ends past this much wall time */
     long long reached;             /* the step the call stopped before (n1, or earlier past max_seconds) */
 } obb_plan;
 
@@ -110,12 +112,20 @@ static void record(obb_plan *plan, long long row) {
     plan->rows = row + 1;
 }
 
+/* Monotonic wall time (s): a vDSO read, cheap enough for every step (CPU time, clock(), is a
+ * system call, which cost a native step about a microsecond). */
+static double seconds_now(void) {
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return (double)now.tv_sec + 1e-9 * (double)now.tv_nsec;
+}
+
 /* Steps plan->n0 .. n1-1. Returns 0, or the status of the refused call (plan->failed, plan->at): any but
  * OK (0) and Warning (1), also one outside the standard's set (a negative one among them). */
 int obb_steps(obb_plan *plan) {
     bool event, terminate, early;
     double last_time;
-    const clock_t began = clock();
+    const double began = seconds_now();
     plan->failed = -1;
     for (long long n = plan->n0; n < plan->n1; n++) {
         double t = plan->start + (double)n * plan->h;
@@ -142,7 +152,7 @@ int obb_steps(obb_plan *plan) {
         if ((n + 1) % plan->every == 0)
             record(plan, (n + 1) / plan->every);
         if (plan->max_seconds > 0 && n + 1 < plan->n1 &&
-            (double)(clock() - began) > plan->max_seconds * CLOCKS_PER_SEC) {
+            seconds_now() - began > plan->max_seconds) {
             plan->reached = n + 1; /* a Ctrl-C noted meanwhile is seen before the next call */
             return 0;
         }

@@ -43,7 +43,7 @@ FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off")
 MAX_BOOLS = 256
 OP_SET, OP_STEP, OP_GET = 0, 1, 2
 KIND_REAL, KIND_INT, KIND_BOOL = 0, 1, 2
-#: CPU seconds after which one kernel call returns (at a step's end), so that a noted Ctrl-C
+#: Wall-clock seconds after which one kernel call returns (at a step's end), so that a noted Ctrl-C
 #: or SIGTERM stops a run of heavy steps within about that long.
 MAX_CALL_SECONDS = 0.25
 
